@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+project(mcverify VERSION 0.1.0 LANGUAGES C CXX)
+
+# C++17 throughout: Simbody 3.7 headers do not compile as C++20 (see PITFALLS.md).
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# Release-grade: -O2 (CMake's Release default is -O3; we pin -O2) and warnings on.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+add_compile_options(-Wall -Wextra)
+
+set(MCVERIFY_VERSION ${PROJECT_VERSION})
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(CURL REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(GTest REQUIRED)
+
+enable_testing()
+
+# A module target with the project-wide include root (#include "core/error.h").
+function(mcverify_module name)
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+endfunction()
+
+# Simbody rule (PITFALLS.md): every target that includes Simbody headers undefines NDEBUG.
+function(mcverify_uses_simbody name)
+  target_compile_options(${name} PRIVATE -UNDEBUG)
+  target_include_directories(${name} SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
+  target_link_libraries(${name} PRIVATE SimTKsimbody)
+endfunction()
+
+# Tests: one executable per module folder, labelled by module, run by ctest.
+include(GoogleTest)
+function(mcverify_test module name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${module} DISCOVERY_TIMEOUT 60
+                       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endfunction()
+
+foreach(dir core lang verify models controllers exec synth reports cli benchmarks)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+add_subdirectory(tests)

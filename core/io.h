@@ -1,0 +1,40 @@
+#pragma once
+// File and JSON helpers with errors that name the file and field.
+
+#include <Eigen/Dense>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace mcv {
+
+using Json = nlohmann::json;
+
+// Reads a whole file; throws InputError naming the path when it cannot be read.
+std::string read_text_file(const std::string& path);
+
+// Parses a JSON file; throws InputError "<path>: line L, column C: <parser message>" on malformed JSON.
+Json read_json_file(const std::string& path);
+
+// Writes `text` to `path` atomically: a temporary file in the same folder, flushed, then renamed over `path`.
+// An interrupted run never leaves a half-written file. Throws InputError when the folder is not writable.
+void write_file_atomic(const std::string& path, const std::string& text);
+
+// Creates the folder and its parents; throws InputError when it cannot.
+void make_directories(const std::string& path);
+
+// A matrix from a JSON list of rows, e.g. [[1, 2], [3, 4]]. `where` names the field in messages
+// ("case.json: field \"A\""). Scalars and flat lists are rejected; every row must have the same length and every
+// entry must be a finite number. An empty list gives a 0 x 0 matrix only when allow_empty.
+Eigen::MatrixXd matrix_from_json(const Json& j, const std::string& where, bool allow_empty = false);
+
+// A vector from a flat JSON list of finite numbers.
+Eigen::VectorXd vector_from_json(const Json& j, const std::string& where);
+
+// Matrix as a list of rows; vector as a flat list. Non-finite entries become null (JSON has no NaN).
+Json matrix_to_json(const Eigen::MatrixXd& m);
+Json vector_to_json(const Eigen::VectorXd& v);
+
+// Complex eigenvalues as [[re, im], ...].
+Json complex_to_json(const Eigen::VectorXcd& v);
+
+}  // namespace mcv

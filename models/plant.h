@@ -1,0 +1,153 @@
+#pragma once
+// The Plant: a robot arm and its scene objects simulated by Simbody, behind a plain C++ facade.
+// No Simbody type appears here (PITFALLS.md): the implementation lives in models/plant.cpp (-UNDEBUG, C++17).
+//
+// Conventions (ARCHITECTURE.md): generalized coordinates are the arm joints Actuator1..N in URDF order, then
+// the objects' joints (e.g. PolePin) in scene order; all are 1-DoF here, so nq == nv. 6-vectors put rotation
+// first: poses [roll, pitch, yaw, x, y, z] with R = Rz(yaw) Ry(pitch) Rx(roll) (URDF rpy), twists and wrenches
+// [wx, wy, wz, vx, vy, vz] in the world frame. Jacobians are 6 x nq, angular rows first, world frame, of the
+// frame origin named.
+//
+// Threads: a Plant owns its Simbody system and state and is not thread safe; use clone() for one plant per
+// worker (the clone has its own system built from the same immutable PlantSpec, and the same state).
+
+#include <Eigen/Dense>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace mcv::models {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+enum class ArmType { kKinovaGen3, kFrankaPanda };
+// "kinova_gen3" | "franka_panda"; arm_type_from_name throws mcv::InputError listing the valid names.
+ArmType arm_type_from_name(const std::string& name);
+const char* to_string(ArmType arm);
+// Path of the robot's URDF (models/robots/<name>.urdf under the source tree, or MCVERIFY_DATA_DIR).
+std::string urdf_path(ArmType arm);
+// The reference configuration: Gen3 "home" and Panda "ready" of ../shared/data/robots-and-scenes.md.
+Eigen::VectorXd home_configuration(ArmType arm);
+
+struct JointInfo {
+  std::string name;
+  std::string type;         // "revolute" | "continuous" | "prismatic"
+  int index = 0;            // position in q
+  bool actuated = true;     // arm joints are; object joints (PolePin) are not
+  double lower = -INFINITY, upper = INFINITY;  // position limits (rad or m); infinite for continuous
+  double velocity_limit = INFINITY;
+  double effort_limit = INFINITY;
+  double damping = 0.0;     // viscous, N m s/rad
+};
+
+// The balance cart-pole (ARCHITECTURE.md, robots-and-scenes.md): the cart welded to the end effector, the pole on
+// the unactuated pin "PolePin" whose axis is the world x axis at the home pose; PolePin = 0 is the pole pointing
+// up along world z. Bodies "Cart" and "Pole".
+struct CartPoleSpec {
+  double cart_mass = 0.1;    // kg
+  double pole_mass = 0.01;   // kg, a point mass at the pole's tip unless uniform_pole
+  double pole_length = 0.25; // m
+  bool uniform_pole = false; // true: a uniform rod (COM at length/2, I = m l^2 / 12)
+  double pin_damping = 0.0;  // N m s/rad
+};
+
+// A static box welded to the ground (obstacles, tables). Body named `name`.
+struct BoxSpec {
+  std::string name;
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // world, m
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();    // full extents, m
+};
+
+struct SceneSpec {
+  bool has_cart_pole = false;
+  CartPoleSpec cart_pole;
+  std::vector<BoxSpec> boxes;
+};
+
+struct PlantOptions {
+  bool gravity = true;              // -9.81 m/s^2 along world z
+  bool joint_damping = true;        // apply URDF joint damping
+  bool weld_end_effector = false;   // weld the end-effector frame to ground at the initial pose (force tests)
+  double integrator_accuracy = 1e-8;  // Simbody RungeKuttaMerson accuracy between control ticks
+};
+
+// Everything a designer may read, by the names of ARCHITECTURE.md.
+struct Measurements {
+  double time = 0.0;
+  Eigen::VectorXd arm_position, arm_velocity;  // measured_arm_position / _velocity (n_arm)
+  Vector6d ee_pose = Vector6d::Zero();         // measured_ee_pose
+  Vector6d ee_twist = Vector6d::Zero();        // measured_ee_twist
+  Vector6d ee_wrench = Vector6d::Zero();       // measured_ee_wrench: wrench the environment applies at the EE
+  struct JointState { Eigen::VectorXd positions, velocities; };
+  std::map<std::string, JointState> joint_states;  // measured_joint_states, every joint incl. PolePin
+  std::map<std::string, Vector6d> body_poses;      // measured_body_poses, every body incl. Cart, Pole
+  std::map<std::string, Vector6d> body_velocities; // measured_body_velocities
+};
+
+struct PlantSpec {
+  ArmType arm = ArmType::kKinovaGen3;
+  SceneSpec scene;
+  PlantOptions options;
+};
+
+class Plant {
+ public:
+  // Loads the robot's URDF (liburdfdom), adds the scene, realizes the system; state at the home configuration,
+  // zero velocity, time 0. Throws mcv::InputError for a bad URDF or scene.
+  explicit Plant(const PlantSpec& spec);
+  ~Plant();
+  Plant(const Plant&) = delete;
+  Plant& operator=(const Plant&) = delete;
+  std::unique_ptr<Plant> clone() const;  // independent system, same spec and state
+
+  const PlantSpec& spec() const;
+  int nq() const;     // all coordinates
+  int n_arm() const;  // actuated arm joints (7)
+  const std::vector<JointInfo>& joints() const;  // nq entries, in q order
+  int joint_index(const std::string& name) const;  // throws mcv::InputError naming the valid joints
+  std::vector<std::string> body_names() const;
+  Eigen::VectorXd effort_limits() const;  // n_arm
+
+  // State.
+  double time() const;
+  void set_time(double t);
+  Eigen::VectorXd q() const;
+  Eigen::VectorXd qdot() const;
+  void set_q(const Eigen::VectorXd& q);        // nq; throws on size mismatch
+  void set_qdot(const Eigen::VectorXd& qdot);  // nq
+
+  // Dynamics at the current state. Torques tau are n_arm (object joints are unactuated).
+  // M(q) qddot + bias(q, qdot) = [tau; 0] - damping(qdot) (+ weld constraint forces when welded).
+  Eigen::MatrixXd mass_matrix() const;          // nq x nq
+  Eigen::VectorXd bias_forces() const;          // nq: Coriolis + centrifugal + gravity
+  Eigen::VectorXd gravity_forces() const;       // nq: gravity only (the torques that hold the pose statically)
+  Eigen::VectorXd forward_dynamics(const Eigen::VectorXd& tau) const;  // qddot, nq
+
+  // Kinematics at the current state.
+  Vector6d ee_pose() const;                     // end_effector_link (Gen3) / flange (Panda)
+  Vector6d ee_twist() const;
+  Eigen::MatrixXd ee_jacobian() const;          // 6 x nq
+  Vector6d body_pose(const std::string& body) const;
+  Vector6d body_velocity(const std::string& body) const;
+  Eigen::MatrixXd body_jacobian(const std::string& body) const;  // 6 x nq, at the body frame origin
+  Measurements measurements() const;
+
+  // Energy, for conservation tests.
+  double kinetic_energy() const;
+  double potential_energy() const;
+
+  // Integrates from time() to t_end holding the torques tau constant (zero-order hold), with Simbody's
+  // RungeKuttaMerson at options.integrator_accuracy. Throws mcv::NumericalError if the integrator fails.
+  void advance(const Eigen::VectorXd& tau, double t_end);
+
+  // With weld_end_effector: the wrench [torque; force] (world frame, about the EE origin) that the arm applies
+  // to the weld, i.e. what a force sensor between EE and environment reads. Zero without a weld.
+  Vector6d weld_reaction() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mcv::models
