@@ -1,0 +1,14 @@
+# The synthesis pipeline: chat sources (LLM client over libcurl, replay), transcripts, response cache,
+# block extraction and prompt rendering.
+add_library(mcv_synth
+  chat.cpp
+  transcript.cpp
+  cache.cpp
+  llm_client.cpp
+  replay.cpp
+  extract.cpp
+  prompt.cpp)
+mcverify_module(mcv_synth)
+target_link_libraries(mcv_synth PUBLIC mcv_core nlohmann_json::nlohmann_json PRIVATE CURL::libcurl fmt::fmt)
+# Prompt texts are data: found at run time under this folder unless MCVERIFY_DATA_DIR overrides it.
+target_compile_definitions(mcv_synth PRIVATE MCVERIFY_PROMPTS_DIR="${PROJECT_SOURCE_DIR}/prompts")

@@ -1,0 +1,465 @@
+#include "synth/extract.h"
+
+#include <algorithm>
+#include <cctype>
+#include <optional>
+#include <regex>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "core/error.h"
+
+namespace mcv::synth {
+
+namespace {
+
+bool is_blank(const std::string& s) { return s.find_first_not_of(" \t\r\n") == std::string::npos; }
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+std::string compact(const std::string& normalized) {
+  std::string out;
+  for (char c : normalized) {
+    if (c != '_') out += c;
+  }
+  return out;
+}
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(start, end - start);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    lines.push_back(std::move(line));
+    if (end == text.size()) break;
+    start = end + 1;
+  }
+  return lines;
+}
+
+// Markdown decoration around a heading-like line: leading #'s, list markers, "Step 3:", bold/italic/code marks,
+// a trailing colon.
+std::string strip_decorations(const std::string& line) {
+  static const std::regex kLead(R"(^\s*(#+\s*)?([-*+]\s+|\d+[.)]\s+)?)");
+  static const std::regex kStep(R"(^step\s*\d*\s*[:.)\-]?\s*)", std::regex::icase);
+  std::string s = std::regex_replace(line, kLead, "", std::regex_constants::format_first_only);
+  for (bool changed = true; changed;) {
+    changed = false;
+    const std::string before = s;
+    s = trim(s);
+    while (!s.empty() && (s.front() == '*' || s.front() == '`')) s.erase(s.begin());
+    while (!s.empty() && (s.back() == '*' || s.back() == '`' || s.back() == ':')) s.pop_back();
+    s = std::regex_replace(s, kStep, "", std::regex_constants::format_first_only);
+    changed = s != before;
+  }
+  return trim(s);
+}
+
+struct Fence {
+  std::size_t open_line = 0;  // 0-based index of the opening fence line
+  std::size_t body_begin = 0, body_end = 0;  // [begin, end) line indices of the body
+  std::size_t indent = 0;
+  std::string language;
+  bool closed = true;
+};
+
+// A tag occurrence outside fences.
+struct Tag {
+  std::size_t line = 0;  // 0-based
+  std::size_t column = 0;
+  std::string written;   // as written, e.g. "<Task_Model>" or "### Task model"
+  std::string step;      // matched expected step; empty when unknown
+  std::string unknown;   // normalized name when unknown
+  bool closing = false;
+  bool standalone = false;  // alone on its line (apart from decorations)
+};
+
+struct Candidate {
+  ExtractedBlock block;
+  bool strong = false;  // tag alone on its line
+  bool unclosed = false;
+};
+
+std::optional<Fence> open_fence(const std::string& line, std::size_t index) {
+  std::size_t indent = 0;
+  while (indent < line.size() && (line[indent] == ' ' || line[indent] == '\t')) ++indent;
+  if (indent + 3 > line.size()) return std::nullopt;
+  const char c = line[indent];
+  if (c != '`' && c != '~') return std::nullopt;
+  std::size_t n = indent;
+  while (n < line.size() && line[n] == c) ++n;
+  if (n - indent < 3) return std::nullopt;
+  std::string info = trim(line.substr(n));
+  if (c == '`' && info.find('`') != std::string::npos) return std::nullopt;  // inline code, not a fence
+  Fence f;
+  f.open_line = index;
+  f.indent = indent;
+  // Only the first word of the info string is the language ("python title=x" -> "python").
+  f.language = info.substr(0, info.find_first_of(" \t{"));
+  std::transform(f.language.begin(), f.language.end(), f.language.begin(),
+                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  f.body_begin = index + 1;
+  return f;
+}
+
+bool closes_fence(const std::string& line, char c, std::size_t length) {
+  const std::string t = trim(line);
+  if (t.size() < length) return false;
+  return std::all_of(t.begin(), t.end(), [c](char ch) { return ch == c; });
+}
+
+std::string fence_text(const std::vector<std::string>& lines, std::size_t begin, std::size_t end, std::size_t indent) {
+  while (end > begin && is_blank(lines[end - 1])) --end;
+  std::string out;
+  for (std::size_t i = begin; i < end; ++i) {
+    const std::string& l = lines[i];
+    std::size_t k = 0;
+    while (k < indent && k < l.size() && (l[k] == ' ' || l[k] == '\t')) ++k;
+    out += l.substr(k);
+    out += '\n';
+  }
+  return out;
+}
+
+std::string list_tags(const std::vector<std::string>& steps) {
+  std::string out;
+  for (std::size_t i = 0; i < steps.size(); ++i) out += (i ? ", <" : "<") + steps[i] + ">";
+  return out;
+}
+
+}  // namespace
+
+std::string normalize_step_name(const std::string& name) {
+  std::string out;
+  bool sep = false;
+  for (char ch : name) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (c == ' ' || c == '-' || c == '_' || c == '\t') {
+      sep = true;
+      continue;
+    }
+    if (sep && !out.empty()) out += '_';
+    sep = false;
+    out += static_cast<char>(std::tolower(c));
+  }
+  return out;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string Extraction::complaint() const {
+  std::string out;
+  for (const std::string& p : problems) out += p + "\n";
+  return out;
+}
+
+Extraction extract_blocks(const std::string& answer, const std::vector<std::string>& steps, bool require_all) {
+  static const std::regex kStepName(R"([a-z][a-z0-9_]*)");
+  require(!steps.empty(), "extract_blocks: the list of expected steps is empty");
+  for (const std::string& s : steps) {
+    require(std::regex_match(s, kStepName),
+            "extract_blocks: step name \"" + s + "\" is not a lower-case identifier");
+  }
+  Extraction result;
+  if (is_blank(answer)) {
+    result.problems.push_back("the answer is empty: expected " + list_tags(steps) +
+                              ", each followed by a fenced code block");
+    return result;
+  }
+
+  const auto match_step = [&](const std::string& written) -> std::string {
+    const std::string n = normalize_step_name(written);
+    for (const std::string& s : steps) {
+      if (n == s || compact(n) == compact(s)) return s;
+    }
+    return "";
+  };
+  const auto nearest_step = [&](const std::string& normalized) -> std::string {
+    std::string best;
+    std::size_t best_d = std::string::npos;
+    for (const std::string& s : steps) {
+      const std::size_t d = edit_distance(compact(normalized), compact(s));
+      if (d <= std::max<std::size_t>(2, s.size() / 4) && d < best_d) {
+        best = s;
+        best_d = d;
+      }
+    }
+    return best;
+  };
+
+  const std::vector<std::string> lines = split_lines(answer);
+
+  // Pass 1: fences and tags, in order. Items are fences (index into `fences`) or tags (index into `tags`).
+  static const std::regex kAngle(R"(<\s*(/?)\s*([A-Za-z][A-Za-z0-9_ \-]{0,60}?)\s*>)");
+  static const std::regex kAngleOnly(R"(<\s*/?\s*[A-Za-z][A-Za-z0-9_ \-]*\s*>)");
+  std::vector<Fence> fences;
+  std::vector<Tag> tags;
+  struct Item {
+    bool is_fence;
+    std::size_t index;
+  };
+  std::vector<Item> items;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const std::string& line = lines[i];
+    if (auto f = open_fence(line, i)) {
+      const std::size_t start = f->indent;
+      const char c = line[start];
+      std::size_t len = 0;
+      while (start + len < line.size() && line[start + len] == c) ++len;
+      std::size_t j = i + 1;
+      while (j < lines.size() && !closes_fence(lines[j], c, len)) ++j;
+      f->body_end = j;
+      f->closed = j < lines.size();
+      fences.push_back(*f);
+      items.push_back({true, fences.size() - 1});
+      i = f->closed ? j : lines.size();
+      continue;
+    }
+    const std::string stripped = strip_decorations(line);
+    bool found_angle = false;
+    for (auto it = std::sregex_iterator(line.begin(), line.end(), kAngle); it != std::sregex_iterator(); ++it) {
+      const std::smatch& m = *it;
+      Tag t;
+      t.line = i;
+      t.column = static_cast<std::size_t>(m.position(0));
+      t.written = m.str(0);
+      t.closing = !m.str(1).empty();
+      t.standalone = std::regex_match(stripped, kAngleOnly) ||
+                     trim(line) == t.written;
+      t.step = match_step(m.str(2));
+      if (t.step.empty()) {
+        // A bracketed word inside a sentence is prose (x < y > z, <br>); only a bracketed line is a tag.
+        if (!t.standalone) continue;
+        t.unknown = normalize_step_name(m.str(2));
+      }
+      found_angle = true;
+      tags.push_back(t);
+      items.push_back({false, tags.size() - 1});
+    }
+    if (!found_angle && !stripped.empty() && stripped.size() <= 64) {
+      // Heading form without brackets: "### Task model", "**task_model:**", "Step 1: task_model".
+      const std::string step = match_step(stripped);
+      const bool plain_word = std::all_of(stripped.begin(), stripped.end(), [](char ch) {
+        return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == ' ' || ch == '-';
+      });
+      if (!step.empty() && plain_word) {
+        Tag t;
+        t.line = i;
+        t.written = trim(line);
+        t.step = step;
+        t.standalone = true;
+        tags.push_back(t);
+        items.push_back({false, tags.size() - 1});
+      }
+    }
+  }
+
+  // Pass 2: attach each fence to the nearest preceding tag that has none yet.
+  std::map<std::string, std::vector<Candidate>> candidates;
+  std::map<std::string, std::vector<std::size_t>> tags_without_block;  // step -> 1-based lines
+  std::vector<std::pair<std::string, std::size_t>> unknown_with_block;   // (normalized name, line)
+  std::vector<std::pair<std::string, std::size_t>> unknown_tags;         // all unknown standalone tags
+  std::vector<std::size_t> untagged;                                     // 0-based fence indices
+  std::optional<std::size_t> pending;                                    // index into tags
+
+  const auto drop_pending = [&] {
+    if (!pending) return;
+    const Tag& t = tags[*pending];
+    if (!t.step.empty()) tags_without_block[t.step].push_back(t.line + 1);
+    pending.reset();
+  };
+  const auto add_candidate = [&](const Tag& t, ExtractedBlock b, bool unclosed) {
+    b.step = t.step;
+    b.tag_line = t.line + 1;
+    if (t.written != "<" + t.step + ">") {
+      result.notes.push_back(fmt::format("line {}: tag {} read as <{}>", t.line + 1, t.written, t.step));
+    }
+    candidates[t.step].push_back({std::move(b), t.standalone, unclosed});
+  };
+
+  for (const Item& item : items) {
+    if (!item.is_fence) {
+      const Tag& t = tags[item.index];
+      if (!t.unknown.empty() && !t.closing) unknown_tags.emplace_back(t.unknown, t.line + 1);
+      if (t.closing) {
+        // XML style: <step> code </step> without a fence.
+        if (pending && tags[*pending].step == t.step && !t.step.empty()) {
+          const Tag& open = tags[*pending];
+          std::size_t begin = open.line + 1, end = t.line;
+          if (t.line == open.line) begin = end;  // same line: nothing between
+          if (begin < end && !is_blank(fence_text(lines, begin, end, 0))) {
+            ExtractedBlock b;
+            b.code = fence_text(lines, begin, end, 0);
+            b.code_line = begin + 1;
+            result.notes.push_back(fmt::format("step \"{}\" (line {}): no fence; read the text between <{}> and "
+                                               "</{}> as the block",
+                                               t.step, open.line + 1, t.step, t.step));
+            add_candidate(open, std::move(b), false);
+            pending.reset();
+            continue;
+          }
+        }
+        drop_pending();
+        continue;
+      }
+      drop_pending();
+      pending = item.index;
+      continue;
+    }
+    const Fence& f = fences[item.index];
+    ExtractedBlock b;
+    b.language = f.language;
+    b.code_line = f.body_begin + 1;
+    b.code = fence_text(lines, f.body_begin, f.body_end, f.indent);
+    if (pending) {
+      const Tag& t = tags[*pending];
+      if (t.step.empty()) {
+        unknown_with_block.emplace_back(t.unknown, t.line + 1);
+      } else {
+        add_candidate(t, std::move(b), !f.closed);
+      }
+      pending.reset();
+      continue;
+    }
+    // The tag written as the block's first line: ```python / <task_model> / code ... or "# <task_model>".
+    std::size_t first = f.body_begin;
+    while (first < f.body_end && is_blank(lines[first])) ++first;
+    if (first < f.body_end) {
+      std::string head = trim(lines[first]);
+      if (!head.empty() && head[0] == '#') head = trim(head.substr(head.find_first_not_of('#')));
+      static const std::regex kTagLine(R"(<\s*([A-Za-z][A-Za-z0-9_ \-]*?)\s*>)");
+      std::smatch m;
+      if (std::regex_match(head, m, kTagLine)) {
+        const std::string step = match_step(m.str(1));
+        if (!step.empty()) {
+          b.code = fence_text(lines, first + 1, f.body_end, f.indent);
+          b.code_line = first + 2;
+          Tag t;
+          t.line = first;
+          t.written = "<" + step + ">";
+          t.step = step;
+          t.standalone = true;
+          result.notes.push_back(
+              fmt::format("line {}: tag <{}> written inside the fenced block; read as its tag", first + 1, step));
+          add_candidate(t, std::move(b), !f.closed);
+          continue;
+        }
+      }
+    }
+    untagged.push_back(item.index);
+  }
+  drop_pending();
+
+  // A single untagged block answers the single expected step.
+  if (steps.size() == 1 && candidates.empty() && untagged.size() == 1 && unknown_with_block.empty()) {
+    const Fence& f = fences[untagged.front()];
+    Candidate c;
+    c.block.step = steps.front();
+    c.block.language = f.language;
+    c.block.code_line = f.body_begin + 1;
+    c.block.tag_line = f.open_line + 1;
+    c.block.code = fence_text(lines, f.body_begin, f.body_end, f.indent);
+    c.unclosed = !f.closed;
+    candidates[steps.front()].push_back(c);
+    result.notes.push_back(fmt::format("the block at line {} has no tag; read as <{}>", f.open_line + 1,
+                                       steps.front()));
+    untagged.clear();
+  }
+
+  // Choose one block per step: the last under a standalone tag, else the last.
+  static const std::set<std::string> kPythonNames = {"", "python", "py", "python3", "numpy", "ipython"};
+  for (auto& [step, list] : candidates) {
+    const Candidate* chosen = nullptr;
+    for (const Candidate& c : list) {
+      if (c.strong || !chosen || !chosen->strong) chosen = &c;
+    }
+    if (list.size() > 1) {
+      std::string where;
+      for (const Candidate& c : list) where += (where.empty() ? "" : ", ") + std::to_string(c.block.tag_line);
+      result.notes.push_back(fmt::format("step \"{}\" was given {} times (lines {}); used the block at line {}", step,
+                                         list.size(), where, chosen->block.tag_line));
+    }
+    if (chosen->unclosed) {
+      result.notes.push_back(fmt::format("the block of step \"{}\" (line {}) has no closing fence; read it to the end "
+                                         "of the answer",
+                                         step, chosen->block.tag_line));
+    }
+    if (!kPythonNames.count(chosen->block.language)) {
+      result.notes.push_back(fmt::format("the block of step \"{}\" is marked \"{}\"; read as design code", step,
+                                         chosen->block.language));
+    }
+    if (is_blank(chosen->block.code)) {
+      result.problems.push_back(fmt::format("step \"{}\": the block after the tag at line {} is empty", step,
+                                            chosen->block.tag_line));
+      continue;
+    }
+    result.blocks[step] = chosen->block;
+  }
+
+  // Complaints.
+  std::set<std::string> explained_unknown;
+  const std::string untagged_hint =
+      untagged.empty() ? ""
+                       : fmt::format("; the fenced block at line {} has no tag before it",
+                                     fences[untagged.front()].open_line + 1);
+  for (const std::string& step : steps) {
+    if (result.blocks.count(step) || candidates.count(step)) continue;
+    if (!require_all) continue;
+    if (const auto it = tags_without_block.find(step); it != tags_without_block.end()) {
+      result.problems.push_back(fmt::format("step \"{}\" has a tag but no fenced block after it (line {}){}", step,
+                                            it->second.back(), untagged_hint));
+      continue;
+    }
+    std::vector<std::string> near;
+    for (const auto& [name, line] : unknown_tags) {
+      if (nearest_step(name) == step && std::find(near.begin(), near.end(), name) == near.end()) {
+        near.push_back(name);
+        explained_unknown.insert(name);
+      }
+    }
+    if (!near.empty()) {
+      std::string found;
+      for (const std::string& n : near) found += (found.empty() ? "<" : ", <") + n + ">";
+      result.problems.push_back(
+          fmt::format("no block for step \"{}\": found tags {} (did you mean {}?)", step, found, step));
+      continue;
+    }
+    result.problems.push_back(fmt::format("no block for step \"{}\": expected a line <{}> followed by a fenced code "
+                                          "block (```python ... ```){}",
+                                          step, step, untagged_hint));
+  }
+  for (const auto& [name, line] : unknown_with_block) {
+    if (explained_unknown.count(name)) continue;
+    const std::string near = nearest_step(name);
+    result.problems.push_back(fmt::format("unexpected step <{}> (line {}): this answer should contain only {}{}", name,
+                                          line, list_tags(steps),
+                                          near.empty() ? "" : " (did you mean <" + near + ">?)"));
+  }
+  if (!require_all && result.blocks.empty() && result.problems.empty()) {
+    result.problems.push_back("the answer contains no block for any of the steps " + list_tags(steps) +
+                              ": write the step's tag on its own line, then a fenced code block" + untagged_hint);
+  }
+  return result;
+}
+
+}  // namespace mcv::synth

@@ -1,0 +1,11 @@
+# cpp-httplib from Debian is a compiled library whose class layout depends on the feature macros in its
+# pkg-config Cflags (OpenSSL, zlib, brotli): use them, never the bare header.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+mcverify_test(synth synth_test
+  test_servers.cc
+  llm_client_test.cc
+  replay_test.cc
+  extract_test.cc
+  prompt_test.cc)
+target_link_libraries(synth_test PRIVATE mcv_synth mcv_core PkgConfig::HTTPLIB Threads::Threads fmt::fmt)

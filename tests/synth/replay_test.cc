@@ -1,0 +1,150 @@
+#include "synth/replay.h"
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "synth/llm_client.h"
+#include "test_servers.h"
+#include "test_util.h"
+
+namespace mcv::synth {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::completion_body;
+using testing::expect_throw_containing;
+using testing::Reply;
+using testing::ScriptedServer;
+using testing::TempDir;
+
+const std::vector<Message> kFirst = {{"system", "You design controllers."}, {"user", "Strategy: balance the pole."}};
+
+std::vector<Message> second_turn() {
+  std::vector<Message> m = kFirst;
+  m.push_back({"assistant", "answer one"});
+  m.push_back({"user", "Reflection: line 3, column 7: unknown name `Ax`; expected one of A, B."});
+  return m;
+}
+
+// Records a two-exchange conversation (with one failed attempt in between) through the real client.
+void record(const std::string& path) {
+  ScriptedServer server({{200, completion_body("answer one"), {}, 0ms},
+                         {500, "oops", {}, 0ms},
+                         {200, completion_body("answer two"), {}, 0ms}});
+  TranscriptWriter transcript(path);
+  LlmConfig cfg;
+  cfg.base_url = server.base_url();
+  cfg.model = "recorded-model";
+  cfg.initial_backoff = 1ms;
+  LlmClient client(cfg, &transcript);
+  ASSERT_EQ(client.complete(kFirst), "answer one");
+  ASSERT_EQ(client.complete(second_turn()), "answer two");
+}
+
+TEST(Replay, ReproducesRecordedAnswersInOrder) {
+  TempDir dir;
+  record(dir.file("t.jsonl"));
+  ASSERT_EQ(read_transcript(dir.file("t.jsonl")).size(), 3u);  // the 500 attempt is recorded too
+  for (int run = 0; run < 2; ++run) {  // deterministic: every replay gives the same answers
+    ReplaySource replay(dir.file("t.jsonl"));
+    EXPECT_EQ(replay.size(), 2u);
+    EXPECT_EQ(replay.complete(kFirst), "answer one");
+    EXPECT_EQ(replay.complete(second_turn()), "answer two");
+    EXPECT_TRUE(replay.exhausted());
+    EXPECT_NE(replay.describe().find("recorded from llm model recorded-model"), std::string::npos);
+  }
+}
+
+TEST(Replay, DetectsChangedMessageWithOffsetAndExcerpts) {
+  TempDir dir;
+  record(dir.file("t.jsonl"));
+  ReplaySource replay(dir.file("t.jsonl"));
+  replay.complete(kFirst);
+  std::vector<Message> changed = second_turn();
+  changed[3].content = "Reflection: line 3, column 9: unknown name `Ax`; expected one of A, B.";
+  // "Reflection: line 3, column " is 27 characters; the difference is at offset 27.
+  const std::string msg = expect_throw_containing<ServiceError>(
+      [&] { replay.complete(changed); },
+      {"diverges at exchange 2", "transcript exchange 2", "message 3 (role user) differs at character 27",
+       "recorded \"...ion: line 3, column 7: unknown", "requested \"...ion: line 3, column 9: unknown"});
+  EXPECT_EQ(replay.consumed(), 1u);
+}
+
+TEST(Replay, DetectsExtraAndMissingMessagesAndRoles) {
+  TempDir dir;
+  record(dir.file("t.jsonl"));
+  {
+    ReplaySource replay(dir.file("t.jsonl"));
+    std::vector<Message> longer = kFirst;
+    longer.push_back({"user", "one more thing"});
+    expect_throw_containing<ServiceError>([&] { replay.complete(longer); },
+                                          {"exchange 1", "the request has 3 messages, the recording 2",
+                                           "first extra: message 2 (role user): \"one more thing\""});
+  }
+  {
+    ReplaySource replay(dir.file("t.jsonl"));
+    expect_throw_containing<ServiceError>([&] { replay.complete({kFirst[0]}); },
+                                          {"the request has 1 messages, the recording 2", "missing: message 1"});
+  }
+  {
+    ReplaySource replay(dir.file("t.jsonl"));
+    std::vector<Message> swapped = kFirst;
+    swapped[1].role = "assistant";
+    expect_throw_containing<ServiceError>([&] { replay.complete(swapped); },
+                                          {"message 1 has role \"assistant\" but the recording has \"user\""});
+  }
+}
+
+TEST(Replay, ExhaustedTranscriptIsADivergence) {
+  TempDir dir;
+  record(dir.file("t.jsonl"));
+  ReplaySource replay(dir.file("t.jsonl"));
+  replay.complete(kFirst);
+  replay.complete(second_turn());
+  expect_throw_containing<ServiceError>([&] { replay.complete(second_turn()); },
+                                        {"diverges at exchange 3", "only 2 recorded answers"});
+}
+
+TEST(Replay, RecordingSourceRoundTrips) {
+  // Replaying through RecordingSource writes a transcript that replays identically.
+  TempDir dir;
+  record(dir.file("a.jsonl"));
+  {
+    ReplaySource replay(dir.file("a.jsonl"));
+    TranscriptWriter writer(dir.file("b.jsonl"), TranscriptWriter::Mode::kTruncate);
+    RecordingSource recorder(replay, writer);
+    EXPECT_EQ(recorder.name(), "replay");
+    recorder.complete(kFirst);
+    recorder.complete(second_turn());
+    expect_throw_containing<ServiceError>([&] { recorder.complete(kFirst); }, {"diverges at exchange 3"});
+  }
+  const auto b = read_transcript(dir.file("b.jsonl"));
+  ASSERT_EQ(b.size(), 3u);
+  EXPECT_FALSE(b[2].ok);
+  EXPECT_NE(b[2].error.find("diverges"), std::string::npos);
+  ReplaySource again(dir.file("b.jsonl"));
+  EXPECT_EQ(again.complete(kFirst), "answer one");
+  EXPECT_EQ(again.complete(second_turn()), "answer two");
+}
+
+TEST(Replay, MalformedTranscriptsNameTheLine) {
+  TempDir dir;
+  write_file_atomic(dir.file("bad.jsonl"), "\n{\"exchange\": 1}\n");
+  expect_throw_containing<InputError>([&] { ReplaySource r(dir.file("bad.jsonl")); },
+                                      {"bad.jsonl: line 2", "missing field \"attempt\""});
+  write_file_atomic(dir.file("broken.jsonl"), "{not json\n");
+  expect_throw_containing<InputError>([&] { ReplaySource r(dir.file("broken.jsonl")); },
+                                      {"broken.jsonl: line 1", "malformed JSON"});
+  write_file_atomic(dir.file("empty.jsonl"), "");
+  expect_throw_containing<InputError>([&] { ReplaySource r(dir.file("empty.jsonl")); }, {"no answered exchange"});
+}
+
+TEST(Transcript, AppendContinuesExchangeNumbers) {
+  TempDir dir;
+  record(dir.file("t.jsonl"));
+  TranscriptWriter writer(dir.file("t.jsonl"));
+  EXPECT_EQ(writer.next_exchange(), 3u);
+}
+
+}  // namespace
+}  // namespace mcv::synth
