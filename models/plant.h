@@ -70,6 +70,11 @@ struct PlantOptions {
   bool joint_damping = true;        // apply URDF joint damping
   bool weld_end_effector = false;   // weld the end-effector frame to ground at the initial pose (force tests)
   double integrator_accuracy = 1e-8;  // Simbody RungeKuttaMerson accuracy between control ticks
+  // The error-controlled Simbody integrator advance() uses. RungeKuttaMerson (4th order, 5 realizations per
+  // step) is the reference; RungeKutta3 (3rd order, 3 per step) costs ~40% less per 1 ms tick at the same
+  // accuracy setting (benchmarks/RESULTS.md, "Plant").
+  enum class Integrator { kRungeKuttaMerson, kRungeKutta3 };
+  Integrator integrator = Integrator::kRungeKuttaMerson;
 };
 
 // Everything a designer may read, by the names of ARCHITECTURE.md.
@@ -108,6 +113,8 @@ class Plant {
   int joint_index(const std::string& name) const;  // throws mcv::InputError naming the valid joints
   std::vector<std::string> body_names() const;
   Eigen::VectorXd effort_limits() const;  // n_arm
+  // Name of the end-effector frame: "end_effector_link" (Gen3), "panda_link8" (the Panda's flange).
+  std::string ee_frame_name() const;
 
   // State.
   double time() const;
@@ -116,6 +123,11 @@ class Plant {
   Eigen::VectorXd qdot() const;
   void set_q(const Eigen::VectorXd& q);        // nq; throws on size mismatch
   void set_qdot(const Eigen::VectorXd& qdot);  // nq
+  // The arm torques (n_arm) held in the state: those of the last advance(), zero initially. They determine
+  // what weld_reaction() and measurements().ee_wrench read; set_applied_torques sets them without integrating
+  // (e.g. to read a force sensor statically). Throws mcv::InputError on a size mismatch or a non-finite entry.
+  Eigen::VectorXd applied_torques() const;
+  void set_applied_torques(const Eigen::VectorXd& tau);
 
   // Dynamics at the current state. Torques tau are n_arm (object joints are unactuated).
   // M(q) qddot + bias(q, qdot) = [tau; 0] - damping(qdot) (+ weld constraint forces when welded).
@@ -138,11 +150,16 @@ class Plant {
   double potential_energy() const;
 
   // Integrates from time() to t_end holding the torques tau constant (zero-order hold), with Simbody's
-  // RungeKuttaMerson at options.integrator_accuracy. Throws mcv::NumericalError if the integrator fails.
+  // RungeKuttaMerson (or options.integrator) at options.integrator_accuracy, ending exactly at t_end. Throws mcv::NumericalError if the integrator fails.
+  // The integrator (and its step-size history) carries over between calls; any set_q/set_qdot/set_time
+  // restarts it. Torques are applied as given: saturation at effort_limits() is the controller's job.
+  // Throws mcv::InputError for a wrong size of tau, a non-finite entry or t_end < time().
   void advance(const Eigen::VectorXd& tau, double t_end);
 
   // With weld_end_effector: the wrench [torque; force] (world frame, about the EE origin) that the arm applies
   // to the weld, i.e. what a force sensor between EE and environment reads. Zero without a weld.
+  // The weld holds the end-effector frame at its pose in the home configuration; it is evaluated at the
+  // current state with applied_torques(). measurements().ee_wrench is its negative.
   Vector6d weld_reaction() const;
 
  private:

@@ -1,0 +1,591 @@
+// The Plant on Simbody (see plant.h). Compiled with -UNDEBUG and C++17 (PITFALLS.md); SimTK names are qualified.
+//
+// Layout of the Simbody system: one mobilized body per movable URDF joint (Pin about the joint axis, Slider
+// along it; the mobilizer frames are rotated so that Simbody's z (Pin) or x (Slider) axis is the URDF axis), links
+// on fixed joints merged into their body as fixed frames, then the cart (Weld to the end-effector body) and the
+// pole (Pin "PolePin" on the cart); static boxes are frames on Ground. Torques enter through one
+// Force::DiscreteForces (its values live in the State, so the system itself stays immutable), URDF damping
+// through Force::MobilityLinearDamper, gravity through Force::Gravity.
+
+#include "models/plant.h"
+
+#include <Simbody.h>
+
+#include <cstdlib>
+#include <set>
+
+#include "core/error.h"
+#include "models/spatial.h"
+#include "models/urdf_loader.h"
+
+namespace mcv::models {
+
+namespace {
+
+constexpr double kGravity = 9.81;  // m/s^2, along -z (PlantOptions::gravity)
+
+struct ArmFacts {
+  const char* name;
+  const char* ee_link;
+};
+
+ArmFacts arm_facts(ArmType arm) {
+  switch (arm) {
+    case ArmType::kKinovaGen3: return {"kinova_gen3", "end_effector_link"};
+    case ArmType::kFrankaPanda: return {"franka_panda", "panda_link8"};
+  }
+  throw InputError("unknown arm type");
+}
+
+SimTK::Vec3 to_simtk(const Eigen::Vector3d& v) { return SimTK::Vec3(v[0], v[1], v[2]); }
+Eigen::Vector3d to_eigen(const SimTK::Vec3& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
+
+SimTK::Rotation to_simtk(const Eigen::Matrix3d& R) {
+  SimTK::Mat33 m;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) m(i, j) = R(i, j);
+  return SimTK::Rotation(m, true);  // orthonormal by construction (Eigen rotations)
+}
+
+SimTK::Transform to_simtk(const Eigen::Isometry3d& X) {
+  return SimTK::Transform(to_simtk(Eigen::Matrix3d(X.linear())), to_simtk(Eigen::Vector3d(X.translation())));
+}
+
+Eigen::Isometry3d to_eigen(const SimTK::Transform& X) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  const SimTK::Mat33& R = X.R().asMat33();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out.linear()(i, j) = R(i, j);
+  out.translation() = to_eigen(X.p());
+  return out;
+}
+
+// Rigid-body mass properties about the body origin from URDF-style data (inertia about the COM).
+SimTK::MassProperties mass_properties(double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& I) {
+  const SimTK::Inertia central(SimTK::Vec3(I(0, 0), I(1, 1), I(2, 2)), SimTK::Vec3(I(0, 1), I(0, 2), I(1, 2)));
+  return SimTK::MassProperties(mass, to_simtk(com), central.shiftFromMassCenter(-to_simtk(com), mass));
+}
+
+Eigen::VectorXd to_eigen(const SimTK::Vector& v) {
+  Eigen::VectorXd out(v.size());
+  for (int i = 0; i < v.size(); ++i) out[i] = v[i];
+  return out;
+}
+
+Eigen::MatrixXd to_eigen(const SimTK::Matrix& m) {
+  Eigen::MatrixXd out(m.nrow(), m.ncol());
+  for (int i = 0; i < m.nrow(); ++i)
+    for (int j = 0; j < m.ncol(); ++j) out(i, j) = m(i, j);
+  return out;
+}
+
+Vector6d spatial_to_eigen(const SimTK::Vec3& angular, const SimTK::Vec3& linear) {
+  Vector6d out;
+  out << angular[0], angular[1], angular[2], linear[0], linear[1], linear[2];
+  return out;
+}
+
+void require_finite(const Eigen::VectorXd& v, const std::string& what) {
+  require(v.allFinite(), what + ": every entry must be finite");
+}
+
+std::string join_names(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+}  // namespace
+
+ArmType arm_type_from_name(const std::string& name) {
+  for (ArmType arm : {ArmType::kKinovaGen3, ArmType::kFrankaPanda}) {
+    if (name == arm_facts(arm).name) return arm;
+  }
+  throw InputError("unknown robot \"" + name + "\": expected one of kinova_gen3, franka_panda");
+}
+
+const char* to_string(ArmType arm) { return arm_facts(arm).name; }
+
+std::string urdf_path(ArmType arm) {
+  const std::string file = std::string(arm_facts(arm).name) + ".urdf";
+  if (const char* dir = std::getenv("MCVERIFY_DATA_DIR"); dir != nullptr && *dir != '\0') {
+    return std::string(dir) + "/robots/" + file;
+  }
+  return std::string(MCVERIFY_SOURCE_DIR) + "/models/robots/" + file;
+}
+
+Eigen::VectorXd home_configuration(ArmType arm) {
+  Eigen::VectorXd q(7);
+  switch (arm) {
+    case ArmType::kKinovaGen3: q << 0.0, 0.26179939, 3.14159265, -2.26918531, 0.0, 0.9599, 1.57079633; break;
+    case ArmType::kFrankaPanda: q << 0.0, -M_PI / 4, 0.0, -3 * M_PI / 4, 0.0, M_PI / 2, M_PI / 4; break;
+  }
+  return q;
+}
+
+// A named frame fixed on a mobilized body: every URDF link, Cart, Pole and every box.
+struct NamedFrame {
+  std::string name;
+  SimTK::MobilizedBodyIndex body;
+  SimTK::Transform X_BF;
+};
+
+struct Plant::Impl {
+  explicit Impl(const PlantSpec& s);
+
+  // The state queries read: the integrator's while it is in step with the plant, else the plant's own.
+  const SimTK::State& current() const { return integrator_live ? integrator->getState() : state; }
+  const SimTK::State& realized(SimTK::Stage stage) const {
+    const SimTK::State& s = current();
+    system.realize(s, stage);
+    return s;
+  }
+  // The state to modify from outside: takes it back from the integrator, which must then start afresh.
+  SimTK::State& modifiable() {
+    if (integrator_live) {
+      state = integrator->getState();
+      integrator_live = false;
+    }
+    return state;
+  }
+  const NamedFrame& frame(const std::string& name) const;
+  Eigen::Isometry3d frame_pose(const NamedFrame& f) const;
+  Vector6d frame_velocity(const NamedFrame& f) const;
+  Eigen::MatrixXd frame_jacobian(const NamedFrame& f) const;
+  const SimTK::Vector_<SimTK::SpatialVec>& gravity_body_forces(const SimTK::State& s) const {
+    return has_gravity ? gravity.getBodyForces(s) : zero_body_forces;
+  }
+  Vector6d weld_reaction() const;
+  void set_torques(SimTK::State& s, const Eigen::VectorXd& tau);
+
+  PlantSpec spec;
+  RobotDescription robot;
+  std::vector<JointInfo> joints;
+  int n_arm = 0;
+  int nq = 0;
+
+  SimTK::MultibodySystem system;
+  SimTK::SimbodyMatterSubsystem matter;
+  SimTK::GeneralForceSubsystem forces;
+  SimTK::Force::DiscreteForces torques;
+  SimTK::Force::Gravity gravity;
+  bool has_gravity = false;
+  SimTK::Constraint::Weld weld;
+  bool welded = false;
+  SimTK::MobilizedBodyIndex ee_body;
+  SimTK::Vector_<SimTK::SpatialVec> zero_body_forces;
+
+  std::vector<SimTK::MobilizedBodyIndex> coordinate_body;  // nq: the body each coordinate moves
+  Eigen::VectorXd damping;                                  // nq: viscous coefficients in effect
+  std::vector<NamedFrame> frames;
+  std::map<std::string, int> frame_by_name;
+  int ee_frame = -1;
+
+  SimTK::State state;
+  std::unique_ptr<SimTK::Integrator> integrator;
+  bool integrator_live = false;
+  Eigen::VectorXd applied_torques;  // n_arm, held since the last advance()/set_applied_torques()
+  SimTK::Vector mobility_scratch;   // nq
+};
+
+Plant::Impl::Impl(const PlantSpec& s)
+    : spec(s), matter(system), forces(system), torques(forces, matter) {
+  const ArmFacts facts = arm_facts(spec.arm);
+  robot = load_urdf(urdf_path(spec.arm));
+  n_arm = static_cast<int>(robot.bodies.size());
+  const Eigen::VectorXd q_home = home_configuration(spec.arm);
+  require(q_home.size() == n_arm, urdf_path(spec.arm) + ": expected " + std::to_string(q_home.size()) +
+                                      " movable joints, found " + std::to_string(n_arm));
+
+  auto add_frame = [this](const std::string& name, SimTK::MobilizedBodyIndex body, const SimTK::Transform& X) {
+    require(frame_by_name.count(name) == 0, "scene: body name \"" + name + "\" is used twice");
+    frame_by_name[name] = static_cast<int>(frames.size());
+    frames.push_back(NamedFrame{name, body, X});
+  };
+
+  // Arm bodies, in q order.
+  std::vector<SimTK::MobilizedBodyIndex> body_index;
+  for (const TreeBody& b : robot.bodies) {
+    SimTK::MobilizedBody& parent =
+        b.parent < 0 ? matter.updGround() : matter.updMobilizedBody(body_index[b.parent]);
+    const SimTK::Body::Rigid body(mass_properties(b.mass, b.com, b.inertia_com));
+    const SimTK::UnitVec3 axis(to_simtk(b.axis));
+    if (b.type == JointType::kPrismatic) {
+      const SimTK::Rotation R_JM(axis, SimTK::XAxis);  // Slider translates along x
+      SimTK::MobilizedBody::Slider m(parent, to_simtk(b.X_parent_joint) * SimTK::Transform(R_JM), body,
+                                     SimTK::Transform(R_JM));
+      body_index.push_back(m.getMobilizedBodyIndex());
+    } else {
+      const SimTK::Rotation R_JM(axis, SimTK::ZAxis);  // Pin rotates about z
+      SimTK::MobilizedBody::Pin m(parent, to_simtk(b.X_parent_joint) * SimTK::Transform(R_JM), body,
+                                  SimTK::Transform(R_JM));
+      body_index.push_back(m.getMobilizedBodyIndex());
+    }
+    JointInfo j;
+    j.name = b.joint;
+    j.type = to_string(b.type);
+    j.index = static_cast<int>(joints.size());
+    j.actuated = true;
+    j.lower = b.lower;
+    j.upper = b.upper;
+    j.velocity_limit = b.velocity_limit;
+    j.effort_limit = b.effort_limit;
+    j.damping = b.damping;
+    joints.push_back(j);
+  }
+  coordinate_body = body_index;
+  for (const LinkFrame& l : robot.links) {
+    add_frame(l.link, l.body < 0 ? SimTK::GroundIndex : body_index[l.body], to_simtk(l.X_body_link));
+  }
+  const int ee_link = robot.find_link(facts.ee_link);
+  require(ee_link >= 0, urdf_path(spec.arm) + ": no end-effector link \"" + facts.ee_link + "\"");
+  ee_frame = frame_by_name.at(facts.ee_link);
+  ee_body = frames[ee_frame].body;
+  const Eigen::Isometry3d X_G_ee_home = robot.link_pose(facts.ee_link, q_home);
+
+  // Scene: the balance cart-pole.
+  if (spec.scene.has_cart_pole) {
+    const CartPoleSpec& cp = spec.scene.cart_pole;
+    require(std::isfinite(cp.cart_mass) && cp.cart_mass > 0.0, "scene cart_pole: cart_mass must be > 0 kg");
+    require(std::isfinite(cp.pole_mass) && cp.pole_mass > 0.0, "scene cart_pole: pole_mass must be > 0 kg");
+    require(std::isfinite(cp.pole_length) && cp.pole_length > 0.0, "scene cart_pole: pole_length must be > 0 m");
+    require(std::isfinite(cp.pin_damping) && cp.pin_damping >= 0.0, "scene cart_pole: pin_damping must be >= 0");
+    // The cart: a point mass at the end-effector origin, welded to the end-effector frame.
+    SimTK::MobilizedBody::Weld cart(matter.updMobilizedBody(ee_body), frames[ee_frame].X_BF,
+                                    SimTK::Body::Rigid(SimTK::MassProperties(cp.cart_mass, SimTK::Vec3(0),
+                                                                             SimTK::Inertia(0))),
+                                    SimTK::Transform());
+    add_frame("Cart", cart.getMobilizedBodyIndex(), SimTK::Transform());
+    // PolePin frame F on the cart: z along world x, y along world z at the home pose (x = world y completes
+    // it). The pole lies along the Pole frame's +y axis, so PolePin = 0 is upright and a positive angle (right
+    // handed about world +x) tilts the tip towards world -y.
+    Eigen::Matrix3d R_G_F;
+    R_G_F.col(0) = Eigen::Vector3d::UnitY();
+    R_G_F.col(1) = Eigen::Vector3d::UnitZ();
+    R_G_F.col(2) = Eigen::Vector3d::UnitX();
+    const Eigen::Matrix3d R_ee_F = X_G_ee_home.linear().transpose() * R_G_F;
+    const Eigen::Vector3d com(0.0, cp.uniform_pole ? cp.pole_length / 2 : cp.pole_length, 0.0);
+    Eigen::Matrix3d I_com = Eigen::Matrix3d::Zero();
+    if (cp.uniform_pole) {
+      const double I = cp.pole_mass * cp.pole_length * cp.pole_length / 12.0;  // thin rod about its centre
+      I_com.diagonal() << I, 0.0, I;
+    }
+    SimTK::MobilizedBody::Pin pole(cart, SimTK::Transform(to_simtk(R_ee_F)),
+                                   SimTK::Body::Rigid(mass_properties(cp.pole_mass, com, I_com)),
+                                   SimTK::Transform());
+    add_frame("Pole", pole.getMobilizedBodyIndex(), SimTK::Transform());
+    coordinate_body.push_back(pole.getMobilizedBodyIndex());
+    JointInfo j;
+    j.name = "PolePin";
+    j.type = "continuous";
+    j.index = static_cast<int>(joints.size());
+    j.actuated = false;
+    j.effort_limit = 0.0;
+    j.damping = cp.pin_damping;
+    joints.push_back(j);
+  }
+
+  // Scene: static boxes, frames on the ground at their centres (world-aligned).
+  for (const BoxSpec& box : spec.scene.boxes) {
+    require(!box.name.empty(), "scene boxes: every box needs a name");
+    require(box.center.allFinite(), "scene box \"" + box.name + "\": center must be finite");
+    require(box.size.allFinite() && (box.size.array() > 0.0).all(),
+            "scene box \"" + box.name + "\": size must be three positive extents (m)");
+    add_frame(box.name, SimTK::GroundIndex, SimTK::Transform(to_simtk(Eigen::Vector3d(box.center))));
+  }
+
+  nq = static_cast<int>(joints.size());
+  damping = Eigen::VectorXd::Zero(nq);
+  for (int i = 0; i < nq; ++i) {
+    const bool on = joints[i].actuated ? spec.options.joint_damping : true;
+    if (on && joints[i].damping > 0.0) {
+      damping[i] = joints[i].damping;
+      SimTK::Force::MobilityLinearDamper(forces, matter.updMobilizedBody(coordinate_body[i]), SimTK::MobilizerUIndex(0),
+                                         damping[i]);
+    }
+  }
+  if (spec.options.gravity) {
+    gravity = SimTK::Force::Gravity(forces, matter, SimTK::UnitVec3(0, 0, -1), kGravity);
+    has_gravity = true;
+  }
+  if (spec.options.weld_end_effector) {
+    weld = SimTK::Constraint::Weld(matter.updGround(), to_simtk(X_G_ee_home), matter.updMobilizedBody(ee_body),
+                                   frames[ee_frame].X_BF);
+    welded = true;
+  }
+  require(std::isfinite(spec.options.integrator_accuracy) && spec.options.integrator_accuracy > 0.0 &&
+              spec.options.integrator_accuracy < 1.0,
+          "plant options: integrator_accuracy must be in (0, 1)");
+
+  state = system.realizeTopology();
+  system.realizeModel(state);
+  zero_body_forces.resize(matter.getNumBodies());
+  zero_body_forces.setToZero();
+  mobility_scratch.resize(nq);
+  for (int i = 0; i < nq; ++i) {
+    const SimTK::MobilizedBody& m = matter.getMobilizedBody(coordinate_body[i]);
+    if (int(m.getFirstQIndex(state)) != i || int(m.getFirstUIndex(state)) != i) {
+      throw std::logic_error("Plant: Simbody coordinate order differs from the joint order");
+    }
+  }
+  require(state.getNQ() == nq && state.getNU() == nq, "Plant: unexpected number of Simbody coordinates");
+  for (int i = 0; i < n_arm; ++i) state.updQ()[i] = q_home[i];
+  applied_torques = Eigen::VectorXd::Zero(n_arm);
+  set_torques(state, applied_torques);
+
+  if (spec.options.integrator == PlantOptions::Integrator::kRungeKutta3) {
+    integrator = std::make_unique<SimTK::RungeKutta3Integrator>(system);
+  } else {
+    integrator = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
+  }
+  integrator->setAccuracy(spec.options.integrator_accuracy);
+  integrator->setAllowInterpolation(false);  // stop exactly at every tick: zero-order hold needs it
+}
+
+void Plant::Impl::set_torques(SimTK::State& s, const Eigen::VectorXd& tau) {
+  for (int i = 0; i < nq; ++i) mobility_scratch[i] = i < n_arm ? tau[i] : 0.0;
+  torques.setAllMobilityForces(s, mobility_scratch);
+}
+
+const NamedFrame& Plant::Impl::frame(const std::string& name) const {
+  const auto it = frame_by_name.find(name);
+  if (it == frame_by_name.end()) {
+    std::vector<std::string> names;
+    for (const auto& f : frames) names.push_back(f.name);
+    throw InputError("unknown body \"" + name + "\": expected one of " + join_names(names));
+  }
+  return frames[it->second];
+}
+
+Eigen::Isometry3d Plant::Impl::frame_pose(const NamedFrame& f) const {
+  const SimTK::State& s = realized(SimTK::Stage::Position);
+  return to_eigen(matter.getMobilizedBody(f.body).getBodyTransform(s) * f.X_BF);
+}
+
+Vector6d Plant::Impl::frame_velocity(const NamedFrame& f) const {
+  const SimTK::State& s = realized(SimTK::Stage::Velocity);
+  const SimTK::MobilizedBody& m = matter.getMobilizedBody(f.body);
+  return spatial_to_eigen(m.getBodyAngularVelocity(s), m.findStationVelocityInGround(s, f.X_BF.p()));
+}
+
+Eigen::MatrixXd Plant::Impl::frame_jacobian(const NamedFrame& f) const {
+  if (f.body == SimTK::GroundIndex) return Eigen::MatrixXd::Zero(6, nq);
+  const SimTK::State& s = realized(SimTK::Stage::Position);
+  SimTK::Matrix J;
+  matter.calcFrameJacobian(s, f.body, f.X_BF.p(), J);
+  return to_eigen(J);
+}
+
+Vector6d Plant::Impl::weld_reaction() const {
+  if (!welded) return Vector6d::Zero();
+  const SimTK::State& s = realized(SimTK::Stage::Acceleration);
+  SimTK::Vector_<SimTK::SpatialVec> body_forces;
+  SimTK::Vector mobility_forces;
+  weld.getConstraintForcesAsVectors(s, body_forces, mobility_forces);
+  for (int c = 0; c < weld.getNumConstrainedBodies(); ++c) {
+    const SimTK::MobilizedBody& m = weld.getMobilizedBodyFromConstrainedBody(SimTK::ConstrainedBodyIndex(c));
+    if (m.getMobilizedBodyIndex() != ee_body) continue;
+    // Constraint forces carry the opposite sign of applied ones: body_forces[c] is minus what the weld applies
+    // to the arm, i.e. what the arm applies to the weld, at the body origin in Ground. Shift it to the EE origin.
+    const SimTK::Vec3 torque_Bo = body_forces[c][0];
+    const SimTK::Vec3 force = body_forces[c][1];
+    const SimTK::Vec3 p_Bo = m.getBodyOriginLocation(s);
+    const SimTK::Vec3 p_ee = m.findStationLocationInGround(s, frames[ee_frame].X_BF.p());
+    return spatial_to_eigen(torque_Bo + SimTK::cross(p_Bo - p_ee, force), force);
+  }
+  throw std::logic_error("Plant: weld constraint does not act on the end-effector body");
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+
+Plant::Plant(const PlantSpec& spec) : impl_(std::make_unique<Impl>(spec)) {}
+Plant::~Plant() = default;
+
+std::unique_ptr<Plant> Plant::clone() const {
+  auto copy = std::make_unique<Plant>(impl_->spec);
+  SimTK::State& s = copy->impl_->state;
+  const SimTK::State& mine = impl_->current();
+  s.setTime(mine.getTime());
+  s.updQ() = mine.getQ();
+  s.updU() = mine.getU();
+  copy->impl_->applied_torques = impl_->applied_torques;
+  copy->impl_->set_torques(s, impl_->applied_torques);
+  return copy;
+}
+
+const PlantSpec& Plant::spec() const { return impl_->spec; }
+int Plant::nq() const { return impl_->nq; }
+int Plant::n_arm() const { return impl_->n_arm; }
+const std::vector<JointInfo>& Plant::joints() const { return impl_->joints; }
+
+int Plant::joint_index(const std::string& name) const {
+  std::vector<std::string> names;
+  for (const JointInfo& j : impl_->joints) {
+    if (j.name == name) return j.index;
+    names.push_back(j.name);
+  }
+  throw InputError("unknown joint \"" + name + "\": expected one of " + join_names(names));
+}
+
+std::vector<std::string> Plant::body_names() const {
+  std::vector<std::string> names;
+  for (const NamedFrame& f : impl_->frames) names.push_back(f.name);
+  return names;
+}
+
+Eigen::VectorXd Plant::effort_limits() const {
+  Eigen::VectorXd e(impl_->n_arm);
+  for (int i = 0; i < impl_->n_arm; ++i) e[i] = impl_->joints[i].effort_limit;
+  return e;
+}
+
+std::string Plant::ee_frame_name() const { return impl_->frames[impl_->ee_frame].name; }
+
+double Plant::time() const { return impl_->current().getTime(); }
+
+void Plant::set_time(double t) {
+  require(std::isfinite(t), "Plant::set_time: t must be finite");
+  impl_->modifiable().setTime(t);
+}
+
+Eigen::VectorXd Plant::q() const { return to_eigen(impl_->current().getQ()); }
+Eigen::VectorXd Plant::qdot() const { return to_eigen(impl_->current().getU()); }
+
+void Plant::set_q(const Eigen::VectorXd& q) {
+  require(q.size() == impl_->nq, "Plant::set_q: expected " + std::to_string(impl_->nq) + " positions, got " +
+                                     std::to_string(q.size()));
+  require_finite(q, "Plant::set_q");
+  SimTK::State& s = impl_->modifiable();
+  for (int i = 0; i < impl_->nq; ++i) s.updQ()[i] = q[i];
+}
+
+void Plant::set_qdot(const Eigen::VectorXd& qdot) {
+  require(qdot.size() == impl_->nq, "Plant::set_qdot: expected " + std::to_string(impl_->nq) +
+                                        " velocities, got " + std::to_string(qdot.size()));
+  require_finite(qdot, "Plant::set_qdot");
+  SimTK::State& s = impl_->modifiable();
+  for (int i = 0; i < impl_->nq; ++i) s.updU()[i] = qdot[i];
+}
+
+Eigen::VectorXd Plant::applied_torques() const { return impl_->applied_torques; }
+
+void Plant::set_applied_torques(const Eigen::VectorXd& tau) {
+  require(tau.size() == impl_->n_arm, "Plant::set_applied_torques: expected " + std::to_string(impl_->n_arm) +
+                                          " torques, got " + std::to_string(tau.size()));
+  require_finite(tau, "Plant::set_applied_torques");
+  impl_->applied_torques = tau;
+  impl_->set_torques(impl_->integrator_live ? impl_->integrator->updAdvancedState() : impl_->state, tau);
+}
+
+Eigen::MatrixXd Plant::mass_matrix() const {
+  const SimTK::State& s = impl_->realized(SimTK::Stage::Position);
+  SimTK::Matrix M;
+  impl_->matter.calcM(s, M);
+  return to_eigen(M);
+}
+
+Eigen::VectorXd Plant::bias_forces() const {
+  const SimTK::State& s = impl_->realized(SimTK::Stage::Velocity);
+  SimTK::Vector residual;
+  // M * 0 + C(q, u) - J^T F_gravity: the generalized force that gives zero acceleration, minus any actuation.
+  impl_->matter.calcResidualForceIgnoringConstraints(s, SimTK::Vector(), impl_->gravity_body_forces(s),
+                                                     SimTK::Vector(), residual);
+  return to_eigen(residual);
+}
+
+Eigen::VectorXd Plant::gravity_forces() const {
+  if (!impl_->has_gravity) return Eigen::VectorXd::Zero(impl_->nq);
+  const SimTK::State& s = impl_->realized(SimTK::Stage::Position);
+  SimTK::Vector f;
+  impl_->matter.multiplyBySystemJacobianTranspose(s, impl_->gravity.getBodyForces(s), f);
+  return -to_eigen(f);
+}
+
+Eigen::VectorXd Plant::forward_dynamics(const Eigen::VectorXd& tau) const {
+  require(tau.size() == impl_->n_arm, "Plant::forward_dynamics: expected " + std::to_string(impl_->n_arm) +
+                                          " torques, got " + std::to_string(tau.size()));
+  require_finite(tau, "Plant::forward_dynamics");
+  const SimTK::State& s = impl_->realized(SimTK::Stage::Dynamics);
+  SimTK::Vector f(impl_->nq);
+  const SimTK::Vector& u = s.getU();
+  for (int i = 0; i < impl_->nq; ++i) f[i] = (i < impl_->n_arm ? tau[i] : 0.0) - impl_->damping[i] * u[i];
+  SimTK::Vector udot;
+  SimTK::Vector_<SimTK::SpatialVec> A_GB;
+  impl_->matter.calcAcceleration(s, f, impl_->gravity_body_forces(s), udot, A_GB);
+  return to_eigen(udot);
+}
+
+Vector6d Plant::ee_pose() const { return pose_from_transform(impl_->frame_pose(impl_->frames[impl_->ee_frame])); }
+Vector6d Plant::ee_twist() const { return impl_->frame_velocity(impl_->frames[impl_->ee_frame]); }
+Eigen::MatrixXd Plant::ee_jacobian() const { return impl_->frame_jacobian(impl_->frames[impl_->ee_frame]); }
+Vector6d Plant::body_pose(const std::string& body) const {
+  return pose_from_transform(impl_->frame_pose(impl_->frame(body)));
+}
+Vector6d Plant::body_velocity(const std::string& body) const { return impl_->frame_velocity(impl_->frame(body)); }
+Eigen::MatrixXd Plant::body_jacobian(const std::string& body) const {
+  return impl_->frame_jacobian(impl_->frame(body));
+}
+
+Measurements Plant::measurements() const {
+  Measurements m;
+  const SimTK::State& s = impl_->realized(SimTK::Stage::Velocity);
+  m.time = s.getTime();
+  const Eigen::VectorXd q = to_eigen(s.getQ());
+  const Eigen::VectorXd u = to_eigen(s.getU());
+  m.arm_position = q.head(impl_->n_arm);
+  m.arm_velocity = u.head(impl_->n_arm);
+  for (const JointInfo& j : impl_->joints) {
+    m.joint_states[j.name] = Measurements::JointState{q.segment(j.index, 1), u.segment(j.index, 1)};
+  }
+  for (const NamedFrame& f : impl_->frames) {
+    m.body_poses[f.name] = pose_from_transform(impl_->frame_pose(f));
+    m.body_velocities[f.name] = impl_->frame_velocity(f);
+  }
+  m.ee_pose = m.body_poses.at(impl_->frames[impl_->ee_frame].name);
+  m.ee_twist = m.body_velocities.at(impl_->frames[impl_->ee_frame].name);
+  m.ee_wrench = -impl_->weld_reaction();
+  return m;
+}
+
+double Plant::kinetic_energy() const {
+  return impl_->system.calcKineticEnergy(impl_->realized(SimTK::Stage::Velocity));
+}
+
+double Plant::potential_energy() const {
+  return impl_->system.calcPotentialEnergy(impl_->realized(SimTK::Stage::Dynamics));
+}
+
+void Plant::advance(const Eigen::VectorXd& tau, double t_end) {
+  Impl& p = *impl_;
+  require(tau.size() == p.n_arm, "Plant::advance: expected " + std::to_string(p.n_arm) + " torques, got " +
+                                     std::to_string(tau.size()));
+  require_finite(tau, "Plant::advance");
+  require(std::isfinite(t_end) && t_end >= time(),
+          "Plant::advance: t_end (" + std::to_string(t_end) + ") must be finite and not before time() (" +
+              std::to_string(time()) + ")");
+  p.applied_torques = tau;
+  try {
+    if (!p.integrator_live) {
+      p.set_torques(p.state, tau);
+      p.integrator->initialize(p.state);
+      p.integrator_live = true;
+    } else {
+      // Changing a discrete variable invalidates the Dynamics stage; the next step re-realizes from there.
+      p.set_torques(p.integrator->updAdvancedState(), tau);
+    }
+    // The first stepTo after initialize() returns at the start of the interval without advancing (PITFALLS.md).
+    for (int calls = 0; p.integrator->getTime() < t_end; ++calls) {
+      if (calls > 1000000) throw NumericalError("Plant::advance: integrator made no progress");
+      p.integrator->stepTo(t_end);
+    }
+  } catch (const SimTK::Exception::Base& e) {
+    p.state = p.integrator->getState();
+    p.integrator_live = false;
+    throw NumericalError(std::string("Plant::advance: Simbody integrator failed at t = ") +
+                         std::to_string(p.state.getTime()) + ": " + e.what());
+  }
+}
+
+Vector6d Plant::weld_reaction() const { return impl_->weld_reaction(); }
+
+}  // namespace mcv::models
