@@ -5,9 +5,11 @@
 // DARE: A'XA - X - (A'XB + S)(R + B'XB)^{-1}(B'XA + S') + Q = 0,  K = (R + B'XB)^{-1}(B'XA + S')
 // Sizes: A n x n, B n x m, Q n x n symmetric, R m x m symmetric, S n x m (zero when absent).
 // X is the stabilizing solution: A - BK Hurwitz (CARE) or Schur (DARE).
-// Method: deflating subspace of the (extended) Hamiltonian / symplectic pencil by ordered QZ (LAPACK dgges with
-// a selector, van Dooren's extended pencil so that R is never inverted in the DARE and may be singular), with
-// scaling, then Newton refinement (Kleinman for CARE, Hewer for DARE) kept only while it lowers the residual.
+// Method: deflating subspace of the (extended) Hamiltonian / symplectic pencil by ordered QZ (LAPACK dgges /
+// dgges3 with a selector, van Dooren's extended pencil so that R is never inverted in the DARE and may be
+// singular; for the CARE with a well-conditioned R, rcond(R) >= 1e-6, Laub's ordered real Schur form of the
+// Hamiltonian matrix, dgees with a selector), with symplectic scaling, then Newton refinement (Kleinman for CARE,
+// Hewer for DARE) kept only while it lowers the residual.
 // Residuals are recomputed from X independently of the solve.
 
 #include <Eigen/Dense>

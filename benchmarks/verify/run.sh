@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Certification throughput: 4-state nonlinear closed loop (LQR cart-pole), T = 10 s, CVODE ensemble with 1 and
+# 2 threads against fixed-step RK4 at the same endpoint accuracy. Usage: benchmarks/verify/run.sh [BUILD_DIR]
+set -euo pipefail
+BUILD=${1:-build}
+cd "$(dirname "$0")/../.."
+cmake --build "$BUILD" --target bench_verify_throughput -j2 >/dev/null
+"$BUILD/bin/bench_verify_throughput" "${@:2}"

@@ -1,0 +1,213 @@
+#include "verify/invariance_spec.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.h"
+#include "core/io.h"
+
+namespace mcv::verify {
+namespace {
+
+const std::string kData = "tests/verify/data/";
+
+Json load(const std::string& name) { return read_json_file(kData + name); }
+
+// Expects parse_invariance_spec(j) to throw InputError whose message contains every fragment.
+void expect_rejected(const Json& j, std::initializer_list<const char*> fragments) {
+  try {
+    parse_invariance_spec(j, "spec.json");
+    ADD_FAILURE() << "accepted: " << j.dump();
+  } catch (const InputError& e) {
+    for (const char* f : fragments) EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << e.what();
+  }
+}
+
+TEST(InvarianceSpec, ParsesTheExampleAndBuildsTheLoop) {
+  const InvarianceSpec s = parse_invariance_spec(load("di_filter.spec.json"), "di_filter.spec.json");
+  EXPECT_EQ(s.states, (std::vector<std::string>{"p", "v"}));
+  EXPECT_EQ(s.samples, 300u);
+  EXPECT_DOUBLE_EQ(s.beta, 1e-3);
+  auto loop = s.closed_loop();
+  EXPECT_EQ(loop->time_model(), TimeModel::kContinuous);
+  const double x[2] = {0.5, 0.2};
+  double xd[2];
+  loop->rhs(0.0, x, nullptr, xd);
+  EXPECT_DOUBLE_EQ(xd[0], 0.2);
+  EXPECT_DOUBLE_EQ(xd[1], std::min(1.0, 2 * (-0.1 - 2 * (0.5 - 0.8 + 0.1) - 0.2)));
+  // Symbolic Jacobian of F = (v, u(p, v)) against central differences (a different computation).
+  ASSERT_TRUE(loop->has_jacobian());
+  Eigen::Matrix2d J;
+  loop->jacobian(0.0, x, nullptr, J.data());
+  EXPECT_DOUBLE_EQ(J(0, 1), 1.0);
+  EXPECT_NEAR(J(1, 0), -4.0, 1e-12);  // u = 2(-0.1 - 2 phi - v) is active here: du/dp = -4
+  EXPECT_NEAR(J(1, 1), -4.0, 1e-12);  // du/dv = 2(-1 - 1)
+  const ScalarFunction phi = s.phi();
+  double g[2];
+  phi.grad(x, g);
+  EXPECT_DOUBLE_EQ(g[0], 1.0);
+  EXPECT_DOUBLE_EQ(g[1], 0.5);
+}
+
+TEST(InvarianceSpec, RejectsMalformedSpecsNamingTheField) {
+  const Json base = load("di_filter.spec.json");
+  Json j = base;
+  j["dynamics"]["p"] = "v + w";
+  expect_rejected(j, {"spec.json: field \"dynamics.p\"", "unknown variable \"w\""});
+  j = base;
+  j["controller"]["u"] = "sin(p, v)";
+  expect_rejected(j, {"field \"controller.u\"", "sin expects 1 argument"});
+  j = base;
+  j["initial_set"]["lower"][1] = nullptr;
+  expect_rejected(j, {"field \"initial_set.lower\"", "entry 1 is null", "finite number"});
+  j = base;
+  j["initial_set"]["upper"][0] = "nan";
+  expect_rejected(j, {"field \"initial_set.upper\"", "entry 0 is a string (\"nan\")"});
+  j = base;
+  j["initial_set"]["lower"][0] = 1.0;  // > upper[0] = 0
+  expect_rejected(j, {"field \"initial_set\"", "empty box", "lower[0]"});
+  j = base;
+  j["unsafe_set"] = Json{{"type", "ball"}, {"center", {1, 0}}, {"radius", 0.0}};
+  expect_rejected(j, {"field \"unsafe_set.radius\"", "empty ball"});
+  j = base;
+  j.erase("horizon");
+  expect_rejected(j, {"field \"horizon\": missing"});
+  j = base;
+  j["initial_set"]["lower"] = {0.0};
+  expect_rejected(j, {"field \"initial_set.lower\"", "has 1 entries, expected 2"});
+  j = base;
+  j["dynamics"].erase("v");
+  expect_rejected(j, {"field \"dynamics.v\": missing"});
+  j = base;
+  j["dynamics"]["q"] = "p";
+  expect_rejected(j, {"field \"dynamics.q\"", "is not a state"});
+  j = base;
+  j["horizn"] = 3;
+  expect_rejected(j, {"field \"horizn\": unknown field"});
+  j = base;
+  j["samples"] = 2.5;
+  expect_rejected(j, {"field \"samples\"", "integer >= 1"});
+  j = base;
+  j["confidence"] = 1.5;
+  expect_rejected(j, {"field \"confidence\"", "(0, 1)"});
+  j = base;
+  j["initial_set"]["complement"] = true;
+  expect_rejected(j, {"field \"initial_set.complement\"", "bounded"});
+  j = base;
+  j["unsafe_set"] = Json{{"type", "union"}, {"sets", Json::array()}};
+  expect_rejected(j, {"field \"unsafe_set.sets\"", "non-empty"});
+  j = base;
+  j["states"] = {"p", "p"};
+  expect_rejected(j, {"field \"states\"", "appears twice"});
+  j = base;
+  j["integrator"]["method"] = "rk4";
+  expect_rejected(j, {"field \"integrator.method\"", "unknown integrator method"});
+  // JSON has no NaN: the parser rejects the literal with line and column.
+  EXPECT_THROW(Json::parse(R"({"horizon": NaN})"), Json::parse_error);
+}
+
+TEST(InvarianceSpec, SafetyFilterIsCertified) {
+  const InvarianceSpec s = load_invariance_spec(kData + "di_filter.spec.json");
+  const InvarianceReport r = run_invariance(s, 2);
+  const Json j = r.to_json();
+  ASSERT_EQ(r.status, ObligationStatus::kCertified) << j.dump(2);
+  ASSERT_EQ(j["conditions"].size(), 4u);
+  const char* names[] = {kConditionInitial, kConditionUnsafe, kConditionInvariance, kConditionReach};
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(j["conditions"][k]["name"], names[k]);
+    EXPECT_EQ(j["conditions"][k]["status"], "certified");
+    EXPECT_EQ(j["conditions"][k]["samples"], 300);
+    EXPECT_NEAR(j["conditions"][k]["epsilon"].get<double>(), std::log(1e3) / 300.0, 1e-15);
+  }
+  EXPECT_TRUE(j["counterexample"].is_null());
+}
+
+TEST(InvarianceSpec, WithoutTheFilterTheCounterexampleIsTimedExactly) {
+  const InvarianceSpec s = load_invariance_spec(kData + "di_nofilter.spec.json");
+  const InvarianceReport r = run_invariance(s, 2);
+  ASSERT_EQ(r.status, ObligationStatus::kRefuted);
+  ASSERT_TRUE(r.counterexample.has_value());
+  EXPECT_EQ(r.counterexample_condition, kConditionInvariance);
+  EXPECT_EQ(r.conditions[3].status, ObligationStatus::kRefuted);  // it also reaches the unsafe set
+  // u = 1: phi(t) = t^2/2 + (v0 + 0.5) t + phi0 crosses zero at t*.
+  const Counterexample& c = *r.counterexample;
+  const double p0 = c.initial_state[0], v0 = c.initial_state[1];
+  const double phi0 = p0 - 0.8 + 0.5 * v0, b = v0 + 0.5;
+  const double t_star = -b + std::sqrt(b * b - 2.0 * phi0);
+  EXPECT_NEAR(c.time, t_star, 1e-7 / std::max(t_star + b, 1e-3));  // rtol 1e-9 state error / phi_dot
+  EXPECT_NEAR(c.value, 0.0, 1e-7);
+}
+
+// BDF with the dense and the KLU linear solver (both fed the symbolic Jacobian of the spec) find the same
+// crossing as Adams to within the integration tolerance.
+TEST(InvarianceSpec, StiffSolversAgreeOnTheCounterexample) {
+  Json j = load("di_nofilter.spec.json");
+  const InvarianceReport adams = run_invariance(parse_invariance_spec(j, "spec"), 1);
+  ASSERT_TRUE(adams.counterexample.has_value());
+  for (const char* method : {"bdf_dense", "bdf_klu"}) {
+    j["integrator"]["method"] = method;
+    const InvarianceReport r = run_invariance(parse_invariance_spec(j, "spec"), 1);
+    ASSERT_EQ(r.status, ObligationStatus::kRefuted) << method;
+    ASSERT_TRUE(r.counterexample.has_value());
+    EXPECT_EQ(r.counterexample->initial_state, adams.counterexample->initial_state) << method;  // same sample
+    EXPECT_NEAR(r.counterexample->time, adams.counterexample->time, 1e-6) << method;
+  }
+}
+
+TEST(InvarianceSpec, WrongSafetyIndexIsRefuted) {
+  const InvarianceReport r = run_invariance(load_invariance_spec(kData + "di_wrong_index.spec.json"), 2);
+  EXPECT_EQ(r.status, ObligationStatus::kRefuted);
+  EXPECT_EQ(r.conditions[0].status, ObligationStatus::kCertified);
+  EXPECT_EQ(r.conditions[1].status, ObligationStatus::kCertified);
+  EXPECT_EQ(r.conditions[2].status, ObligationStatus::kRefuted);  // p - 0.8 ignores the velocity
+  EXPECT_EQ(r.counterexample_condition, kConditionInvariance);
+}
+
+// The same filter run as a sampled-data controller (zero-order hold, "period"): at 50 ms it still keeps
+// {phi <= 0} invariant on the region; at 300 ms a held input overshoots within one period. With u held from the
+// tick at t = 0, phi(t) = phi0 + (v0 + u/2) t + u t^2 / 2 until the next tick.
+TEST(InvarianceSpec, SampledDataFilterHoldsFastAndBreaksSlow) {
+  const InvarianceSpec fast = load_invariance_spec(kData + "di_filter_zoh_fast.spec.json");
+  EXPECT_EQ(fast.closed_loop()->time_model(), TimeModel::kSampledData);
+  EXPECT_EQ(run_invariance(fast, 2).status, ObligationStatus::kCertified);
+  const InvarianceReport slow = run_invariance(load_invariance_spec(kData + "di_filter_zoh_slow.spec.json"), 2);
+  ASSERT_EQ(slow.status, ObligationStatus::kRefuted);
+  ASSERT_EQ(slow.counterexample_condition, kConditionInvariance);
+  const Counterexample& c = *slow.counterexample;
+  const double p0 = c.initial_state[0], v0 = c.initial_state[1], phi0 = p0 - 0.8 + 0.5 * v0;
+  const double u = std::min(1.0, 2.0 * (-0.1 - 2.0 * phi0 - v0));
+  const double a = u / 2.0, b = v0 + u / 2.0;
+  const double t_star = (-b + std::sqrt(b * b - 4.0 * a * phi0)) / (2.0 * a);
+  ASSERT_LT(t_star, 0.3);  // within the first period
+  EXPECT_NEAR(c.time, t_star, 1e-7 / std::max(2.0 * a * t_star + b, 1e-3));
+}
+
+TEST(InvarianceSpec, ExhaustedStepBudgetIsInconclusiveWithTheReason) {
+  const InvarianceReport r = run_invariance(load_invariance_spec(kData + "budget_exhausted.spec.json"), 2);
+  EXPECT_EQ(r.status, ObligationStatus::kInconclusive);
+  EXPECT_EQ(r.conditions[0].status, ObligationStatus::kCertified);
+  EXPECT_EQ(r.conditions[1].status, ObligationStatus::kCertified);
+  EXPECT_EQ(r.conditions[2].status, ObligationStatus::kInconclusive);
+  EXPECT_NE(r.conditions[2].message.find("too much work"), std::string::npos) << r.conditions[2].message;
+  EXPECT_EQ(exit_code_of(r.status), 3);
+}
+
+TEST(InvarianceSpec, DiscreteMapWithComplementUnsafeSet) {
+  const InvarianceReport r = run_invariance(load_invariance_spec(kData + "discrete_contraction.spec.json"), 1);
+  EXPECT_EQ(r.status, ObligationStatus::kCertified) << r.to_json().dump(2);
+}
+
+TEST(InvarianceSpec, ResultsAreBitwiseIdenticalForOneAndTwoThreads) {
+  for (const char* name : {"di_filter.spec.json", "di_nofilter.spec.json"}) {
+    const InvarianceSpec s = load_invariance_spec(kData + name);
+    Json a = run_invariance(s, 1).to_json(), b = run_invariance(s, 2).to_json();
+    EXPECT_EQ(b["timings"]["threads"], 2);
+    a.erase("timings");
+    b.erase("timings");
+    EXPECT_EQ(a.dump(), b.dump()) << name;
+  }
+}
+
+}  // namespace
+}  // namespace mcv::verify

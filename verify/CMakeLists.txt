@@ -1,0 +1,17 @@
+# verify/ is shared by several workstreams: every .cpp here is part of mcv_verify.
+file(GLOB MCV_VERIFY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+find_package(SUNDIALS REQUIRED)
+pkg_check_modules(LAPACKE REQUIRED IMPORTED_TARGET lapacke)
+find_package(LAPACK REQUIRED)
+add_library(mcv_verify ${MCV_VERIFY_SOURCES})
+mcverify_module(mcv_verify)
+target_include_directories(mcv_verify SYSTEM PRIVATE /usr/include/suitesparse)
+target_link_libraries(mcv_verify
+  PUBLIC mcv_core Threads::Threads
+  PRIVATE PkgConfig::LAPACKE ${LAPACK_LIBRARIES}
+          SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
+          SUNDIALS::sunlinsolklu_shared SUNDIALS::sunmatrixdense_shared SUNDIALS::sunmatrixsparse_shared
+          SUNDIALS::sunnonlinsolfixedpoint_shared)
+if(TARGET mcv_lang)
+  target_link_libraries(mcv_verify PUBLIC mcv_lang)
+endif()

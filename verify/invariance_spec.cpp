@@ -1,0 +1,426 @@
+#include "verify/invariance_spec.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+
+#include "core/error.h"
+
+namespace mcv::verify {
+
+const char* const kConditionInitial = "phi <= 0 on the initial set";
+const char* const kConditionUnsafe = "phi > 0 on the unsafe set";
+const char* const kConditionInvariance = "invariance of {phi <= 0} along trajectories";
+const char* const kConditionReach = "reaching the unsafe set";
+
+namespace {
+
+// The compiled model shared (read-only) by every clone of the loop.
+struct CompiledModel {
+  int n = 0, m = 0;
+  TimeModel time_model = TimeModel::kContinuous;
+  double period = 0.0;
+  lang::ExpressionSet f, k;           // f over [x, u], k over x
+  lang::ExpressionSet dfdx, dfdu;     // column-major n x n and n x m, over [x, u]
+  lang::ExpressionSet dkdx;           // column-major m x n, over x
+};
+
+class ExpressionLoop final : public ClosedLoop {
+ public:
+  explicit ExpressionLoop(std::shared_ptr<const CompiledModel> model)
+      : M_(std::move(model)),
+        v_(static_cast<std::size_t>(M_->n + M_->m)),
+        Bu_(static_cast<std::size_t>(M_->n * M_->m)),
+        Kx_(static_cast<std::size_t>(M_->m * M_->n)) {}
+  TimeModel time_model() const override { return M_->time_model; }
+  int state_dimension() const override { return M_->n; }
+  int input_dimension() const override { return M_->time_model == TimeModel::kSampledData ? M_->m : 0; }
+  double period() const override { return M_->period; }
+  void rhs(double, const double* x, const double* u, double* xdot) override {
+    load(x, u);
+    M_->f.eval(v_.data(), xdot);
+  }
+  void control(double, const double* x, double* u) override {
+    if (M_->m > 0) M_->k.eval(x, u);
+  }
+  void step(double, const double* x, double* x_next) override {
+    load(x, nullptr);
+    M_->f.eval(v_.data(), x_next);
+  }
+  bool has_jacobian() const override { return M_->time_model != TimeModel::kDiscrete; }
+  void jacobian(double, const double* x, const double* u, double* J) override {
+    load(x, u);
+    M_->dfdx.eval(v_.data(), J);
+    if (M_->time_model != TimeModel::kContinuous || M_->m == 0) return;
+    // Continuous feedback: dF/dx = df/dx + df/du dk/dx.
+    M_->dfdu.eval(v_.data(), Bu_.data());
+    M_->dkdx.eval(x, Kx_.data());
+    Eigen::Map<Eigen::MatrixXd>(J, M_->n, M_->n).noalias() +=
+        Eigen::Map<const Eigen::MatrixXd>(Bu_.data(), M_->n, M_->m) *
+        Eigen::Map<const Eigen::MatrixXd>(Kx_.data(), M_->m, M_->n);
+  }
+  std::unique_ptr<ClosedLoop> clone() const override { return std::make_unique<ExpressionLoop>(M_); }
+  std::string name() const override { return "invariance spec loop"; }
+
+ private:
+  // v = [x, u] with u the held input (sampled-data) or k(x) (continuous feedback and discrete loops).
+  void load(const double* x, const double* u) {
+    std::copy(x, x + M_->n, v_.begin());
+    if (M_->m == 0) return;
+    if (M_->time_model == TimeModel::kSampledData && u != nullptr) std::copy(u, u + M_->m, v_.begin() + M_->n);
+    else M_->k.eval(x, v_.data() + M_->n);
+  }
+
+  std::shared_ptr<const CompiledModel> M_;
+  std::vector<double> v_, Bu_, Kx_;
+};
+
+std::string F(const std::string& where, const std::string& path) { return where + ": field \"" + path + "\""; }
+
+const Json& member(const Json& obj, const std::string& key, const std::string& where, const std::string& path) {
+  auto it = obj.find(key);
+  if (it == obj.end()) throw InputError(F(where, path.empty() ? key : path + "." + key) + ": missing");
+  return *it;
+}
+
+void require_object(const Json& j, const std::string& where, const std::string& path) {
+  if (!j.is_object()) throw InputError(F(where, path) + ": expected an object, found " + j.type_name());
+}
+
+void reject_unknown(const Json& obj, const std::set<std::string>& known, const std::string& where,
+                    const std::string& path) {
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    if (known.count(it.key())) continue;
+    std::string list;
+    for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+    throw InputError(F(where, path.empty() ? it.key() : path + "." + it.key()) + ": unknown field (known: " + list + ")");
+  }
+}
+
+std::string describe(const Json& v) {
+  if (v.is_null()) return "null";
+  if (v.is_string()) return "a string (\"" + v.get<std::string>() + "\")";
+  return std::string("a ") + v.type_name();
+}
+
+double finite_number(const Json& v, const std::string& where, const std::string& path) {
+  if (!v.is_number()) throw InputError(F(where, path) + ": " + describe(v) + ", expected a finite number");
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) throw InputError(F(where, path) + ": not finite, expected a finite number");
+  return x;
+}
+
+Eigen::VectorXd finite_vector(const Json& v, int n, const std::string& where, const std::string& path) {
+  if (!v.is_array()) throw InputError(F(where, path) + ": " + describe(v) + ", expected a list of " + std::to_string(n) + " numbers");
+  if (static_cast<int>(v.size()) != n)
+    throw InputError(F(where, path) + ": has " + std::to_string(v.size()) + " entries, expected " + std::to_string(n) +
+                     " (one per state)");
+  Eigen::VectorXd x(n);
+  for (int i = 0; i < n; ++i) {
+    const Json& e = v[static_cast<std::size_t>(i)];
+    if (!e.is_number() || !std::isfinite(e.get<double>()))
+      throw InputError(F(where, path) + ": entry " + std::to_string(i) + " is " +
+                       (e.is_number() ? std::string("not finite") : describe(e)) + ", expected a finite number");
+    x[i] = e.get<double>();
+  }
+  return x;
+}
+
+std::vector<std::string> name_list(const Json& v, const std::string& where, const std::string& path, bool allow_empty) {
+  if (!v.is_array()) throw InputError(F(where, path) + ": " + describe(v) + ", expected a list of names");
+  if (!allow_empty && v.empty()) throw InputError(F(where, path) + ": expected at least one name");
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!v[i].is_string())
+      throw InputError(F(where, path) + ": entry " + std::to_string(i) + " is " + describe(v[i]) + ", expected a name");
+    const std::string s = v[i].get<std::string>();
+    const bool ident = !s.empty() && (std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_') &&
+                       std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+    if (!ident) throw InputError(F(where, path) + ": \"" + s + "\" is not an identifier");
+    if (std::find(names.begin(), names.end(), s) != names.end())
+      throw InputError(F(where, path) + ": \"" + s + "\" appears twice");
+    names.push_back(s);
+  }
+  return names;
+}
+
+std::unique_ptr<Set> parse_set(const Json& j, int n, const std::string& where, const std::string& path,
+                               bool allow_complement) {
+  require_object(j, where, path);
+  const Json& type_j = member(j, "type", where, path);
+  if (!type_j.is_string()) throw InputError(F(where, path + ".type") + ": " + describe(type_j) + ", expected \"box\", \"ball\" or \"union\"");
+  const std::string type = type_j.get<std::string>();
+  bool complement = false;
+  if (j.contains("complement")) {
+    if (!j["complement"].is_boolean()) throw InputError(F(where, path + ".complement") + ": expected true or false");
+    complement = j["complement"].get<bool>();
+    if (complement && !allow_complement)
+      throw InputError(F(where, path + ".complement") + ": not allowed here (the set must be bounded)");
+  }
+  std::unique_ptr<Set> s;
+  double default_band = 1.0;
+  if (type == "box") {
+    reject_unknown(j, {"type", "lower", "upper", "complement", "band"}, where, path);
+    const Eigen::VectorXd lo = finite_vector(member(j, "lower", where, path), n, where, path + ".lower");
+    const Eigen::VectorXd hi = finite_vector(member(j, "upper", where, path), n, where, path + ".upper");
+    for (int i = 0; i < n; ++i)
+      if (lo[i] > hi[i])
+        throw InputError(F(where, path) + ": empty box: lower[" + std::to_string(i) + "] = " + std::to_string(lo[i]) +
+                         " > upper[" + std::to_string(i) + "] = " + std::to_string(hi[i]));
+    s = make_box(lo, hi);
+    const double edge = (hi - lo).maxCoeff();
+    default_band = edge > 0.0 ? 0.5 * edge : 1.0;
+  } else if (type == "ball") {
+    reject_unknown(j, {"type", "center", "radius", "complement", "band"}, where, path);
+    const Eigen::VectorXd c = finite_vector(member(j, "center", where, path), n, where, path + ".center");
+    const double r = finite_number(member(j, "radius", where, path), where, path + ".radius");
+    if (!(r > 0.0)) throw InputError(F(where, path + ".radius") + ": empty ball: radius " + std::to_string(r) + " must be > 0");
+    s = make_ball(c, r);
+    default_band = r;
+  } else if (type == "union") {
+    reject_unknown(j, {"type", "sets", "complement", "band"}, where, path);
+    const Json& sets = member(j, "sets", where, path);
+    if (!sets.is_array() || sets.empty()) throw InputError(F(where, path + ".sets") + ": expected a non-empty list of sets");
+    std::vector<std::unique_ptr<Set>> parts;
+    for (std::size_t i = 0; i < sets.size(); ++i)
+      parts.push_back(parse_set(sets[i], n, where, path + ".sets[" + std::to_string(i) + "]", allow_complement && !complement));
+    s = make_union(std::move(parts));
+    Eigen::VectorXd lo, hi;
+    s->bounding_box(lo, hi);
+    default_band = 0.5 * (hi - lo).maxCoeff();
+  } else {
+    throw InputError(F(where, path + ".type") + ": unknown set type \"" + type + "\" (expected box, ball or union)");
+  }
+  if (j.contains("band") && !complement) throw InputError(F(where, path + ".band") + ": only meaningful with \"complement\": true");
+  if (!complement) return s;
+  double band = default_band;
+  if (j.contains("band")) {
+    band = finite_number(j["band"], where, path + ".band");
+    if (!(band > 0.0)) throw InputError(F(where, path + ".band") + ": must be > 0");
+  }
+  return make_complement(std::move(s), band);
+}
+
+lang::ExpressionSet expressions_for(const Json& obj, const std::vector<std::string>& keys,
+                                    const std::vector<std::string>& vars, const std::string& where,
+                                    const std::string& path, const char* per) {
+  require_object(obj, where, path);
+  for (auto it = obj.begin(); it != obj.end(); ++it)
+    if (std::find(keys.begin(), keys.end(), it.key()) == keys.end())
+      throw InputError(F(where, path + "." + it.key()) + ": \"" + it.key() + "\" is not " + per);
+  lang::ExpressionSet set;
+  for (const std::string& k : keys) {
+    const Json& e = member(obj, k, where, path);
+    if (!e.is_string()) throw InputError(F(where, path + "." + k) + ": " + describe(e) + ", expected an expression string");
+    set.add(lang::Expression::parse(e.get<std::string>(), vars, F(where, path + "." + k)));
+  }
+  return set;
+}
+
+}  // namespace
+
+std::unique_ptr<ClosedLoop> InvarianceSpec::closed_loop() const {
+  auto M = std::make_shared<CompiledModel>();
+  M->n = static_cast<int>(states.size());
+  M->m = static_cast<int>(inputs.size());
+  M->time_model = discrete ? TimeModel::kDiscrete : (period > 0.0 ? TimeModel::kSampledData : TimeModel::kContinuous);
+  M->period = period;
+  M->f = dynamics;
+  M->k = controller;
+  if (!discrete) {
+    for (int j = 0; j < M->n; ++j)
+      for (int i = 0; i < M->n; ++i) M->dfdx.add(dynamics[static_cast<std::size_t>(i)].derivative(static_cast<std::size_t>(j)));
+    for (int j = 0; j < M->m; ++j)
+      for (int i = 0; i < M->n; ++i)
+        M->dfdu.add(dynamics[static_cast<std::size_t>(i)].derivative(static_cast<std::size_t>(M->n + j)));
+    for (int j = 0; j < M->n; ++j)
+      for (int i = 0; i < M->m; ++i) M->dkdx.add(controller[static_cast<std::size_t>(i)].derivative(static_cast<std::size_t>(j)));
+  }
+  return std::make_unique<ExpressionLoop>(std::move(M));
+}
+
+ScalarFunction scalar_function(const lang::Expression& e) {
+  auto value = std::make_shared<lang::Expression>(e);
+  auto grad = std::make_shared<lang::ExpressionSet>();
+  for (std::size_t i = 0; i < e.variables().size(); ++i) grad->add(e.derivative(i));
+  ScalarFunction f;
+  f.dimension = static_cast<int>(e.variables().size());
+  f.value = [value](const double* x) { return value->eval(x); };
+  f.gradient = [grad](const double* x, double* g) { grad->eval(x, g); };
+  return f;
+}
+
+ScalarFunction InvarianceSpec::phi() const { return scalar_function(safety_index); }
+
+InvarianceSpec parse_invariance_spec(const Json& j, const std::string& where) {
+  if (!j.is_object()) throw InputError(where + ": expected a JSON object, found " + j.type_name());
+  reject_unknown(j,
+                 {"states", "inputs", "dynamics", "discrete", "period", "controller", "safety_index", "initial_set",
+                  "unsafe_set", "horizon", "samples", "confidence", "seed", "region", "delta", "boundary_fraction",
+                  "tolerance", "integrator"},
+                 where, "");
+  InvarianceSpec s;
+  s.states = name_list(member(j, "states", where, ""), where, "states", false);
+  if (j.contains("inputs")) s.inputs = name_list(j["inputs"], where, "inputs", true);
+  for (const std::string& u : s.inputs)
+    if (std::find(s.states.begin(), s.states.end(), u) != s.states.end())
+      throw InputError(F(where, "inputs") + ": \"" + u + "\" is also a state");
+  const int n = static_cast<int>(s.states.size());
+  if (j.contains("discrete")) {
+    if (!j["discrete"].is_boolean()) throw InputError(F(where, "discrete") + ": " + describe(j["discrete"]) + ", expected true or false");
+    s.discrete = j["discrete"].get<bool>();
+  }
+  if (j.contains("period")) {
+    s.period = finite_number(j["period"], where, "period");
+    if (!(s.period > 0.0)) throw InputError(F(where, "period") + ": must be > 0");
+  } else if (s.discrete) {
+    s.period = 1.0;
+  }
+  std::vector<std::string> vars = s.states;
+  vars.insert(vars.end(), s.inputs.begin(), s.inputs.end());
+  s.dynamics = expressions_for(member(j, "dynamics", where, ""), s.states, vars, where, "dynamics", "a state");
+  if (!s.inputs.empty()) {
+    s.controller = expressions_for(member(j, "controller", where, ""), s.inputs, s.states, where, "controller", "an input");
+  } else if (j.contains("controller")) {
+    s.controller = expressions_for(j["controller"], s.inputs, s.states, where, "controller", "an input");
+  }
+  const Json& phi = member(j, "safety_index", where, "");
+  if (!phi.is_string()) throw InputError(F(where, "safety_index") + ": " + describe(phi) + ", expected an expression string");
+  s.safety_index = lang::Expression::parse(phi.get<std::string>(), s.states, F(where, "safety_index"));
+  s.initial_set = parse_set(member(j, "initial_set", where, ""), n, where, "initial_set", false);
+  s.unsafe_set = parse_set(member(j, "unsafe_set", where, ""), n, where, "unsafe_set", true);
+  s.horizon = finite_number(member(j, "horizon", where, ""), where, "horizon");
+  if (!(s.horizon > 0.0)) throw InputError(F(where, "horizon") + ": must be > 0");
+  if (s.discrete && s.horizon < s.period) throw InputError(F(where, "horizon") + ": shorter than one step (period)");
+  const Json& N = member(j, "samples", where, "");
+  if (!N.is_number_integer() || N.get<long long>() < 1)
+    throw InputError(F(where, "samples") + ": " + describe(N) + (N.is_number() ? " " + N.dump() : "") + ", expected an integer >= 1");
+  s.samples = static_cast<std::size_t>(N.get<long long>());
+  s.beta = finite_number(member(j, "confidence", where, ""), where, "confidence");
+  if (!(s.beta > 0.0 && s.beta < 1.0))
+    throw InputError(F(where, "confidence") + ": must be in (0, 1) (beta: the allowed probability that the bound is wrong)");
+  const Json& seed = member(j, "seed", where, "");
+  if (!seed.is_number_integer() || seed.get<long long>() < 0)
+    throw InputError(F(where, "seed") + ": " + describe(seed) + ", expected an integer >= 0");
+  s.seed = seed.get<std::uint64_t>();
+  if (j.contains("region")) {
+    s.region = parse_set(j["region"], n, where, "region", false);
+  } else {
+    Eigen::VectorXd lo, hi, l2, h2;
+    s.initial_set->bounding_box(lo, hi);
+    s.unsafe_set->bounding_box(l2, h2);
+    s.region = make_box(lo.cwiseMin(l2), hi.cwiseMax(h2));
+  }
+  if (j.contains("delta")) {
+    s.delta = finite_number(j["delta"], where, "delta");
+    if (!(s.delta > 0.0)) throw InputError(F(where, "delta") + ": must be > 0");
+  }
+  if (j.contains("boundary_fraction")) {
+    s.boundary_fraction = finite_number(j["boundary_fraction"], where, "boundary_fraction");
+    if (!(s.boundary_fraction >= 0.0 && s.boundary_fraction <= 1.0))
+      throw InputError(F(where, "boundary_fraction") + ": must be in [0, 1]");
+  }
+  if (j.contains("tolerance")) {
+    s.tolerance = finite_number(j["tolerance"], where, "tolerance");
+    if (!(s.tolerance >= 0.0)) throw InputError(F(where, "tolerance") + ": must be >= 0");
+  }
+  if (j.contains("integrator")) {
+    const Json& ij = j["integrator"];
+    require_object(ij, where, "integrator");
+    reject_unknown(ij, {"method", "rtol", "atol", "max_steps"}, where, "integrator");
+    if (ij.contains("method")) {
+      if (!ij["method"].is_string()) throw InputError(F(where, "integrator.method") + ": expected a string");
+      s.integrator.method = integrator_method_from_string(ij["method"].get<std::string>(), F(where, "integrator.method"));
+    }
+    if (ij.contains("rtol")) s.integrator.rtol = finite_number(ij["rtol"], where, "integrator.rtol");
+    if (ij.contains("atol")) s.integrator.atol = finite_number(ij["atol"], where, "integrator.atol");
+    if (ij.contains("max_steps")) {
+      if (!ij["max_steps"].is_number_integer() || ij["max_steps"].get<long long>() < 1)
+        throw InputError(F(where, "integrator.max_steps") + ": expected an integer >= 1");
+      s.integrator.max_steps = ij["max_steps"].get<long>();
+    }
+    if (!(s.integrator.rtol > 0.0) || !(s.integrator.atol > 0.0))
+      throw InputError(F(where, "integrator") + ": rtol and atol must be > 0");
+  }
+  return s;
+}
+
+InvarianceSpec load_invariance_spec(const std::string& path) { return parse_invariance_spec(read_json_file(path), path); }
+
+Json InvarianceReport::to_json() const {
+  Json conds = Json::array();
+  Json cond_seconds = Json::object();
+  for (const Obligation& o : conditions) {
+    Json c = o.to_json();
+    c.erase("seconds");
+    if (o.evidence.contains("statistics")) {
+      const Json& st = o.evidence["statistics"];
+      c["samples"] = st["samples"];
+      c["epsilon"] = st["epsilon"];
+      c["bound"] = st["bound"];
+    }
+    conds.push_back(c);
+    cond_seconds[o.name] = o.seconds;
+  }
+  Json cex = nullptr;
+  if (counterexample) {
+    cex = counterexample->to_json();
+    cex["condition"] = counterexample_condition;
+  }
+  std::size_t N = 0;
+  double beta = 0.0;
+  if (!conditions.empty() && conditions.front().settings.contains("samples")) {
+    N = conditions.front().settings["samples"].get<std::size_t>();
+    beta = conditions.front().settings["beta"].get<double>();
+  }
+  Json bound{{"samples_per_condition", N}, {"beta", beta}, {"confidence", 1.0 - beta},
+             {"epsilon", N > 0 ? Json(sample_bound_epsilon(N, beta)) : Json(nullptr)},
+             {"statement", "each certified condition: with confidence 1 - beta, the probability that a fresh sample "
+                           "from its distribution violates it is below epsilon = ln(1/beta)/N"}};
+  return Json{{"status", verify::to_string(status)},
+              {"counterexample", cex},
+              {"conditions", conds},
+              {"sample_bound", bound},
+              {"timings", Json{{"total_seconds", seconds}, {"threads", threads}, {"conditions", cond_seconds}}}};
+}
+
+InvarianceReport run_invariance(const InvarianceSpec& spec, int threads) {
+  const auto start = std::chrono::steady_clock::now();
+  InvarianceReport rep;
+  rep.threads = resolve_threads(threads, spec.samples);
+  const std::unique_ptr<ClosedLoop> loop = spec.closed_loop();
+  const ScalarFunction phi = spec.phi();
+  SamplingSettings sampling;
+  sampling.samples = spec.samples;
+  sampling.seed = spec.seed;
+  sampling.beta = spec.beta;
+  sampling.threads = threads;
+  InvarianceOptions io;
+  io.sampling = sampling;
+  io.sampler.delta = spec.delta;
+  io.sampler.boundary_fraction = spec.boundary_fraction;
+  io.horizon = spec.horizon;
+  io.threshold = spec.tolerance;
+  io.integrator = spec.integrator;
+
+  rep.conditions.push_back(check_sign_on_set(kConditionInitial, *spec.initial_set, phi, SignCondition::kNonPositive, sampling));
+  rep.conditions.push_back(check_sign_on_set(kConditionUnsafe, *spec.unsafe_set, phi, SignCondition::kPositive, sampling));
+  rep.conditions.push_back(check_safety_invariance(*loop, phi, *spec.region, io));
+  rep.conditions.back().name = kConditionInvariance;
+  rep.conditions.push_back(check_unsafe_avoidance(*loop, *spec.initial_set, *spec.unsafe_set, io));
+  rep.conditions.back().name = kConditionReach;
+
+  rep.status = ObligationStatus::kCertified;
+  for (const Obligation& o : rep.conditions) {
+    rep.status = combine(rep.status, o.status);
+    if (o.status == ObligationStatus::kRefuted && !rep.counterexample && o.counterexample) {
+      rep.counterexample = o.counterexample;
+      rep.counterexample_condition = o.name;
+    }
+  }
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return rep;
+}
+
+}  // namespace mcv::verify

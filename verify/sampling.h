@@ -1,0 +1,102 @@
+#pragma once
+// Sets of states, seeded sampling from them, and the statistics of sampled claims.
+//
+// A Set is a region of R^n described by a continuous signed margin m(x): m > 0 in the interior, m < 0 outside,
+// m = 0 on the boundary (for boxes and balls it is the signed Euclidean distance to the boundary). Root finding on
+// m detects the time a trajectory enters the set. Each set also has a bounded sampling region from which
+// sample() draws uniformly: the set itself for boxes and balls; for the complement of a bounded set its near side,
+// a band of width w around the set ({0 < -m_inner <= w}, i.e. the set grown by w minus the set); for a union the
+// union of the components' sampling regions (uniform by component choice proportional to volume and acceptance
+// with probability 1 / (number of components whose region holds the point)).
+//
+// The sample bound (scenario / binomial argument): if N i.i.d. samples from a distribution all pass a test, then
+// with confidence at least 1 - beta the probability that a fresh sample fails is below
+// epsilon = ln(1/beta) / N (because (1 - epsilon)^N <= exp(-epsilon N) = beta).
+
+#include <Eigen/Dense>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/io.h"
+#include "core/rng.h"
+
+namespace mcv::verify {
+
+class Set {
+ public:
+  virtual ~Set() = default;
+  virtual int dimension() const = 0;
+  // Signed margin (see above); x has dimension() entries.
+  virtual double margin(const double* x) const = 0;
+  bool contains(const double* x) const { return margin(x) >= 0.0; }
+  // Uniform sample of the sampling region into x.
+  virtual void sample(Rng& rng, double* x) const = 0;
+  // Lebesgue volume of the sampling region (used to weight unions).
+  virtual double sampling_volume() const = 0;
+  // Whether x lies in the sampling region.
+  virtual bool in_sampling_region(const double* x) const = 0;
+  // Axis-aligned box [lo, hi] containing the sampling region.
+  virtual void bounding_box(Eigen::VectorXd& lo, Eigen::VectorXd& hi) const = 0;
+  virtual std::unique_ptr<Set> clone() const = 0;
+  virtual Json to_json() const = 0;
+};
+
+// {lower <= x <= upper}. Throws InputError when sizes differ, entries are not finite, or lower_i > upper_i.
+// lower_i == upper_i is allowed (a degenerate box: that coordinate is fixed).
+std::unique_ptr<Set> make_box(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper);
+// {||x - center|| <= radius}, radius > 0 and finite.
+std::unique_ptr<Set> make_ball(const Eigen::VectorXd& center, double radius);
+// The complement of a bounded set; sampled in the band of width `band` > 0 around it.
+std::unique_ptr<Set> make_complement(std::unique_ptr<Set> inner, double band);
+// The union of one or more sets of the same dimension.
+std::unique_ptr<Set> make_union(std::vector<std::unique_ptr<Set>> sets);
+
+// u uniform in the unit ball of R^n: direction from n standard normals, radius U^(1/n).
+void sample_unit_ball(Rng& rng, int n, double* u);
+
+// A scalar function of the state with an optional gradient (central differences when absent). Both must be
+// re-entrant.
+struct ScalarFunction {
+  int dimension = 0;
+  std::function<double(const double* x)> value;
+  std::function<void(const double* x, double* grad)> gradient;  // may be empty
+  void grad(const double* x, double* g) const;                  // gradient or central differences
+};
+
+// Boundary-biased sampling of {phi <= 0} inside a bounded region: with probability `boundary_fraction` a state
+// with phi in [-delta, 0] (a uniform level t in [-delta, 0], a uniform point of the region projected onto
+// {phi = t} by damped Newton steps along the gradient, accepted when |phi - t| <= tol and it stays in the
+// region), otherwise a uniform state of region ∩ {phi <= 0} (rejection). Throws NumericalError when
+// max_attempts draws give no accepted state (the set is empty or tiny within the region).
+struct SafeSetSampler {
+  double delta = 0.05;
+  double boundary_fraction = 0.5;
+  int max_attempts = 10000;
+  int newton_steps = 30;
+  double tol = 1e-9;  // on |phi(x) - t|, relative to max(1, delta)
+  void sample(const ScalarFunction& phi, const Set& region, Rng& rng, double* x) const;
+};
+
+// epsilon = ln(1/beta) / N. Throws InputError when N == 0 or beta not in (0, 1).
+double sample_bound_epsilon(std::size_t N, double beta);
+// The smallest N with ln(1/beta) / N <= epsilon.
+std::size_t samples_needed(double epsilon, double beta);
+
+// The statistics carried by every sampled claim.
+struct SampleStatistics {
+  std::size_t samples = 0;   // N drawn
+  std::size_t passed = 0;    // samples that passed
+  std::uint64_t seed = 0;
+  double beta = 1e-6;        // 1 - confidence
+  double epsilon = NAN;      // ln(1/beta)/N when every sample passed, NaN otherwise
+  Json to_json() const;      // {"samples","passed","seed","beta","confidence","epsilon","bound"}
+};
+SampleStatistics make_statistics(std::size_t samples, std::size_t passed, std::uint64_t seed, double beta);
+
+// n x N matrix of states; column i drawn from sample_stream(seed, i) (independent of threads).
+Eigen::MatrixXd sample_set(const Set& set, std::size_t N, std::uint64_t seed);
+
+}  // namespace mcv::verify
