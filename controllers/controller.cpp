@@ -1,0 +1,34 @@
+#include "controllers/controller.h"
+
+#include <algorithm>
+
+#include "core/error.h"
+
+namespace mcv::controllers {
+
+bool ControllerOutput::any_saturated() const {
+  return std::any_of(saturated.begin(), saturated.end(), [](bool s) { return s; });
+}
+
+void Controller::check_inputs(const PortValues& inputs) const {
+  const std::vector<ResolvedPort> ports = input_ports();
+  for (const auto& [name, value] : inputs) {
+    const auto it = std::find_if(ports.begin(), ports.end(), [&](const ResolvedPort& p) { return p.name == name; });
+    if (it == ports.end()) {
+      std::string names;
+      for (const auto& p : ports) names += (names.empty() ? "" : ", ") + p.name;
+      throw InputError(info().name + ": unknown input port \"" + name + "\" (ports: " + names + ")");
+    }
+    require(value.size() == it->size, info().name + ": input port \"" + name + "\" has " +
+                                          std::to_string(value.size()) + " entries, expected " +
+                                          std::to_string(it->size));
+    require(value.allFinite(), info().name + ": input port \"" + name + "\" has a non-finite entry");
+  }
+  for (const auto& p : ports) {
+    require(p.optional || inputs.count(p.name) != 0,
+            info().name + ": required input port \"" + p.name + "\" (" + std::to_string(p.size) +
+                " entries) is not wired");
+  }
+}
+
+}  // namespace mcv::controllers

@@ -1,0 +1,148 @@
+#include "controllers/model_templates.h"
+
+#include <sstream>
+
+#include "core/error.h"
+
+namespace mcv::controllers {
+namespace {
+
+std::string size_text(const Eigen::MatrixXd& m) {
+  std::ostringstream s;
+  s << m.rows() << " x " << m.cols();
+  return s.str();
+}
+
+void require_finite(const Eigen::MatrixXd& m, const std::string& name) {
+  require(m.allFinite(), "setup_linear_model: " + name + " has a non-finite entry");
+}
+
+void require_shape(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols, const std::string& name,
+                   const std::string& why) {
+  require(m.rows() == rows && m.cols() == cols,
+          "setup_linear_model: " + name + " is " + size_text(m) + ", expected " + std::to_string(rows) + " x " +
+              std::to_string(cols) + " (" + why + ")");
+}
+
+}  // namespace
+
+std::unique_ptr<models::Plant> ArmModel::make_plant() const {
+  models::PlantSpec s = spec;
+  s.options.gravity = true;
+  s.options.weld_end_effector = false;
+  return std::make_unique<models::Plant>(s);
+}
+
+std::string model_kind(const Model& m) {
+  if (std::holds_alternative<LinearModel>(m)) return "linear";
+  if (const auto* arm = std::get_if<ArmModel>(&m)) return arm->with_objects ? "arm_with_objects" : "arm";
+  return "placeholder";
+}
+
+LinearModel setup_linear_model(const Eigen::VectorXd& x0, const Eigen::VectorXd& u0, const Eigen::MatrixXd& A,
+                               const Eigen::MatrixXd& B, const Eigen::MatrixXd& C, const Eigen::MatrixXd& D) {
+  const Eigen::Index n = A.rows();
+  require(n > 0, "setup_linear_model: A is empty, expected n x n with n >= 1");
+  require_shape(A, n, n, "A", "square");
+  require(B.rows() == n && B.cols() > 0, "setup_linear_model: B is " + size_text(B) + ", expected " +
+                                             std::to_string(n) + " x m with m >= 1 (n = the rows of A)");
+  const Eigen::Index m = B.cols();
+  require(x0.size() == n, "setup_linear_model: x0 has " + std::to_string(x0.size()) + " entries, expected " +
+                              std::to_string(n) + " (the rows of A)");
+  require(u0.size() == m, "setup_linear_model: u0 has " + std::to_string(u0.size()) + " entries, expected " +
+                              std::to_string(m) + " (the columns of B)");
+  LinearModel model;
+  model.x0 = x0;
+  model.u0 = u0;
+  model.A = A;
+  model.B = B;
+  if (C.size() == 0 && D.size() == 0) {
+    model.C = Eigen::MatrixXd::Identity(n, n);
+    model.D = Eigen::MatrixXd::Zero(n, m);
+  } else {
+    require(C.cols() == n && C.rows() > 0, "setup_linear_model: C is " + size_text(C) + ", expected p x " +
+                                               std::to_string(n) + " (n = the rows of A)");
+    require_shape(D, C.rows(), m, "D", "p = the rows of C, m = the columns of B");
+    model.C = C;
+    model.D = D;
+  }
+  require_finite(model.A, "A");
+  require_finite(model.B, "B");
+  require_finite(model.C, "C");
+  require_finite(model.D, "D");
+  require_finite(model.x0, "x0");
+  require_finite(model.u0, "u0");
+  return model;
+}
+
+ArmModel setup_arm_model(const std::string& arm_type) {
+  ArmModel model;
+  model.spec.arm = models::arm_type_from_name(arm_type);
+  model.with_objects = false;
+  return model;
+}
+
+ArmModel setup_arm_with_objects_model(const std::string& arm_type, const models::SceneSpec& object_info) {
+  ArmModel model;
+  model.spec.arm = models::arm_type_from_name(arm_type);
+  model.spec.scene = object_info;
+  model.with_objects = true;
+  return model;
+}
+
+PlaceholderModel setup_placeholder_model() { return {}; }
+
+std::vector<TemplateInfo> model_template_infos() {
+  std::vector<TemplateInfo> infos;
+  {
+    TemplateInfo t;
+    t.name = "setup_linear_model";
+    t.category = TemplateCategory::kModel;
+    t.description =
+        "Continuous-time linear model about an operating point: x' = A (x - x0) + B (u - u0), "
+        "y = C (x - x0) + D (u - u0). The task model of LQR designs.";
+    t.arguments = {{"x0", "vector", "n", "", "operating-point state"},
+                   {"u0", "vector", "m", "", "operating-point input"},
+                   {"A", "matrix", "n x n", "", "state matrix"},
+                   {"B", "matrix", "n x m", "", "input matrix"},
+                   {"C", "matrix", "p x n", "identity", "output matrix (the whole state when omitted)"},
+                   {"D", "matrix", "p x m", "zeros", "feedthrough matrix"}};
+    t.model_kind = "linear";
+    t.obligations = {"model_fidelity"};
+    infos.push_back(t);
+  }
+  {
+    TemplateInfo t;
+    t.name = "setup_arm_model";
+    t.category = TemplateCategory::kModel;
+    t.description =
+        "The robot arm alone: rigid-body dynamics from its URDF (mass matrix, Coriolis and gravity, Jacobians, "
+        "effort limits). The tracking model of arm controllers.";
+    t.arguments = {{"arm_type", "string", "", "", "\"kinova_gen3\" or \"franka_panda\""}};
+    t.model_kind = "arm";
+    infos.push_back(t);
+  }
+  {
+    TemplateInfo t;
+    t.name = "setup_arm_with_objects_model";
+    t.category = TemplateCategory::kModel;
+    t.description =
+        "The robot arm with the scene's objects (e.g. the cart-pole welded to the end effector, static boxes); "
+        "object joints appear after the arm joints and are unactuated.";
+    t.arguments = {{"arm_type", "string", "", "", "\"kinova_gen3\" or \"franka_panda\""},
+                   {"object_info", "ObjectInfo", "", "", "the task's scene objects"}};
+    t.model_kind = "arm_with_objects";
+    infos.push_back(t);
+  }
+  {
+    TemplateInfo t;
+    t.name = "setup_placeholder_model";
+    t.category = TemplateCategory::kModel;
+    t.description = "No model, for controllers that need none (e.g. PIDController).";
+    t.model_kind = "placeholder";
+    infos.push_back(t);
+  }
+  return infos;
+}
+
+}  // namespace mcv::controllers

@@ -1,0 +1,15 @@
+# The executor: control systems composed from templates, the fixed-rate zero-order-hold run loop, trajectories,
+# success criteria and task specifications.
+if(NOT TARGET mcv_controllers)
+  message(STATUS "exec: mcv_controllers missing, mcv_exec not built")
+  return()
+endif()
+add_library(mcv_exec
+  control_system.cpp
+  executor.cpp
+  plant_closed_loop.cpp
+  reference_designs.cpp
+  success.cpp
+  task_spec.cpp)
+mcverify_module(mcv_exec)
+target_link_libraries(mcv_exec PUBLIC mcv_controllers mcv_models mcv_core PRIVATE yaml-cpp)

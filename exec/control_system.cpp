@@ -1,0 +1,93 @@
+#include "exec/control_system.h"
+
+#include <algorithm>
+
+#include "core/error.h"
+
+namespace mcv::exec {
+namespace {
+
+Eigen::VectorXd concatenate(const PortValues& values, const std::vector<controllers::ResolvedPort>& order) {
+  Eigen::Index n = 0;
+  for (const auto& p : order) {
+    if (const auto it = values.find(p.name); it != values.end()) n += it->second.size();
+  }
+  Eigen::VectorXd out(n);
+  Eigen::Index at = 0;
+  for (const auto& p : order) {
+    if (const auto it = values.find(p.name); it != values.end()) {
+      out.segment(at, it->second.size()) = it->second;
+      at += it->second.size();
+    }
+  }
+  return out;
+}
+
+template <typename F>
+PortValues call_converter(const char* which, F&& f) {
+  try {
+    return f();
+  } catch (const Error& e) {
+    throw InputError(std::string(which) + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+ControlSystem::ControlSystem(std::unique_ptr<const controllers::Controller> task_controller,
+                             TaskConverter task_converter,
+                             std::unique_ptr<const controllers::Controller> tracking_controller,
+                             TrackingConverter tracking_converter)
+    : task_(std::move(task_controller)),
+      task_converter_(std::move(task_converter)),
+      tracking_(std::move(tracking_controller)),
+      tracking_converter_(std::move(tracking_converter)) {
+  require(tracking_ != nullptr, "ControlSystem: a tracking controller is required");
+  require(static_cast<bool>(tracking_converter_), "ControlSystem: a tracking converter is required");
+  require((task_ != nullptr) == static_cast<bool>(task_converter_),
+          "ControlSystem: a task controller and its task converter go together (one is missing)");
+  const auto outs = tracking_->output_ports();
+  const auto tau = std::find_if(outs.begin(), outs.end(), [](const auto& p) { return p.name == "tau"; });
+  require(tau != outs.end(), "ControlSystem: tracking controller " + tracking_->info().name +
+                                 " has no output port \"tau\" (joint torques)");
+  n_arm_ = tau->size;
+}
+
+ControlSystem::Workspace ControlSystem::make_workspace() const {
+  Workspace ws;
+  if (task_) ws.task = task_->make_workspace();
+  ws.tracking = tracking_->make_workspace();
+  return ws;
+}
+
+ControlSystemState ControlSystem::initial_state() const {
+  ControlSystemState s;
+  if (task_) s.task = task_->initial_state();
+  s.tracking = tracking_->initial_state();
+  return s;
+}
+
+ControlStep ControlSystem::step(const models::Measurements& y, const ControlSystemState& state,
+                                Workspace& ws) const {
+  ControlStep out;
+  PortValues task_outputs;
+  if (task_) {
+    const PortValues task_inputs = call_converter("task converter", [&] { return task_converter_(y); });
+    controllers::ControllerOutput task = task_->compute(y, task_inputs, state.task, ws.task.get());
+    out.task_state = concatenate(task_inputs, task_->input_ports());
+    out.task_control = concatenate(task.outputs, task_->output_ports());
+    out.task_saturated = task.any_saturated();
+    out.next.task = std::move(task.next_state);
+    for (auto& [name, value] : task.outputs) task_outputs["task_" + name] = std::move(value);
+  }
+  const PortValues tracking_inputs =
+      call_converter("tracking converter", [&] { return tracking_converter_(y, task_outputs); });
+  controllers::ControllerOutput tracking = tracking_->compute(y, tracking_inputs, state.tracking, ws.tracking.get());
+  out.tau = std::move(tracking.outputs.at("tau"));
+  out.saturated = std::move(tracking.saturated);
+  if (out.saturated.empty()) out.saturated.assign(n_arm_, false);
+  out.next.tracking = std::move(tracking.next_state);
+  return out;
+}
+
+}  // namespace mcv::exec

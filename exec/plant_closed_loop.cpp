@@ -1,0 +1,268 @@
+#include "exec/plant_closed_loop.h"
+
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <vector>
+#include <limits>
+#include <sstream>
+#include <utility>
+
+#include "core/error.h"
+#include "core/io.h"
+
+namespace mcv::exec {
+namespace {
+
+class PlantClosedLoop final : public verify::ClosedLoop {
+ public:
+  PlantClosedLoop(std::shared_ptr<const ControlSystem> system, const models::PlantSpec& spec,
+                  const PlantLoopOptions& options)
+      : system_(std::move(system)),
+        spec_(spec),
+        options_(options),
+        plant_(std::make_unique<models::Plant>(spec_)),
+        ws_(system_->make_workspace()),
+        state_(system_->initial_state()) {
+    nq_ = plant_->nq();
+    n_arm_ = plant_->n_arm();
+    require(system_->n_arm() == n_arm_, "make_plant_closed_loop: the control system outputs " +
+                                            std::to_string(system_->n_arm()) + " torques, the plant has " +
+                                            std::to_string(n_arm_) + " arm joints");
+    q_.resize(nq_);
+    qdot_.resize(nq_);
+    tau_.resize(n_arm_);
+    if (options_.name.empty()) {
+      std::ostringstream s;
+      s << models::to_string(spec_.arm) << " plant loop (" << verify::to_string(options_.time_model)
+        << ", T = " << options_.control_period << " s)";
+      options_.name = s.str();
+    }
+  }
+
+  verify::TimeModel time_model() const override { return options_.time_model; }
+  int state_dimension() const override { return 2 * nq_; }
+  int input_dimension() const override {
+    return options_.time_model == verify::TimeModel::kSampledData ? n_arm_ : 0;
+  }
+  double period() const override { return options_.control_period; }
+  std::string name() const override { return options_.name; }
+
+  void rhs(double t, const double* x, const double* u, double* xdot) override {
+    if (options_.time_model != verify::TimeModel::kSampledData)
+      throw std::logic_error("PlantClosedLoop::rhs called on a discrete loop");
+    if (!load(t, x)) return fill_nan(xdot, 2 * nq_);
+    for (int i = 0; i < n_arm_; ++i) tau_[i] = u[i];
+    if (!tau_.allFinite()) return fill_nan(xdot, 2 * nq_);
+    const Eigen::VectorXd qddot = plant_->forward_dynamics(tau_);
+    for (int i = 0; i < nq_; ++i) {
+      xdot[i] = qdot_[i];
+      xdot[nq_ + i] = qddot[i];
+    }
+  }
+
+  void control(double t, const double* x, double* u) override {
+    if (options_.time_model != verify::TimeModel::kSampledData)
+      throw std::logic_error("PlantClosedLoop::control called on a discrete loop");
+    if (!load(t, x)) return fill_nan(u, n_arm_);
+    const ControlStep s = system_->step(plant_->measurements(), state_, ws_);
+    for (int i = 0; i < n_arm_; ++i) u[i] = s.tau[i];
+  }
+
+  void step(double t, const double* x, double* x_next) override {
+    if (options_.time_model != verify::TimeModel::kDiscrete)
+      throw std::logic_error("PlantClosedLoop::step called on a sampled-data loop");
+    if (!load(t, x)) return fill_nan(x_next, 2 * nq_);
+    // What one executor tick does (exec/executor.cpp): read, compute, hold, integrate to the next tick.
+    const ControlStep s = system_->step(plant_->measurements(), state_, ws_);
+    try {
+      plant_->advance(s.tau, t + options_.control_period);
+    } catch (const NumericalError&) {
+      return fill_nan(x_next, 2 * nq_);
+    }
+    const Eigen::VectorXd q = plant_->q(), qdot = plant_->qdot();
+    for (int i = 0; i < nq_; ++i) {
+      x_next[i] = q[i];
+      x_next[nq_ + i] = qdot[i];
+    }
+  }
+
+  std::unique_ptr<verify::ClosedLoop> clone() const override {
+    return std::make_unique<PlantClosedLoop>(system_, spec_, options_);
+  }
+
+ private:
+  static void fill_nan(double* y, int n) {
+    for (int i = 0; i < n; ++i) y[i] = std::numeric_limits<double>::quiet_NaN();
+  }
+
+  // Puts the worker's plant at (t, x); false when x is not finite.
+  bool load(double t, const double* x) {
+    for (int i = 0; i < nq_; ++i) {
+      q_[i] = x[i];
+      qdot_[i] = x[nq_ + i];
+    }
+    if (!q_.allFinite() || !qdot_.allFinite() || !std::isfinite(t)) return false;
+    plant_->set_time(t);
+    plant_->set_q(q_);
+    plant_->set_qdot(qdot_);
+    return true;
+  }
+
+  std::shared_ptr<const ControlSystem> system_;
+  models::PlantSpec spec_;
+  PlantLoopOptions options_;
+  std::unique_ptr<models::Plant> plant_;
+  ControlSystem::Workspace ws_;
+  ControlSystemState state_;  // empty: stateless systems only (checked by make_plant_closed_loop)
+  int nq_ = 0, n_arm_ = 0;
+  Eigen::VectorXd q_, qdot_, tau_;
+};
+
+}  // namespace
+
+std::unique_ptr<verify::ClosedLoop> make_plant_closed_loop(std::shared_ptr<const ControlSystem> system,
+                                                           const models::PlantSpec& spec,
+                                                           const PlantLoopOptions& options) {
+  require(system != nullptr, "make_plant_closed_loop: argument \"system\" is null");
+  require(options.time_model != verify::TimeModel::kContinuous,
+          "make_plant_closed_loop: option \"time_model\" must be sampled_data or discrete (a robot's control "
+          "loop is sampled), got continuous");
+  require(std::isfinite(options.control_period) && options.control_period > 0.0,
+          "make_plant_closed_loop: option \"control_period\" must be positive and finite, got " +
+              std::to_string(options.control_period));
+  const ControlSystemState s0 = system->initial_state();
+  if (system->task_controller() != nullptr && s0.task.size() > 0)
+    throw InputError("make_plant_closed_loop: the task controller \"" + system->task_controller()->info().name +
+                     "\" has an internal state of size " + std::to_string(s0.task.size()) +
+                     "; only stateless control systems are supported (the state x is [q; qdot])");
+  if (s0.tracking.size() > 0)
+    throw InputError("make_plant_closed_loop: the tracking controller \"" +
+                     system->tracking_controller().info().name + "\" has an internal state of size " +
+                     std::to_string(s0.tracking.size()) +
+                     "; only stateless control systems are supported (the state x is [q; qdot])");
+  auto loop = std::make_unique<PlantClosedLoop>(std::move(system), spec, options);
+  return loop;
+}
+
+Eigen::VectorXd plant_loop_state(const models::Plant& plant) {
+  Eigen::VectorXd x(2 * plant.nq());
+  x << plant.q(), plant.qdot();
+  return x;
+}
+
+Eigen::VectorXd plant_loop_state(const Eigen::VectorXd& q) {
+  require(q.size() > 0, "plant_loop_state: argument \"q\" is empty");
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(2 * q.size());
+  x.head(q.size()) = q;
+  return x;
+}
+
+verify::Obligation check_plant_semistability(const verify::ClosedLoop& loop, const Eigen::VectorXd& x_eq,
+                                            const SemistabilityOptions& options) {
+  require(std::isfinite(options.neutral_tol) && options.neutral_tol > 0.0 && options.neutral_tol < 0.5,
+          "check_plant_semistability: option \"neutral_tol\" must be in (0, 0.5), got " +
+              std::to_string(options.neutral_tol));
+  require(std::isfinite(options.tangent_step) && options.tangent_step > 0.0,
+          "check_plant_semistability: option \"tangent_step\" must be positive and finite, got " +
+              std::to_string(options.tangent_step));
+  verify::Obligation ob = verify::check_plant_stability(loop, x_eq, options.stability);
+  if (ob.status != verify::ObligationStatus::kRefuted) return ob;
+  const auto start = std::chrono::steady_clock::now();
+  const double margin = options.stability.margin;
+  const bool sampled = loop.time_model() == verify::TimeModel::kSampledData;
+  const verify::Obligation strict = ob;
+
+  // (1) + (3) on the one-period map.
+  const Eigen::MatrixXd Phi = matrix_from_json(ob.evidence.at("Phi"), "evidence.Phi");
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(Phi);
+  const Eigen::VectorXcd lambda = es.eigenvalues();
+  std::vector<Eigen::Index> neutral;
+  double rho_t = 0.0;
+  for (Eigen::Index i = 0; i < lambda.size(); ++i) {
+    if (std::abs(lambda[i] - 1.0) <= options.neutral_tol)
+      neutral.push_back(i);
+    else
+      rho_t = std::max(rho_t, std::abs(lambda[i]));
+  }
+  if (neutral.empty() || !(rho_t < 1.0 - margin)) return strict;  // a genuine instability: verify's refutation
+  const int d = static_cast<int>(neutral.size());
+  Eigen::MatrixXd V(Phi.rows(), d);
+  for (int j = 0; j < d; ++j) {
+    V.col(j) = es.eigenvectors().col(neutral[static_cast<std::size_t>(j)]).real();
+    V.col(j).normalize();
+  }
+  if (d > 1) {
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(V);
+    if (svd.singularValues().minCoeff() < 1e-6) return strict;  // Jordan block at 1: polynomial drift
+  }
+  double alpha_t = -INFINITY;
+  if (sampled) {
+    const Eigen::MatrixXd A_cl = matrix_from_json(ob.evidence.at("A_c"), "evidence.A_c") +
+                                 matrix_from_json(ob.evidence.at("B_c"), "evidence.B_c") *
+                                     matrix_from_json(ob.evidence.at("K_x"), "evidence.K_x");
+    const Eigen::VectorXcd mu = A_cl.eigenvalues();
+    int d_c = 0;
+    for (Eigen::Index i = 0; i < mu.size(); ++i) {
+      if (std::abs(mu[i]) <= options.neutral_tol / loop.period())
+        ++d_c;
+      else
+        alpha_t = std::max(alpha_t, mu[i].real());
+    }
+    if (d_c != d || !(alpha_t < -margin)) return strict;
+  }
+
+  // (2) tangency: an equilibrium other than x_eq along each neutral direction.
+  const double h = options.tangent_step * std::max(1.0, x_eq.lpNorm<Eigen::Infinity>());
+  Json modes = Json::array();
+  auto worker = loop.clone();
+  std::string failure;
+  for (int j = 0; j < d; ++j) {
+    Eigen::VectorXd v = V.col(j);
+    Eigen::Index imax = 0;
+    v.cwiseAbs().maxCoeff(&imax);
+    if (v[imax] < 0) v = -v;
+    const verify::EquilibriumResult eq =
+        verify::find_equilibrium(*worker, x_eq + h * v, options.equilibrium, options.stability.t);
+    const double offset = eq.x.size() == x_eq.size() ? v.dot(eq.x - x_eq) : NAN;
+    const std::complex<double> l = lambda[neutral[static_cast<std::size_t>(j)]];
+    modes.push_back(Json{{"eigenvalue", {l.real(), l.imag()}},
+                         {"direction", vector_to_json(v)},
+                         {"equilibrium_status", verify::to_string(eq.status)},
+                         {"equilibrium", eq.x.size() ? vector_to_json(eq.x) : Json(nullptr)},
+                         {"offset", std::isfinite(offset) ? Json(offset) : Json(nullptr)},
+                         {"step", h},
+                         {"residual", std::isfinite(eq.residual) ? Json(eq.residual) : Json(nullptr)}});
+    if (failure.empty() && eq.status != verify::EquilibriumStatus::kConverged) {
+      failure = "no equilibrium found along neutral mode " + std::to_string(j) + " (" +
+                verify::to_string(eq.status) + ": " + eq.message + ")";
+    } else if (failure.empty() && !(offset >= 0.5 * h)) {
+      failure = "neutral mode " + std::to_string(j) + " is not tangent to a set of equilibria (the equilibrium "
+                "found from x_eq + h v is offset by " + std::to_string(offset) + " along v, h = " +
+                std::to_string(h) + ")";
+    }
+  }
+  ob.evidence["strict"] = Json{{"status", verify::to_string(strict.status)}, {"message", strict.message}};
+  ob.evidence["neutral_modes"] = modes;
+  ob.evidence["transversal_spectral_radius"] = rho_t;
+  if (sampled) ob.evidence["transversal_spectral_abscissa"] = alpha_t;
+  ob.settings["neutral_tol"] = options.neutral_tol;
+  ob.settings["tangent_step"] = options.tangent_step;
+  ob.settings["equilibrium_tol"] = options.equilibrium.tol;
+  ob.counterexample.reset();
+  if (!failure.empty()) {
+    ob.status = verify::ObligationStatus::kInconclusive;
+    ob.message = "not asymptotically stable (" + strict.message + ") and semistability not shown: " + failure;
+  } else {
+    ob.status = verify::ObligationStatus::kCertified;
+    std::ostringstream m;
+    m << "semistable: x_eq lies on a " << d << "-dimensional manifold of equilibria (eigenvalue 1 of Phi, "
+      << "semisimple, tangent to it); transversal spectral radius " << rho_t;
+    if (sampled) m << ", transversal continuous abscissa " << alpha_t;
+    ob.message = m.str();
+  }
+  ob.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return ob;
+}
+
+}  // namespace mcv::exec

@@ -1,0 +1,89 @@
+#pragma once
+// The closed loop that really runs: a ControlSystem on the Simbody Plant, as a verify::ClosedLoop, so that the
+// certification engine (verify/linearize.h, verify/obligations.h, verify/ensemble.h) analyses the very objects
+// the executor (exec/executor.h) runs.
+//
+// State x = [q; qdot] (n = 2 nq): the plant's coordinates in Plant order (arm joints Actuator1..N, then the
+// object joints such as PolePin), then their rates. Input u = tau (m = n_arm), the arm torques.
+//
+// Two time models of the same loop:
+//   kSampledData  x' = f(t, x, u) = [qdot; qddot(q, qdot, u)] (Plant::forward_dynamics), and
+//                 u = k(t, x) = system.step(measurements of the plant at (t, x)).tau, held over each period T
+//                 (zero-order hold). Integrated by verify's CVODE engine; linearized by verify's exact ZOH formula
+//                 Phi = e^{A_c T} + int_0^T e^{A_c s} ds B_c K_x.
+//   kDiscrete     x_{j+1} = Phi(t_j, x_j): the one-period map exactly as the executor computes it: measurements,
+//                 system.step, then Plant::advance(tau, t_j + T) with tau held (Simbody's error-controlled
+//                 integrator at the spec's integrator_accuracy). The executor keeps the integrator's step-size
+//                 history across ticks while step() restarts it at each call (set_q/set_qdot), so the two agree
+//                 to the integrator's accuracy, not bitwise.
+//
+// Controller states: the executor threads ControlSystemState through the ticks. This loop supports stateless
+// control systems only (ControlSystem::initial_state() of size 0 for both controllers, as for the balance
+// design: LQRController + PoseForceController, or a JointStiffnessController); a stateful one (e.g. a
+// PIDController, whose state holds the previous call's time and error) is rejected with an InputError at
+// construction, because its state is not part of x and would make the map depend on the history.
+//
+// Threads: each instance owns a Plant and a ControlSystem::Workspace (not thread safe, one per worker);
+// clone() builds a new Plant from the same PlantSpec and a new workspace, and shares the immutable
+// ControlSystem.
+
+#include <Eigen/Dense>
+#include <memory>
+#include <string>
+
+#include "exec/control_system.h"
+#include "models/plant.h"
+#include "verify/closed_loop.h"
+#include "verify/linearize.h"
+#include "verify/obligations.h"
+
+namespace mcv::exec {
+
+struct PlantLoopOptions {
+  verify::TimeModel time_model = verify::TimeModel::kSampledData;  // kSampledData or kDiscrete
+  double control_period = 1e-3;  // T > 0, s (the executor's RunOptions::control_period)
+  std::string name;              // for reports; empty: "<arm> plant loop (sampled_data|discrete, T = ...)"
+};
+
+// The closed loop of `system` on a Plant built from `spec` (see above). Throws mcv::InputError when system is
+// null, time_model is kContinuous, control_period is not positive and finite, the system's torque count differs
+// from the plant's n_arm, or the system is stateful (the message names the controller).
+std::unique_ptr<verify::ClosedLoop> make_plant_closed_loop(std::shared_ptr<const ControlSystem> system,
+                                                           const models::PlantSpec& spec,
+                                                           const PlantLoopOptions& options = {});
+
+// x = [q; qdot] of a plant's current state (2 nq).
+Eigen::VectorXd plant_loop_state(const models::Plant& plant);
+// x = [q; 0] (2 nq). Throws mcv::InputError when q is empty.
+Eigen::VectorXd plant_loop_state(const Eigen::VectorXd& q);
+
+// --- plant_stability modulo a manifold of equilibria (redundant arms) -----------------------------------------
+// A redundant arm whose tracking controller holds the end effector (6 axes) and only damps the null-space motion
+// (PoseForceController: null-space damping, no null-space stiffness) has a manifold of equilibria through x_eq:
+// every self-motion configuration at rest with the task at its set point. The one-period map then has the
+// eigenvalue 1 (continuous: 0) along its tangent, and asymptotic stability of the isolated point x_eq is
+// impossible: verify::check_plant_stability refutes it. The property that holds and matters is semistability:
+// every trajectory starting near x_eq converges to an equilibrium near x_eq. It holds (center-manifold theorem
+// for a manifold of equilibria, e.g. Bhat & Bernstein 2003) when
+//   (1) the eigenvalues of Phi with |lambda - 1| <= neutral_tol (continuous A_cl: |lambda| <= neutral_tol / T)
+//       are d real eigenvalues whose eigenvectors are linearly independent (1 semisimple),
+//   (2) each of them is tangent to the set of equilibria: find_equilibrium started at x_eq + h v converges to an
+//       equilibrium x* whose offset along v is at least h / 2 (an equilibrium other than x_eq in that direction),
+//   (3) every other eigenvalue has |lambda| < 1 - margin (and, for sampled-data loops, the continuous ones
+//       Re lambda < -margin), the transversal spectrum.
+// Returns the verify::check_plant_stability obligation unchanged when it is certified or inconclusive, or when
+// its refutation is not explained by such neutral modes (then the counterexample is verify's). Otherwise the
+// obligation is certified with the message "semistable: ..." and evidence "strict" (verify's status and message),
+// "neutral_modes" [{eigenvalue, direction, equilibrium, offset, residual}], "transversal_spectral_radius" (and
+// "transversal_spectral_abscissa" for sampled-data loops). Condition (2) failing for a neutral mode gives
+// inconclusive (the reason names the mode). Throws what check_plant_stability throws.
+struct SemistabilityOptions {
+  verify::PlantStabilityOptions stability;  // margin applies to the transversal spectrum
+  double neutral_tol = 1e-6;                // |lambda - 1| of a neutral eigenvalue of Phi
+  double tangent_step = 1e-4;               // h, relative to max(1, ||x_eq||_inf)
+  verify::EquilibriumOptions equilibrium{1e-9, 50, 30};
+};
+verify::Obligation check_plant_semistability(const verify::ClosedLoop& loop, const Eigen::VectorXd& x_eq,
+                                            const SemistabilityOptions& options = {});
+
+}  // namespace mcv::exec

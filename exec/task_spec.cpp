@@ -1,0 +1,254 @@
+#include "exec/task_spec.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace mcv::exec {
+namespace {
+
+// Reads fields of one YAML file with errors that name the file, the dotted field path and the line.
+class Reader {
+ public:
+  explicit Reader(std::string path) : path_(std::move(path)) {}
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& field, const std::string& what) const {
+    std::string where = path_ + ": field \"" + field + "\"";
+    if (node.IsDefined() && node.Mark().line >= 0) where += " (line " + std::to_string(node.Mark().line + 1) + ")";
+    throw InputError(where + ": " + what);
+  }
+
+  std::string found(const YAML::Node& node) const {
+    if (!node.IsDefined() || node.IsNull()) return "nothing";
+    if (node.IsScalar()) return "\"" + node.Scalar() + "\"";
+    return node.IsSequence() ? "a list" : "a mapping";
+  }
+
+  const YAML::Node require_map(const YAML::Node& parent, const std::string& key, const std::string& field) const {
+    const YAML::Node n = parent[key];
+    if (!n.IsDefined() || !n.IsMap()) fail(n.IsDefined() ? n : parent, field, "expected a mapping, found " + found(n));
+    return n;
+  }
+
+  std::string string(const YAML::Node& parent, const std::string& key, const std::string& field) const {
+    const YAML::Node n = parent[key];
+    if (!n.IsDefined() || !n.IsScalar() || n.Scalar().empty()) {
+      fail(n.IsDefined() ? n : parent, field, "expected a non-empty string, found " + found(n));
+    }
+    return n.Scalar();
+  }
+
+  double number(const YAML::Node& node, const std::string& field) const {
+    double v = NAN;
+    if (!node.IsScalar() || !YAML::convert<double>::decode(node, v) || !std::isfinite(v)) {
+      fail(node, field, "expected a finite number, found " + found(node));
+    }
+    return v;
+  }
+
+  // Optional number with a default; `positive` / `nonnegative` restrict it.
+  double number_or(const YAML::Node& parent, const std::string& key, const std::string& field, double fallback,
+                   bool positive, bool nonnegative = false) const {
+    const YAML::Node n = parent[key];
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    const double v = number(n, field);
+    if (positive && !(v > 0.0)) fail(n, field, "expected a positive number, found " + found(n));
+    if (nonnegative && v < 0.0) fail(n, field, "expected a non-negative number, found " + found(n));
+    return v;
+  }
+
+  bool boolean_or(const YAML::Node& parent, const std::string& key, const std::string& field, bool fallback) const {
+    const YAML::Node n = parent[key];
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    bool v = false;
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) fail(n, field, "expected true or false, found " + found(n));
+    return v;
+  }
+
+  Eigen::VectorXd vector(const YAML::Node& node, const std::string& field, Eigen::Index size) const {
+    if (!node.IsSequence() || (size >= 0 && static_cast<Eigen::Index>(node.size()) != size)) {
+      fail(node, field,
+           (size >= 0 ? "expected a list of " + std::to_string(size) + " numbers" : std::string("expected a list")) +
+               ", found " + found(node) + (node.IsSequence() ? " of " + std::to_string(node.size()) : ""));
+    }
+    Eigen::VectorXd v(node.size());
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      v[static_cast<Eigen::Index>(i)] = number(node[i], field + "[" + std::to_string(i) + "]");
+    }
+    return v;
+  }
+
+ private:
+  std::string path_;
+};
+
+void read_scene(const Reader& r, const YAML::Node& root, TaskSpec& t) {
+  const YAML::Node scene = root["scene"];
+  if (!scene.IsDefined() || scene.IsNull()) return;
+  if (!scene.IsMap()) r.fail(scene, "scene", "expected a mapping, found " + r.found(scene));
+  if (const YAML::Node cp = scene["cart_pole"]; cp.IsDefined()) {
+    if (!cp.IsMap()) r.fail(cp, "scene.cart_pole", "expected a mapping, found " + r.found(cp));
+    t.scene.has_cart_pole = true;
+    models::CartPoleSpec& c = t.scene.cart_pole;
+    c.cart_mass = r.number_or(cp, "cart_mass", "scene.cart_pole.cart_mass", c.cart_mass, true);
+    c.pole_mass = r.number_or(cp, "pole_mass", "scene.cart_pole.pole_mass", c.pole_mass, true);
+    c.pole_length = r.number_or(cp, "pole_length", "scene.cart_pole.pole_length", c.pole_length, true);
+    c.uniform_pole = r.boolean_or(cp, "uniform_pole", "scene.cart_pole.uniform_pole", c.uniform_pole);
+    c.pin_damping = r.number_or(cp, "pin_damping", "scene.cart_pole.pin_damping", c.pin_damping, false, true);
+  }
+  if (const YAML::Node boxes = scene["boxes"]; boxes.IsDefined()) {
+    if (!boxes.IsSequence()) r.fail(boxes, "scene.boxes", "expected a list, found " + r.found(boxes));
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+      const std::string f = "scene.boxes[" + std::to_string(i) + "]";
+      const YAML::Node b = boxes[i];
+      if (!b.IsMap()) r.fail(b, f, "expected a mapping, found " + r.found(b));
+      models::BoxSpec box;
+      box.name = r.string(b, "name", f + ".name");
+      box.center = r.vector(b["center"], f + ".center", 3);
+      box.size = r.vector(b["size"], f + ".size", 3);
+      if (!(box.size.array() > 0.0).all()) r.fail(b["size"], f + ".size", "expected positive extents");
+      t.scene.boxes.push_back(box);
+    }
+  }
+}
+
+void read_initial_state(const Reader& r, const YAML::Node& root, TaskSpec& t) {
+  const YAML::Node init = root["initial_state"];
+  if (!init.IsDefined() || init.IsNull()) return;
+  if (!init.IsMap()) r.fail(init, "initial_state", "expected a mapping, found " + r.found(init));
+  if (const YAML::Node arm = init["arm"]; arm.IsDefined()) {
+    if (arm.IsScalar() && arm.Scalar() == "home") {
+      t.arm_at_home = true;
+    } else {
+      t.arm_at_home = false;
+      t.initial_arm = r.vector(arm, "initial_state.arm", -1);
+    }
+  }
+  if (const YAML::Node joints = init["joints"]; joints.IsDefined()) {
+    if (!joints.IsMap()) r.fail(joints, "initial_state.joints", "expected a mapping, found " + r.found(joints));
+    for (const auto& kv : joints) {
+      const std::string name = kv.first.Scalar();
+      t.initial_joints[name] = r.number(kv.second, "initial_state.joints." + name);
+    }
+  }
+}
+
+void read_success(const Reader& r, const YAML::Node& root, TaskSpec& t) {
+  const YAML::Node s = r.require_map(root, "success", "success");
+  t.success_kind = r.string(s, "kind", "success.kind");
+  if (t.success_kind != "balance") {
+    r.fail(s["kind"], "success.kind", "unknown kind \"" + t.success_kind + "\" (known: balance)");
+  }
+  BalanceCriterion& b = t.balance;
+  if (const YAML::Node pj = s["pole_joint"]; pj.IsDefined()) b.pole_joint = r.string(s, "pole_joint", "success.pole_joint");
+  b.angle_tolerance = r.number_or(s, "angle_tolerance", "success.angle_tolerance", b.angle_tolerance, true);
+  b.settle_time = r.number_or(s, "settle_time", "success.settle_time", b.settle_time, false, true);
+  b.ee_xz_tolerance = r.number_or(s, "ee_xz_tolerance", "success.ee_xz_tolerance", b.ee_xz_tolerance, true);
+  b.ee_orientation_tolerance = r.number_or(s, "ee_orientation_tolerance", "success.ee_orientation_tolerance",
+                                           b.ee_orientation_tolerance, true);
+  b.ee_y_max_deviation =
+      r.number_or(s, "ee_y_max_deviation", "success.ee_y_max_deviation", b.ee_y_max_deviation, true);
+  b.ee_y_final_tolerance =
+      r.number_or(s, "ee_y_final_tolerance", "success.ee_y_final_tolerance", b.ee_y_final_tolerance, true);
+  b.min_duration = t.duration;
+}
+
+void read_generalisation(const Reader& r, const YAML::Node& root, TaskSpec& t) {
+  const YAML::Node g = root["generalisation"];
+  if (!g.IsDefined() || g.IsNull()) return;
+  if (!g.IsMap()) r.fail(g, "generalisation", "expected a mapping, found " + r.found(g));
+  const double trials = r.number_or(g, "trials", "generalisation.trials", t.generalisation_trials, true);
+  if (trials != std::floor(trials)) r.fail(g["trials"], "generalisation.trials", "expected a positive integer");
+  t.generalisation_trials = static_cast<int>(trials);
+  if (const YAML::Node ranges = g["ranges"]; ranges.IsDefined()) {
+    if (!ranges.IsMap()) r.fail(ranges, "generalisation.ranges", "expected a mapping, found " + r.found(ranges));
+    for (const auto& kv : ranges) {
+      const std::string f = "generalisation.ranges." + kv.first.Scalar();
+      const Eigen::VectorXd v = r.vector(kv.second, f, 2);
+      if (v[0] > v[1]) r.fail(kv.second, f, "expected [lower, upper] with lower <= upper");
+      t.generalisation.push_back({kv.first.Scalar(), v[0], v[1]});
+    }
+  }
+}
+
+void read_obligations(const Reader& r, const YAML::Node& root, TaskSpec& t) {
+  const YAML::Node o = root["obligations"];
+  if (!o.IsDefined() || o.IsNull()) return;
+  if (!o.IsMap()) r.fail(o, "obligations", "expected a mapping, found " + r.found(o));
+  for (const auto& kv : o) {
+    const std::string name = kv.first.Scalar(), f = "obligations." + name;
+    if (!kv.second.IsMap()) r.fail(kv.second, f, "expected a mapping, found " + r.found(kv.second));
+    ObligationSettings s;
+    const double samples = r.number_or(kv.second, "samples", f + ".samples", s.samples, true);
+    if (samples != std::floor(samples)) r.fail(kv.second["samples"], f + ".samples", "expected a positive integer");
+    s.samples = static_cast<int>(samples);
+    s.confidence = r.number_or(kv.second, "confidence", f + ".confidence", s.confidence, true);
+    if (!(s.confidence < 1.0)) r.fail(kv.second["confidence"], f + ".confidence", "expected a number in (0, 1)");
+    s.horizon = r.number_or(kv.second, "horizon", f + ".horizon", t.duration, true);
+    t.obligations[name] = s;
+  }
+}
+
+}  // namespace
+
+models::PlantSpec TaskSpec::plant_spec() const {
+  models::PlantSpec spec;
+  spec.arm = robot;
+  spec.scene = scene;
+  return spec;
+}
+
+void TaskSpec::apply_initial_state(models::Plant& plant) const {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(plant.nq());
+  const Eigen::VectorXd arm = arm_at_home ? models::home_configuration(robot) : initial_arm;
+  require(arm.size() == plant.n_arm(), source + ": field \"initial_state.arm\": expected " +
+                                           std::to_string(plant.n_arm()) + " joint angles, found " +
+                                           std::to_string(arm.size()));
+  q.head(plant.n_arm()) = arm;
+  for (const auto& [name, value] : initial_joints) {
+    try {
+      q[plant.joint_index(name)] = value;
+    } catch (const InputError& e) {
+      throw InputError(source + ": field \"initial_state.joints." + name + "\": " + e.what());
+    }
+  }
+  plant.set_time(0.0);
+  plant.set_q(q);
+  plant.set_qdot(Eigen::VectorXd::Zero(plant.nq()));
+}
+
+TaskSpec load_task_spec(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(path + ": cannot read the task file");
+  } catch (const YAML::Exception& e) {
+    throw InputError(path + ": line " + std::to_string(e.mark.line + 1) + ", column " +
+                     std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+  const Reader r(path);
+  if (!root.IsMap()) r.fail(root, "(top level)", "expected a mapping, found " + r.found(root));
+  TaskSpec t;
+  t.source = path;
+  t.name = r.string(root, "name", "name");
+  t.description = r.string(root, "description", "description");
+  const std::string robot = r.string(root, "robot", "robot");
+  try {
+    t.robot = models::arm_type_from_name(robot);
+  } catch (const InputError& e) {
+    r.fail(root["robot"], "robot", e.what());
+  }
+  t.control_rate = r.number_or(root, "control_rate", "control_rate", t.control_rate, true);
+  t.duration = r.number_or(root, "duration", "duration", t.duration, true);
+  read_scene(r, root, t);
+  read_initial_state(r, root, t);
+  read_success(r, root, t);
+  read_generalisation(r, root, t);
+  read_obligations(r, root, t);
+  return t;
+}
+
+}  // namespace mcv::exec

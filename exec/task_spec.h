@@ -1,0 +1,70 @@
+#pragma once
+// Task specifications (tasks/NAME.yaml, ARCHITECTURE.md "Task specification"). Layout:
+//   name: balance                          (required)
+//   description: words given to the designer   (required)
+//   robot: kinova_gen3 | franka_panda      (required)
+//   scene:                                 (optional; no objects when absent)
+//     cart_pole: {cart_mass: kg, pole_mass: kg, pole_length: m, uniform_pole: bool, pin_damping: N m s/rad}
+//     boxes: [{name, center: [x, y, z], size: [sx, sy, sz]}]
+//   initial_state:                         (optional)
+//     arm: home | [q1, ..., qn]            (default home)
+//     joints: {JointName: position}        (default: every object joint at 0)
+//   control_rate: Hz                       (default 1000)
+//   duration: s                            (default 10)
+//   success: {kind: balance, pole_joint, angle_tolerance, settle_time, ee_xz_tolerance,
+//             ee_orientation_tolerance, ee_y_max_deviation, ee_y_final_tolerance}   (required; defaults per field)
+//   generalisation: {trials: N, ranges: {parameter: [lo, hi]}}   (optional)
+//   obligations: {obligation_name: {samples: N, confidence: 1 - beta, horizon: s}}   (optional)
+// Every error names the file and the field, with the line where yaml-cpp knows it.
+
+#include <Eigen/Dense>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "exec/success.h"
+#include "models/plant.h"
+
+namespace mcv::exec {
+
+struct GeneralisationRange {
+  std::string parameter;  // e.g. "pole_mass", "initial_pole_angle"
+  double lower = 0.0, upper = 0.0;
+};
+
+struct ObligationSettings {
+  int samples = 100;         // i.i.d. samples for sampled claims
+  double confidence = 0.99;  // 1 - beta
+  double horizon = 0.0;      // s; 0 means the task's duration
+};
+
+struct TaskSpec {
+  std::string source;        // path it was loaded from
+  std::string name;
+  std::string description;
+  models::ArmType robot = models::ArmType::kKinovaGen3;
+  models::SceneSpec scene;
+  bool arm_at_home = true;
+  Eigen::VectorXd initial_arm;                  // used when !arm_at_home
+  std::map<std::string, double> initial_joints; // joint name -> position
+  double control_rate = 1000.0;                 // Hz
+  double duration = 10.0;                       // s
+  std::string success_kind = "balance";
+  BalanceCriterion balance;                     // when success_kind == "balance"
+  int generalisation_trials = 10;
+  std::vector<GeneralisationRange> generalisation;
+  std::map<std::string, ObligationSettings> obligations;
+
+  double control_period() const { return 1.0 / control_rate; }
+  // The plant this task runs on (robot, scene; default options).
+  models::PlantSpec plant_spec() const;
+  // Sets the plant to the task's initial state (arm configuration, object joints, zero velocity, time 0).
+  // Throws mcv::InputError naming the joint when the plant has no joint of that name.
+  void apply_initial_state(models::Plant& plant) const;
+};
+
+// Loads and validates a task file. Throws mcv::InputError "<path>: field \"scene.cart_pole.cart_mass\" (line 9):
+// expected a positive number, found \"abc\"" and the like.
+TaskSpec load_task_spec(const std::string& path);
+
+}  // namespace mcv::exec

@@ -1,0 +1,10 @@
+# One test executable per tests/controllers/<name>_test.cc.
+if(NOT TARGET mcv_controllers)
+  return()
+endif()
+file(GLOB MCV_CONTROLLERS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+foreach(src ${MCV_CONTROLLERS_TESTS})
+  get_filename_component(stem ${src} NAME_WE)
+  mcverify_test(controllers controllers_${stem} ${src})
+  target_link_libraries(controllers_${stem} PRIVATE mcv_controllers yaml-cpp)
+endforeach()

@@ -1,0 +1,10 @@
+# One test executable per tests/exec/<name>_test.cc.
+if(NOT TARGET mcv_exec)
+  return()
+endif()
+file(GLOB MCV_EXEC_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+foreach(src ${MCV_EXEC_TESTS})
+  get_filename_component(stem ${src} NAME_WE)
+  mcverify_test(exec exec_${stem} ${src})
+  target_link_libraries(exec_${stem} PRIVATE mcv_exec)
+endforeach()
