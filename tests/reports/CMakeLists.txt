@@ -1,0 +1,2 @@
+mcverify_test(reports reports_test svg_plot_test.cc)
+target_link_libraries(reports_test PRIVATE mcv_reports)
