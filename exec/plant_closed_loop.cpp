@@ -32,6 +32,7 @@ class PlantClosedLoop final : public verify::ClosedLoop {
     q_.resize(nq_);
     qdot_.resize(nq_);
     tau_.resize(n_arm_);
+    last_.resize(2 * nq_);
     if (options_.name.empty()) {
       std::ostringstream s;
       s << models::to_string(spec_.arm) << " plant loop (" << verify::to_string(options_.time_model)
@@ -72,7 +73,12 @@ class PlantClosedLoop final : public verify::ClosedLoop {
   void step(double t, const double* x, double* x_next) override {
     if (options_.time_model != verify::TimeModel::kDiscrete)
       throw std::logic_error("PlantClosedLoop::step called on a sampled-data loop");
-    if (!load(t, x)) return fill_nan(x_next, 2 * nq_);
+    // Called at exactly the state (and, to rounding, the time) where the previous step ended, as when a
+    // trajectory is iterated: continue the integrator with its step-size history, as the executor does.
+    bool continuing = has_last_ && std::abs(t - plant_->time()) <= 1e-9 * options_.control_period;
+    for (int i = 0; continuing && i < 2 * nq_; ++i) continuing = x[i] == last_[i];
+    if (!continuing && !load(t, x)) return fill_nan(x_next, 2 * nq_);
+    has_last_ = false;
     // What one executor tick does (exec/executor.cpp): read, compute, hold, integrate to the next tick.
     const ControlStep s = system_->step(plant_->measurements(), state_, ws_);
     try {
@@ -85,6 +91,8 @@ class PlantClosedLoop final : public verify::ClosedLoop {
       x_next[i] = q[i];
       x_next[nq_ + i] = qdot[i];
     }
+    last_ << q, qdot;
+    has_last_ = last_.allFinite();
   }
 
   std::unique_ptr<verify::ClosedLoop> clone() const override {
@@ -102,6 +110,7 @@ class PlantClosedLoop final : public verify::ClosedLoop {
       q_[i] = x[i];
       qdot_[i] = x[nq_ + i];
     }
+    has_last_ = false;
     if (!q_.allFinite() || !qdot_.allFinite() || !std::isfinite(t)) return false;
     plant_->set_time(t);
     plant_->set_q(q_);
@@ -117,6 +126,8 @@ class PlantClosedLoop final : public verify::ClosedLoop {
   ControlSystemState state_;  // empty: stateless systems only (checked by make_plant_closed_loop)
   int nq_ = 0, n_arm_ = 0;
   Eigen::VectorXd q_, qdot_, tau_;
+  Eigen::VectorXd last_;   // 2 nq: the state the last step() ended at (valid when has_last_)
+  bool has_last_ = false;
 };
 
 }  // namespace

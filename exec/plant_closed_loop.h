@@ -13,9 +13,12 @@
 //                 Phi = e^{A_c T} + int_0^T e^{A_c s} ds B_c K_x.
 //   kDiscrete     x_{j+1} = Phi(t_j, x_j): the one-period map exactly as the executor computes it: measurements,
 //                 system.step, then Plant::advance(tau, t_j + T) with tau held (Simbody's error-controlled
-//                 integrator at the spec's integrator_accuracy). The executor keeps the integrator's step-size
-//                 history across ticks while step() restarts it at each call (set_q/set_qdot), so the two agree
-//                 to the integrator's accuracy, not bitwise.
+//                 integrator at the spec's integrator_accuracy). Like the executor, step() continues the
+//                 integrator (with its step-size history) when called at exactly the state where the previous
+//                 step() ended and at its end time (to 1e-9 T): iterating the map then reproduces an executor run
+//                 up to the rounding of the tick times (t + T here, t0 + (k + 1) T there). Any other call restarts
+//                 the integrator at (t, x) (Plant::set_q/set_qdot), so Phi(t, x) as a function differs from the
+//                 continued one only at the integrator's accuracy (options.integrator_accuracy).
 //
 // Controller states: the executor threads ControlSystemState through the ticks. This loop supports stateless
 // control systems only (ControlSystem::initial_state() of size 0 for both controllers, as for the balance

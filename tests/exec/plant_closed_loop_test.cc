@@ -190,6 +190,19 @@ TEST_F(PlantClosedLoopTest, BalanceHandDesignCertifiedAndAgreesWithExecutor) {
   dx0[7] = 1e-3;
   const Eigen::MatrixXd X = executor_deviations(*system, spec, x_eq, dx0, kTicks);
   ASSERT_EQ(X.cols(), kTicks);
+  // The discrete loop iterated is the executor's run: the same ticks, the integrator continued across them; only
+  // the tick times are rounded differently (t + T against t0 + (k + 1) T), which moves states by ~1e-16.
+  {
+    Eigen::VectorXd x = x_eq + dx0, xn(16);
+    double max_diff = 0.0;
+    for (int k = 0; k < kTicks; ++k) {
+      max_diff = std::max(max_diff, (x - x_eq - X.col(k)).cwiseAbs().maxCoeff());
+      discrete->step(k * 1e-3, x.data(), xn.data());
+      x = xn;
+    }
+    std::printf("balance: max |iterated one-period map - executor| over %d ticks = %.3g\n", kTicks, max_diff);
+    EXPECT_LT(max_diff, 1e-12);
+  }
   Eigen::VectorXd lin = dx0;
   double peak = 0.0, err = 0.0;
   Eigen::MatrixXd L(16, kTicks);

@@ -28,7 +28,11 @@ TEST(NiceTicks, CoverTheRangeWithRoundSteps) {
 TEST(LinePlot, DrawsOnePathPerSeriesAndEscapesText) {
   Series a{"angle <rad>", {0, 1, 2}, {0.1, 0.05, 0.0}};
   Series b{"y", {0, 1, 2}, {0, NAN, 0.02}};
-  const std::string svg = line_plot({a, b}, {"pole & cart", "t (s)", "", 400, 200, {0.02}});
+  PlotOptions opt;
+  opt.title = "pole & cart";
+  opt.x_label = "t (s)";
+  opt.reference_lines = {0.02};
+  const std::string svg = line_plot({a, b}, opt);
   EXPECT_EQ(svg.rfind("<svg", 0), 0u);
   EXPECT_EQ(count(svg, "<path"), 2);
   EXPECT_NE(svg.find("pole &amp; cart"), std::string::npos);
@@ -44,10 +48,12 @@ TEST(LinePlot, RejectsMismatchedSeries) {
 TEST(EigenvaluePlot, MarksUnstableEigenvaluesRed) {
   Eigen::VectorXcd ev(3);
   ev << std::complex<double>(-1, 2), std::complex<double>(-1, -2), std::complex<double>(0.5, 0);
-  const std::string c = eigenvalue_plot({{"A - BK", ev}}, false, {"eig", "Re", "Im"});
+  PlotOptions opt;
+  opt.title = "eig";
+  const std::string c = eigenvalue_plot({{"A - BK", ev}}, false, opt);
   EXPECT_EQ(count(c, "<circle"), 3);
   EXPECT_EQ(count(c, "#FF0000"), 1);
-  const std::string d = eigenvalue_plot({{"Phi", ev}}, true, {"eig", "Re", "Im"});
+  const std::string d = eigenvalue_plot({{"Phi", ev}}, true, opt);
   EXPECT_EQ(count(d, "#FF0000"), 2);  // |-1 +- 2i| > 1 is unstable in discrete time; 0.5 is stable
 }
 
