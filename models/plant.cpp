@@ -184,6 +184,8 @@ struct Plant::Impl {
   SimTK::State state;
   std::unique_ptr<SimTK::Integrator> integrator;
   bool integrator_live = false;
+  IntegratorStatistics past_statistics;  // of the integrator's runs before its last initialize()
+  bool integrator_initialized = false;   // initialize() has been called at least once
   Eigen::VectorXd applied_torques;  // n_arm, held since the last advance()/set_applied_torques()
   SimTK::Vector mobility_scratch;   // nq
 };
@@ -333,12 +335,34 @@ Plant::Impl::Impl(const PlantSpec& s)
   applied_torques = Eigen::VectorXd::Zero(n_arm);
   set_torques(state, applied_torques);
 
-  if (spec.options.integrator == PlantOptions::Integrator::kRungeKutta3) {
-    integrator = std::make_unique<SimTK::RungeKutta3Integrator>(system);
-  } else {
-    integrator = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
+  switch (spec.options.integrator) {
+    case PlantOptions::Integrator::kRungeKuttaMerson:
+      integrator = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
+      break;
+    case PlantOptions::Integrator::kRungeKutta3:
+      integrator = std::make_unique<SimTK::RungeKutta3Integrator>(system);
+      break;
+    case PlantOptions::Integrator::kRungeKuttaFeldberg:
+      integrator = std::make_unique<SimTK::RungeKuttaFeldbergIntegrator>(system);
+      break;
+    case PlantOptions::Integrator::kSemiExplicitEuler2:
+      integrator = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system);
+      break;
+    case PlantOptions::Integrator::kVerlet:
+      integrator = std::make_unique<SimTK::VerletIntegrator>(system);
+      break;
   }
+  require(integrator != nullptr, "plant options: unknown integrator");
+  require(std::isfinite(spec.options.fixed_step) && spec.options.fixed_step >= 0.0,
+          "plant options: fixed_step must be finite and >= 0 s (0: error-controlled steps)");
+  require(std::isfinite(spec.options.max_step) && spec.options.max_step >= 0.0,
+          "plant options: max_step must be finite and >= 0 s (0: unbounded)");
   integrator->setAccuracy(spec.options.integrator_accuracy);
+  if (spec.options.fixed_step > 0.0) {
+    integrator->setFixedStepSize(spec.options.fixed_step);
+  } else if (spec.options.max_step > 0.0) {
+    integrator->setMaximumStepSize(spec.options.max_step);
+  }
   integrator->setAllowInterpolation(false);  // stop exactly at every tick: zero-order hold needs it
 }
 
@@ -528,23 +552,59 @@ Eigen::MatrixXd Plant::body_jacobian(const std::string& body) const {
 
 Measurements Plant::measurements() const {
   Measurements m;
-  const SimTK::State& s = impl_->realized(SimTK::Stage::Velocity);
-  m.time = s.getTime();
-  const Eigen::VectorXd q = to_eigen(s.getQ());
-  const Eigen::VectorXd u = to_eigen(s.getU());
-  m.arm_position = q.head(impl_->n_arm);
-  m.arm_velocity = u.head(impl_->n_arm);
-  for (const JointInfo& j : impl_->joints) {
-    m.joint_states[j.name] = Measurements::JointState{q.segment(j.index, 1), u.segment(j.index, 1)};
-  }
-  for (const NamedFrame& f : impl_->frames) {
-    m.body_poses[f.name] = pose_from_transform(impl_->frame_pose(f));
-    m.body_velocities[f.name] = impl_->frame_velocity(f);
-  }
-  m.ee_pose = m.body_poses.at(impl_->frames[impl_->ee_frame].name);
-  m.ee_twist = m.body_velocities.at(impl_->frames[impl_->ee_frame].name);
-  m.ee_wrench = -impl_->weld_reaction();
+  measurements(m);
   return m;
+}
+
+void Plant::measurements(Measurements& m) const {
+  const Impl& p = *impl_;
+  const SimTK::State& s = p.realized(SimTK::Stage::Velocity);
+  m.time = s.getTime();
+  const SimTK::Vector& q = s.getQ();
+  const SimTK::Vector& u = s.getU();
+  m.arm_position.resize(p.n_arm);
+  m.arm_velocity.resize(p.n_arm);
+  for (int i = 0; i < p.n_arm; ++i) {
+    m.arm_position[i] = q[i];
+    m.arm_velocity[i] = u[i];
+  }
+  // Reuse the map nodes of a previous call on this plant; keys of anything else (a default-constructed bundle,
+  // another plant's) are dropped, so the maps always hold exactly this plant's joints and bodies.
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const JointInfo& j : p.joints) {
+      Measurements::JointState& js = m.joint_states[j.name];
+      js.positions.resize(1);
+      js.velocities.resize(1);
+      js.positions[0] = q[j.index];
+      js.velocities[0] = u[j.index];
+    }
+    if (m.joint_states.size() == p.joints.size()) break;
+    m.joint_states.clear();
+  }
+  if (m.body_poses.size() != p.frames.size() || m.body_velocities.size() != p.frames.size()) {
+    m.body_poses.clear();
+    m.body_velocities.clear();
+  }
+  for (int k = 0; k < static_cast<int>(p.frames.size()); ++k) {
+    const NamedFrame& f = p.frames[k];
+    const SimTK::MobilizedBody& b = p.matter.getMobilizedBody(f.body);
+    const Vector6d pose = pose_from_transform(to_eigen(b.getBodyTransform(s) * f.X_BF));
+    const Vector6d twist =
+        spatial_to_eigen(b.getBodyAngularVelocity(s), b.findStationVelocityInGround(s, f.X_BF.p()));
+    m.body_poses[f.name] = pose;
+    m.body_velocities[f.name] = twist;
+    if (k == p.ee_frame) {
+      m.ee_pose = pose;
+      m.ee_twist = twist;
+    }
+  }
+  if (m.body_poses.size() != p.frames.size() || m.body_velocities.size() != p.frames.size()) {
+    m.body_poses.clear();  // stale keys of the same count: rebuild once
+    m.body_velocities.clear();
+    measurements(m);
+    return;
+  }
+  m.ee_wrench = -p.weld_reaction();
 }
 
 double Plant::kinetic_energy() const {
@@ -567,7 +627,13 @@ void Plant::advance(const Eigen::VectorXd& tau, double t_end) {
   try {
     if (!p.integrator_live) {
       p.set_torques(p.state, tau);
+      if (p.integrator_initialized) {  // Simbody's counters are defined only after an initialize()
+        p.past_statistics.steps_taken += p.integrator->getNumStepsTaken();
+        p.past_statistics.steps_attempted += p.integrator->getNumStepsAttempted();
+        p.past_statistics.realizations += p.integrator->getNumRealizations();
+      }
       p.integrator->initialize(p.state);
+      p.integrator_initialized = true;
       p.integrator_live = true;
     } else {
       // Changing a discrete variable invalidates the Dynamics stage; the next step re-realizes from there.
@@ -587,5 +653,72 @@ void Plant::advance(const Eigen::VectorXd& tau, double t_end) {
 }
 
 Vector6d Plant::weld_reaction() const { return impl_->weld_reaction(); }
+
+IntegratorStatistics Plant::integrator_statistics() const {
+  IntegratorStatistics s = impl_->past_statistics;
+  if (!impl_->integrator_initialized) return s;
+  s.steps_taken += impl_->integrator->getNumStepsTaken();
+  s.steps_attempted += impl_->integrator->getNumStepsAttempted();
+  s.realizations += impl_->integrator->getNumRealizations();
+  return s;
+}
+
+void Plant::set_state(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
+  Impl& p = *impl_;
+  require(q.size() == p.nq, "Plant::set_state: expected " + std::to_string(p.nq) + " positions, got " +
+                                std::to_string(q.size()));
+  require(qdot.size() == p.nq, "Plant::set_state: expected " + std::to_string(p.nq) + " velocities, got " +
+                                   std::to_string(qdot.size()));
+  require_finite(q, "Plant::set_state (q)");
+  require_finite(qdot, "Plant::set_state (qdot)");
+  SimTK::State& s = p.modifiable();
+  SimTK::Vector& sq = s.updQ();
+  for (int i = 0; i < p.nq; ++i) sq[i] = q[i];
+  SimTK::Vector& su = s.updU();
+  for (int i = 0; i < p.nq; ++i) su[i] = qdot[i];
+}
+
+void Plant::evaluate_dynamics(DynamicsTerms& out, const std::string& body) const {
+  const Impl& p = *impl_;
+  const NamedFrame& f = body.empty() ? p.frames[p.ee_frame] : p.frame(body);
+  const int n = p.nq;
+  const SimTK::State& s = p.realized(SimTK::Stage::Velocity);
+  // Simbody's own scratch lives in per-call locals; the Eigen outputs are sized once.
+  out.M.resize(n, n);
+  out.bias.resize(n);
+  out.gravity.resize(n);
+  out.J.resize(6, n);
+  SimTK::Matrix M;
+  p.matter.calcM(s, M);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) out.M(i, j) = M(i, j);
+  SimTK::Vector residual;
+  const auto& gravity_forces = p.gravity_body_forces(s);
+  p.matter.calcResidualForceIgnoringConstraints(s, SimTK::Vector(), gravity_forces, SimTK::Vector(), residual);
+  for (int i = 0; i < n; ++i) out.bias[i] = residual[i];
+  if (p.has_gravity) {
+    SimTK::Vector g;
+    p.matter.multiplyBySystemJacobianTranspose(s, gravity_forces, g);
+    for (int i = 0; i < n; ++i) out.gravity[i] = -g[i];
+  } else {
+    out.gravity.setZero();
+  }
+  if (f.body == SimTK::GroundIndex) {
+    out.J.setZero();
+    out.pose = pose_from_transform(to_eigen(f.X_BF));
+    out.twist.setZero();
+    out.jdot_qdot.setZero();
+    return;
+  }
+  SimTK::Matrix J;
+  p.matter.calcFrameJacobian(s, f.body, f.X_BF.p(), J);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < 6; ++i) out.J(i, j) = J(i, j);
+  const SimTK::MobilizedBody& m = p.matter.getMobilizedBody(f.body);
+  out.pose = pose_from_transform(to_eigen(m.getBodyTransform(s) * f.X_BF));
+  out.twist = spatial_to_eigen(m.getBodyAngularVelocity(s), m.findStationVelocityInGround(s, f.X_BF.p()));
+  const SimTK::SpatialVec jdu = p.matter.calcBiasForFrameJacobian(s, f.body, f.X_BF.p());
+  out.jdot_qdot = spatial_to_eigen(jdu[0], jdu[1]);
+}
 
 }  // namespace mcv::models

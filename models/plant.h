@@ -73,8 +73,46 @@ struct PlantOptions {
   // The error-controlled Simbody integrator advance() uses. RungeKuttaMerson (4th order, 5 realizations per
   // step) is the reference; RungeKutta3 (3rd order, 3 per step) costs ~40% less per 1 ms tick at the same
   // accuracy setting (benchmarks/RESULTS.md, "Plant").
-  enum class Integrator { kRungeKuttaMerson, kRungeKutta3 };
+  // The further Simbody integrators, for the accuracy/cost trade-off of benchmarks/RESULTS.md ("Executor"):
+  // RungeKuttaFeldberg (5th order, 6 realizations per step), SemiExplicitEuler2 (1st/2nd order embedded pair,
+  // 2 per step), Verlet (2nd order, ~2 per step).
+  enum class Integrator { kRungeKuttaMerson, kRungeKutta3, kRungeKuttaFeldberg, kSemiExplicitEuler2, kVerlet };
   Integrator integrator = Integrator::kRungeKuttaMerson;
+  // > 0: every integrator step is exactly this long (s) and no step is rejected (Simbody's setFixedStepSize:
+  // initial = minimum = maximum step), i.e. error control off; a step is shortened only to end exactly at a
+  // tick. 0 (default): error-controlled steps at integrator_accuracy. Must be finite and >= 0.
+  // Measured on the 10 s balance run (benchmarks/RESULTS.md, "Executor"): kRungeKutta3 with fixed_step = 1e-3
+  // (3 realizations per tick, Merson takes 1 step of 5) stays within 1.0e-7 rad (pole) and 2e-7 rad (arm) of
+  // RungeKuttaMerson at 1e-8, for 30 % less CPU; kSemiExplicitEuler2 at 1e-3 is off by 1.8e-4 rad.
+  double fixed_step = 0.0;
+  // > 0: upper bound on the error-controlled step (s), e.g. the control period so that a tick is never crossed
+  // by a step that then has to be cut. 0 (default): no bound. Ignored when fixed_step > 0.
+  double max_step = 0.0;
+};
+
+// Counters of the plant's integrator since construction (Simbody's own, summed over restarts of the integrator
+// by set_q/set_qdot/set_time): accepted steps, attempted steps (accepted + rejected) and realizations (calls of
+// the system's equations of motion). Their ratios are what advance() costs per tick.
+struct IntegratorStatistics {
+  long steps_taken = 0;
+  long steps_attempted = 0;
+  long realizations = 0;
+};
+
+// The operational-space quantities of one frame and the whole-body dynamics, evaluated together at one state
+// (Plant::evaluate_dynamics): one realization through Stage::Velocity serves all of them.
+//   M (nq x nq) the mass matrix, bias (nq) Coriolis + centrifugal + gravity (as bias_forces()), gravity (nq, as
+//   gravity_forces()), J (6 x nq) the frame's Jacobian (as ee_jacobian() / body_jacobian()), pose and twist of
+//   the frame (as ee_pose() / ee_twist()), jdot_qdot (6) = Jdot qdot, the frame's bias acceleration [angular;
+//   linear of the origin] in the world frame (the spatial acceleration at zero qddot).
+// The buffers are resized on the first call only; reuse one DynamicsTerms per worker to avoid allocation.
+struct DynamicsTerms {
+  Eigen::MatrixXd M;
+  Eigen::VectorXd bias, gravity;
+  Eigen::MatrixXd J;
+  Vector6d pose = Vector6d::Zero();
+  Vector6d twist = Vector6d::Zero();
+  Vector6d jdot_qdot = Vector6d::Zero();
 };
 
 // Everything a designer may read, by the names of ARCHITECTURE.md.
@@ -144,6 +182,18 @@ class Plant {
   Vector6d body_velocity(const std::string& body) const;
   Eigen::MatrixXd body_jacobian(const std::string& body) const;  // 6 x nq, at the body frame origin
   Measurements measurements() const;
+  // As measurements(), into `out`, reusing its containers (no map nodes are allocated after the first call on
+  // the same plant). Same contents as measurements().
+  void measurements(Measurements& out) const;
+
+  // M, bias, gravity, J, pose, twist and Jdot qdot of the end effector (body empty) or of the named body, at the
+  // current state, into `out` (see DynamicsTerms). Equal to what mass_matrix(), bias_forces(), gravity_forces(),
+  // ee_jacobian()/body_jacobian(), ee_pose()/body_pose() and ee_twist()/body_velocity() return, at the cost of
+  // one realization. Throws mcv::InputError for an unknown body.
+  void evaluate_dynamics(DynamicsTerms& out, const std::string& body = "") const;
+  // Sets q and qdot (nq each) in one call: as set_q(q) then set_qdot(qdot). Throws as they do.
+  void set_state(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot);
+  IntegratorStatistics integrator_statistics() const;
 
   // Energy, for conservation tests.
   double kinetic_energy() const;

@@ -85,6 +85,31 @@ void BM_Measurements(benchmark::State& st) {
   }
 }
 
+// M, bias, gravity, J, pose, twist and Jdot qdot of the end effector from one realization (what the arm
+// controllers read), into a reused DynamicsTerms.
+void BM_EvaluateDynamics(benchmark::State& st) {
+  Plant plant(scene(st.range(0)));
+  Jiggle j(plant);
+  mcv::models::DynamicsTerms terms;
+  for (auto _ : st) {
+    j.next();
+    plant.evaluate_dynamics(terms);
+    benchmark::DoNotOptimize(terms.M.data());
+  }
+}
+
+// The measurement bundle refilled in place (the executor's per-tick read).
+void BM_MeasurementsReused(benchmark::State& st) {
+  Plant plant(scene(st.range(0)));
+  Jiggle j(plant);
+  mcv::models::Measurements y;
+  for (auto _ : st) {
+    j.next();
+    plant.measurements(y);
+    benchmark::DoNotOptimize(y.ee_pose.data());
+  }
+}
+
 // Ticks run in episodes of 0.5 s from the home pose (PolePin = 0, at rest), so the state stays near the balance
 // scene's operating point (a pole left to fall for seconds would measure a different, stiffer regime).
 constexpr int kTicksPerEpisode = 500;
@@ -134,6 +159,8 @@ BENCHMARK(BM_MassMatrix)->Arg(0)->Arg(1);
 BENCHMARK(BM_BiasForces)->Arg(0)->Arg(1);
 BENCHMARK(BM_EeJacobian)->Arg(0)->Arg(1);
 BENCHMARK(BM_Measurements)->Arg(0)->Arg(1);
+BENCHMARK(BM_EvaluateDynamics)->Arg(0)->Arg(1);
+BENCHMARK(BM_MeasurementsReused)->Arg(0)->Arg(1);
 // Second argument: 0 = RungeKuttaMerson (default), 1 = RungeKutta3; both at accuracy 1e-8.
 BENCHMARK(BM_AdvanceOneTick)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1});
 BENCHMARK(BM_TickPlantSide)->Args({1, 0})->Args({1, 1});
