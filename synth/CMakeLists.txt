@@ -7,8 +7,10 @@ add_library(mcv_synth
   llm_client.cpp
   replay.cpp
   extract.cpp
-  prompt.cpp)
+  prompt.cpp
+  design.cpp
+  design_compiler.cpp)
 mcverify_module(mcv_synth)
-target_link_libraries(mcv_synth PUBLIC mcv_core nlohmann_json::nlohmann_json PRIVATE CURL::libcurl fmt::fmt)
+target_link_libraries(mcv_synth PUBLIC mcv_core mcv_lang mcv_controllers mcv_exec nlohmann_json::nlohmann_json PRIVATE CURL::libcurl fmt::fmt)
 # Prompt texts are data: found at run time under this folder unless MCVERIFY_DATA_DIR overrides it.
 target_compile_definitions(mcv_synth PRIVATE MCVERIFY_PROMPTS_DIR="${PROJECT_SOURCE_DIR}/prompts")

@@ -9,3 +9,7 @@ mcverify_test(synth synth_test
   extract_test.cc
   prompt_test.cc)
 target_link_libraries(synth_test PRIVATE mcv_synth mcv_core PkgConfig::HTTPLIB Threads::Threads fmt::fmt)
+
+# The design compiler: real lang, real templates, real Simbody.
+mcverify_test(synth synth_design_compiler_test design_compiler_test.cc)
+target_link_libraries(synth_design_compiler_test PRIVATE mcv_synth mcv_exec mcv_lang fmt::fmt)

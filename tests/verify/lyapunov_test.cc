@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "tests/verify/random_matrices.h"
 #include "core/error.h"
 #include "core/rng.h"
 
@@ -20,13 +21,7 @@ using Eigen::MatrixXd;
 // the separations used here (eigenvalues kept away from the singular sets).
 constexpr double kResidualTol = 1e-12;
 
-MatrixXd randn(Rng& rng, Eigen::Index r, Eigen::Index c) {
-  std::normal_distribution<double> g;
-  MatrixXd M(r, c);
-  for (Eigen::Index j = 0; j < c; ++j)
-    for (Eigen::Index i = 0; i < r; ++i) M(i, j) = g(rng);
-  return M;
-}
+using test_util::randn;
 
 // Random matrix with spectral abscissa shifted to `abscissa` (complex pairs generic).
 MatrixXd shifted(Rng& rng, int n, double abscissa) {

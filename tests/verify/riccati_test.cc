@@ -9,6 +9,7 @@
 #include <random>
 #include <string>
 
+#include "tests/verify/random_matrices.h"
 #include "core/error.h"
 #include "core/rng.h"
 
@@ -24,13 +25,7 @@ constexpr double kClosedFormTol = 1e-13;
 // Positive semidefiniteness allows rounding: lambda_min(X) >= -kPsdTol * ||X||_2.
 constexpr double kPsdTol = 1e-12;
 
-MatrixXd randn(Rng& rng, Eigen::Index r, Eigen::Index c) {
-  std::normal_distribution<double> g;
-  MatrixXd M(r, c);
-  for (Eigen::Index j = 0; j < c; ++j)
-    for (Eigen::Index i = 0; i < r; ++i) M(i, j) = g(rng);
-  return M;
-}
+using test_util::randn;
 
 // An independent residual (written out here, not the library's): CARE or DARE, Frobenius norm.
 double residual_norm(RiccatiKind kind, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,

@@ -1,0 +1,611 @@
+#include "synth/design_compiler.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+#include "controllers/arm_controllers.h"
+#include "controllers/linear_controllers.h"
+#include "controllers/template.h"
+#include "core/error.h"
+#include "lang/lang_error.h"
+
+namespace mcv::synth {
+namespace {
+
+using controllers::ArgumentSpec;
+using controllers::TemplateInfo;
+using lang::ArgumentError;
+using lang::LangError;
+using lang::Value;
+
+const std::vector<std::string> kStrategySteps = {"task_model", "tracking_model", "task_controller",
+                                                 "tracking_controller"};
+
+std::string join(const std::vector<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+bool contains(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+// ---- objects of the language --------------------------------------------------------------------------------
+
+class ModelObject final : public lang::Object {
+ public:
+  explicit ModelObject(controllers::Model m) : model(std::move(m)) {}
+  std::string type_name() const override { return "model"; }
+  std::string repr() const override { return "<" + controllers::model_kind(model) + " model>"; }
+  std::vector<std::string> attribute_names() const override {
+    if (std::holds_alternative<controllers::LinearModel>(model))
+      return {"kind", "A", "B", "C", "D", "x0", "u0", "n_states", "n_inputs", "n_outputs"};
+    return {"kind"};
+  }
+  std::optional<Value> attribute(const std::string& name) const override {
+    if (name == "kind") return Value::string(controllers::model_kind(model));
+    const auto* lin = std::get_if<controllers::LinearModel>(&model);
+    if (!lin) return std::nullopt;
+    if (name == "A") return Value::matrix(lin->A);
+    if (name == "B") return Value::matrix(lin->B);
+    if (name == "C") return Value::matrix(lin->C);
+    if (name == "D") return Value::matrix(lin->D);
+    if (name == "x0") return Value::vector(lin->x0);
+    if (name == "u0") return Value::vector(lin->u0);
+    if (name == "n_states") return Value::number(lin->n_states());
+    if (name == "n_inputs") return Value::number(lin->n_inputs());
+    if (name == "n_outputs") return Value::number(lin->n_outputs());
+    return std::nullopt;
+  }
+  controllers::Model model;
+};
+
+class SceneObject final : public lang::Object {
+ public:
+  explicit SceneObject(models::SceneSpec s) : scene(std::move(s)) {}
+  std::string type_name() const override { return "ObjectInfo"; }
+  models::SceneSpec scene;
+};
+
+// A constructed controller template. `make` builds an identical, independent instance for the ControlSystem
+// (controllers are deterministic functions of their arguments); `instance` answers port queries.
+class ControllerObject final : public lang::Object {
+ public:
+  ControllerObject(std::string name, std::function<std::unique_ptr<controllers::Controller>()> make_fn)
+      : template_name(std::move(name)), make(std::move(make_fn)), instance(make()) {}
+  std::string type_name() const override { return template_name; }
+  std::vector<std::string> attribute_names() const override {
+    std::vector<std::string> a = {"input_ports", "output_ports"};
+    if (dynamic_cast<const controllers::LqrController*>(instance.get())) a.push_back("K");
+    return a;
+  }
+  std::optional<Value> attribute(const std::string& name) const override {
+    auto ports = [](const std::vector<controllers::ResolvedPort>& ps) {
+      Value::List l;
+      for (const auto& p : ps) l.push_back(Value::string(p.name));
+      return Value::list(std::move(l));
+    };
+    if (name == "input_ports") return ports(instance->input_ports());
+    if (name == "output_ports") return ports(instance->output_ports());
+    if (const auto* lqr = dynamic_cast<const controllers::LqrController*>(instance.get()); lqr && name == "K")
+      return Value::matrix(lqr->K());
+    return std::nullopt;
+  }
+  std::string template_name;
+  std::function<std::unique_ptr<controllers::Controller>()> make;
+  std::shared_ptr<const controllers::Controller> instance;
+};
+
+template <typename T>
+const T* object_as(const Value& v) {
+  return v.is_object() ? dynamic_cast<const T*>(v.as_object().get()) : nullptr;
+}
+
+// ---- template arguments -------------------------------------------------------------------------------------
+
+// Arguments of one template call after type and shape checks.
+class BoundArgs {
+ public:
+  BoundArgs(const TemplateInfo& t, int n_arm) : t_(t) { sizes_["n_arm"] = n_arm; }
+
+  void bind(const lang::CallArgs& a) {
+    std::vector<const ArgumentSpec*> specs;
+    for (const ArgumentSpec& s : t_.arguments) specs.push_back(&s);
+    for (const ArgumentSpec& s : t_.parameters)
+      if (std::none_of(t_.arguments.begin(), t_.arguments.end(), [&](const ArgumentSpec& x) { return x.name == s.name; }))
+        specs.push_back(&s);
+    for (std::size_t i = 0; i < specs.size(); ++i) {
+      const ArgumentSpec& s = *specs[i];
+      const Value* v = i < t_.arguments.size() ? a.get(i, s.name) : a.keyword(s.name);
+      if (!v || v->is_none()) continue;
+      check(s, *v);
+      values_[s.name] = *v;
+    }
+  }
+
+  bool has(const std::string& name) const { return values_.count(name) > 0; }
+  Eigen::MatrixXd matrix(const std::string& name) const {
+    return has(name) ? values_.at(name).to_matrix(what(name)) : Eigen::MatrixXd();
+  }
+  Eigen::VectorXd vector(const std::string& name) const {
+    return has(name) ? values_.at(name).to_vector(what(name)) : Eigen::VectorXd();
+  }
+  double number(const std::string& name, double fallback) const {
+    return has(name) ? values_.at(name).to_number(what(name)) : fallback;
+  }
+  const std::string& string(const std::string& name) const { return values_.at(name).as_string(); }
+  const controllers::Model& model(const std::string& name) const {
+    return object_as<ModelObject>(values_.at(name))->model;
+  }
+  const models::SceneSpec& scene(const std::string& name) const {
+    return object_as<SceneObject>(values_.at(name))->scene;
+  }
+
+ private:
+  std::string what(const std::string& name) const { return t_.name + " argument \"" + name + "\""; }
+
+  [[noreturn]] void fail(const ArgumentSpec& s, const std::string& expected, const Value& v,
+                         const std::string& hint = "") const {
+    throw ArgumentError{what(s.name) + " to be " + expected, v.describe(), hint};
+  }
+
+  // Checks `size` against symbol or literal `token`, binding an unbound symbol. Returns the expected text.
+  bool check_dim(const std::string& token, long long size, std::string* text) {
+    if (!token.empty() && std::all_of(token.begin(), token.end(), ::isdigit)) {
+      *text += token;
+      return std::stoll(token) == size;
+    }
+    auto it = sizes_.find(token);
+    if (it == sizes_.end()) {
+      sizes_[token] = static_cast<int>(size);
+      *text += std::to_string(size);
+      return true;
+    }
+    *text += std::to_string(it->second);
+    return it->second == size;
+  }
+
+  void check(const ArgumentSpec& s, const Value& v) {
+    const std::string& type = s.type;
+    if (type == "model") {
+      const ModelObject* m = object_as<ModelObject>(v);
+      if (!m) fail(s, "a model (setup_linear_model, setup_arm_model, ...)", v);
+      const std::string kind = controllers::model_kind(m->model);
+      const bool any = t_.model_kind.empty() || t_.model_kind == "none";
+      if (!any && (" | " + t_.model_kind + " | ").find(" | " + kind + " | ") == std::string::npos)
+        fail(s, "a model of kind " + t_.model_kind, v, "this one is of kind " + kind);
+      if (const auto* lin = std::get_if<controllers::LinearModel>(&m->model)) {
+        sizes_["n"] = lin->n_states();
+        sizes_["m"] = lin->n_inputs();
+        sizes_["p"] = lin->n_outputs();
+      }
+    } else if (type == "ObjectInfo") {
+      if (!object_as<SceneObject>(v)) fail(s, "the scene objects (object_info)", v);
+    } else if (type == "string") {
+      if (!v.is_string()) fail(s, "a string", v);
+    } else if (type == "bool") {
+      if (!v.is_bool()) fail(s, "True or False", v);
+    } else if (type == "float" || type == "int") {
+      if (!v.is_scalar() && !(v.is_array() && v.size() == 1)) fail(s, type == "int" ? "an integer" : "a number", v);
+      const double x = v.to_number(what(s.name));
+      if (type == "int" && x != std::floor(x)) fail(s, "an integer", v);
+    } else if (type == "vector") {
+      if (!(v.is_array() || v.is_list() || v.is_scalar())) fail(s, "a vector" + shape_words(s), v);
+      const Eigen::VectorXd x = v.to_vector(what(s.name));
+      std::string text;
+      if (!s.shape.empty() && !check_dim(s.shape, x.size(), &text))
+        fail(s, "a vector of shape (" + text + ",) (" + s.shape + ")", v);
+    } else if (type == "matrix") {
+      if (!(v.is_array() || v.is_list() || v.is_scalar())) fail(s, "a matrix" + shape_words(s), v);
+      const Eigen::MatrixXd x = v.to_matrix(what(s.name));
+      const auto pos = s.shape.find(" x ");
+      if (pos != std::string::npos) {
+        std::string text;
+        const bool rows_ok = check_dim(s.shape.substr(0, pos), x.rows(), &text);
+        text += ", ";
+        const bool cols_ok = check_dim(s.shape.substr(pos + 3), x.cols(), &text);
+        if (!rows_ok || !cols_ok) fail(s, "a matrix of shape (" + text + ") (" + s.shape + ")", v);
+      }
+    }
+  }
+
+  static std::string shape_words(const ArgumentSpec& s) { return s.shape.empty() ? "" : " (" + s.shape + ")"; }
+
+  const TemplateInfo& t_;
+  std::map<std::string, Value> values_;
+  std::map<std::string, int> sizes_;
+};
+
+Value model_value(controllers::Model m) { return Value::object(std::make_shared<ModelObject>(std::move(m))); }
+
+template <typename F>
+Value controller_value(const std::string& name, F make) {
+  return Value::object(std::make_shared<ControllerObject>(
+      name, std::function<std::unique_ptr<controllers::Controller>()>(std::move(make))));
+}
+
+controllers::Vector6d six(const Eigen::VectorXd& v, const controllers::Vector6d& fallback) {
+  return v.size() == 6 ? controllers::Vector6d(v) : fallback;
+}
+
+// Builds the template `t` from checked arguments.
+Value build(const TemplateInfo& t, const BoundArgs& a) {
+  using namespace controllers;
+  const std::string& n = t.name;
+  if (n == "setup_linear_model")
+    return model_value(setup_linear_model(a.vector("x0"), a.vector("u0"), a.matrix("A"), a.matrix("B"),
+                                          a.matrix("C"), a.matrix("D")));
+  if (n == "setup_arm_model") return model_value(setup_arm_model(a.string("arm_type")));
+  if (n == "setup_arm_with_objects_model")
+    return model_value(setup_arm_with_objects_model(a.string("arm_type"), a.scene("object_info")));
+  if (n == "setup_placeholder_model") return model_value(setup_placeholder_model());
+  if (n == "LQRController") {
+    const LinearModel m = std::get<LinearModel>(a.model("model"));
+    const Eigen::MatrixXd Q = a.matrix("Q"), R = a.matrix("R");
+    const Eigen::VectorXd x0 = a.vector("x0"), u0 = a.vector("u0");
+    const double T = a.number("discrete_period", 0.0);
+    return controller_value(n, [=] { return std::make_unique<LqrController>(m, Q, R, x0, u0, T); });
+  }
+  if (n == "PIDController") {
+    PidGains g;
+    g.kp = a.vector("kp");
+    const Eigen::Index k = g.kp.size();
+    g.ki = a.has("ki") ? a.vector("ki") : Eigen::VectorXd::Zero(k);
+    g.kd = a.has("kd") ? a.vector("kd") : Eigen::VectorXd::Zero(k);
+    g.u_min = a.has("u_min") ? a.vector("u_min")
+                             : Eigen::VectorXd::Constant(k, -std::numeric_limits<double>::infinity());
+    g.u_max = a.has("u_max") ? a.vector("u_max")
+                             : Eigen::VectorXd::Constant(k, std::numeric_limits<double>::infinity());
+    return controller_value(n, [=] { return std::make_unique<PidController>(g); });
+  }
+  if (n == "IdentityController" || n == "PoseForceController" || n == "CartesianStiffnessController" ||
+      n == "JointStiffnessController") {
+    const ArmModel m = std::get<ArmModel>(a.model("model"));
+    if (n == "IdentityController") return controller_value(n, [=] { return std::make_unique<IdentityController>(m); });
+    if (n == "PoseForceController") {
+      PoseForceGains g;
+      g.pose_stiffness = six(a.vector("pose_stiffness"), g.pose_stiffness);
+      g.pose_damping = six(a.vector("pose_damping"), g.pose_damping);
+      g.nullspace_damping = a.number("nullspace_damping", g.nullspace_damping);
+      const Eigen::VectorXd mask = a.has("force_control_axis_mask") ? a.vector("force_control_axis_mask")
+                                                                    : Eigen::VectorXd::Zero(6);
+      return controller_value(n, [=] { return std::make_unique<PoseForceController>(m, mask, g); });
+    }
+    if (n == "CartesianStiffnessController") {
+      CartesianStiffnessGains g;
+      g.cartesian_stiffness = six(a.vector("cartesian_stiffness"), g.cartesian_stiffness);
+      g.cartesian_damping = six(a.vector("cartesian_damping"), g.cartesian_damping);
+      g.nullspace_damping = a.number("nullspace_damping", g.nullspace_damping);
+      return controller_value(n, [=] { return std::make_unique<CartesianStiffnessController>(m, g); });
+    }
+    JointStiffnessGains g{a.vector("joint_stiffness"), a.vector("joint_damping")};
+    return controller_value(n, [=] { return std::make_unique<JointStiffnessController>(m, g); });
+  }
+  throw ArgumentError{"a template the design compiler can build", "\"" + n + "\"", ""};
+}
+
+lang::NativeFunction template_function(const TemplateInfo& t, int n_arm) {
+  lang::NativeFunction f;
+  f.name = t.name;
+  for (const ArgumentSpec& s : t.arguments) f.params.push_back(s.name);
+  for (const ArgumentSpec& s : t.parameters)
+    if (!contains(f.params, s.name)) f.keywords.push_back(s.name);
+  f.max_args = static_cast<int>(t.arguments.size());
+  f.min_args = 0;
+  while (f.min_args < f.max_args && t.arguments[f.min_args].default_value.empty()) ++f.min_args;
+  f.fn = [&t, n_arm](const lang::CallArgs& a) {
+    BoundArgs b(t, n_arm);
+    b.bind(a);
+    return build(t, b);
+  };
+  return f;
+}
+
+// ---- located errors -----------------------------------------------------------------------------------------
+
+struct Location {
+  int line = 1, column = 1;
+};
+
+// The last top-level assignment to `name` in `p`.
+Location assignment_of(const lang::Program& p, const std::string& name) {
+  Location loc;
+  for (const auto& s : p.module().body)
+    if (s->kind == lang::StmtKind::kAssign && !s->targets.empty() && s->targets[0]->kind == lang::ExprKind::kName &&
+        s->targets[0]->text == name)
+      loc = {s->line, s->column};
+  return loc;
+}
+
+const lang::Stmt* def_of(const lang::Program& p, const std::string& name) {
+  for (const auto& s : p.module().body)
+    if (s->kind == lang::StmtKind::kDef && s->name == name) return s.get();
+  return nullptr;
+}
+
+// ---- converters ---------------------------------------------------------------------------------------------
+
+struct ConverterFunction {
+  std::string port;
+  int size = 0;
+  std::vector<std::string> params;
+  Location where;
+};
+
+// A compiled converter step: immutable after construction, shared by every copy of the converter closures.
+struct ConverterSet {
+  std::string step;
+  std::string controller;  // template name, for messages
+  lang::Program program;
+  lang::Environment env;
+  std::vector<ConverterFunction> functions;
+  std::map<std::string, Eigen::VectorXd> controller_parameters;
+
+  // Evaluates every def; `task` holds the task controller's outputs as task_<port>.
+  controllers::PortValues evaluate(const models::Measurements& y, const controllers::PortValues& task) const {
+    controllers::PortValues out;
+    for (const ConverterFunction& f : functions) {
+      std::vector<std::pair<std::string, Value>> kwargs;
+      for (const std::string& p : f.params) {
+        auto t = task.find(p);
+        kwargs.emplace_back(p, t != task.end() ? Value::vector(t->second)
+                                               : measurement_value(p, y, controller_parameters));
+      }
+      const Value v = lang::call(program, env, f.port, {}, std::move(kwargs));
+      out[f.port] = port_vector(f, v);
+    }
+    return out;
+  }
+
+  Eigen::VectorXd port_vector(const ConverterFunction& f, const Value& v) const {
+    Eigen::VectorXd x;
+    bool ok = false;
+    if (v.is_scalar()) {
+      x = Eigen::VectorXd::Constant(1, v.as_number());
+      ok = true;
+    } else if (v.is_array() && (v.ndim() == 1 || v.array().cols() == 1)) {
+      x = v.array().col(0);
+      ok = true;
+    } else if (v.is_list()) {
+      try {
+        x = v.to_vector(f.port);
+        ok = true;
+      } catch (const ArgumentError&) {
+      }
+    }
+    const std::string shape = "(" + std::to_string(f.size) + ",)";
+    if (!ok || x.size() != f.size)
+      throw LangError(step, f.where.line, f.where.column,
+                      "def " + f.port + " to return a vector of shape " + shape + " (input port \"" + f.port +
+                          "\" of " + controller + ")" + (f.size == 1 ? " or a number" : ""),
+                      v.describe());
+    if (!x.allFinite())
+      throw LangError(step, f.where.line, f.where.column, "def " + f.port + " to return finite values",
+                      v.repr());
+    return x;
+  }
+};
+
+std::shared_ptr<const ConverterSet> compile_converters(const std::string& step, const std::string& text,
+                                                       const controllers::Controller* controller,
+                                                       const std::vector<std::string>& task_ports,
+                                                       const lang::Builtins& builtins,
+                                                       const std::vector<std::string>& globals,
+                                                       const lang::Environment& env, const CompileContext& ctx) {
+  auto set = std::make_shared<ConverterSet>();
+  set->step = step;
+  set->controller = controller ? controller->info().name : "no task controller";
+  set->controller_parameters = ctx.controller_parameters;
+  lang::CompileOptions options;
+  options.globals = globals;
+  options.limits = ctx.limits;
+  set->program = lang::compile(text, step, builtins, options);
+  set->env = lang::run(set->program, env);
+
+  std::vector<std::string> allowed = measurement_names();
+  allowed.insert(allowed.end(), task_ports.begin(), task_ports.end());
+  std::vector<std::string> port_names;
+  if (controller)
+    for (const auto& p : controller->input_ports()) port_names.push_back(p.name);
+  for (const std::string& name : set->program.functions()) {
+    const lang::Stmt* def = def_of(set->program, name);
+    const Location where{def->line, def->column};
+    if (!controller)
+      throw LangError(step, where.line, where.column, "no task converter functions (task_controller is None)",
+                      "def " + name);
+    if (!contains(port_names, name))
+      throw LangError(step, where.line, where.column,
+                      "a def named after an input port of " + set->controller + " (" + join(port_names) + ")",
+                      "def " + name, lang::did_you_mean(name, port_names));
+    for (const std::string& p : def->params)
+      if (!contains(allowed, p))
+        throw LangError(step, where.line, where.column,
+                        "parameters of def " + name + " that are measurement names (" + join(allowed) + ")",
+                        "\"" + p + "\"", lang::did_you_mean(p, allowed));
+    int size = 0;
+    for (const auto& p : controller->input_ports())
+      if (p.name == name) size = p.size;
+    set->functions.push_back({name, size, def->params, where});
+  }
+  if (controller)
+    for (const auto& p : controller->input_ports()) {
+      const bool wired = std::any_of(set->functions.begin(), set->functions.end(),
+                                     [&](const ConverterFunction& f) { return f.port == p.name; });
+      if (!wired && !p.optional)
+        throw LangError(step, 1, 1,
+                        "a def " + p.name + "(...) for input port \"" + p.name + "\" of " + set->controller +
+                            " (shape (" + std::to_string(p.size) + ",))",
+                        "no def " + p.name);
+    }
+  return set;
+}
+
+Value vector_dict(const std::map<std::string, models::Vector6d>& m) {
+  Value::Dict d;
+  for (const auto& [k, v] : m) d[k] = Value::vector(v);
+  return Value::dict(std::move(d), true);
+}
+
+}  // namespace
+
+const std::vector<std::string>& measurement_names() {
+  static const std::vector<std::string> names = {
+      "measured_arm_position",  "measured_arm_velocity", "measured_ee_pose",
+      "measured_ee_twist",      "measured_ee_wrench",    "measured_joint_states",
+      "measured_body_poses",    "measured_body_velocities", "controller_parameters"};
+  return names;
+}
+
+Value measurement_value(const std::string& name, const models::Measurements& y,
+                        const std::map<std::string, Eigen::VectorXd>& controller_parameters) {
+  if (name == "measured_arm_position") return Value::vector(y.arm_position);
+  if (name == "measured_arm_velocity") return Value::vector(y.arm_velocity);
+  if (name == "measured_ee_pose") return Value::vector(y.ee_pose);
+  if (name == "measured_ee_twist") return Value::vector(y.ee_twist);
+  if (name == "measured_ee_wrench") return Value::vector(y.ee_wrench);
+  if (name == "measured_body_poses") return vector_dict(y.body_poses);
+  if (name == "measured_body_velocities") return vector_dict(y.body_velocities);
+  if (name == "measured_joint_states") {
+    Value::Dict d;
+    for (const auto& [k, js] : y.joint_states)
+      d[k] = Value::dict({{"positions", Value::vector(js.positions)}, {"velocities", Value::vector(js.velocities)}},
+                         true);
+    return Value::dict(std::move(d), true);
+  }
+  if (name == "controller_parameters") {
+    Value::Dict d;
+    for (const auto& [k, v] : controller_parameters) d[k] = Value::vector(v);
+    return Value::dict(std::move(d), true);
+  }
+  throw InputError("unknown measurement \"" + name + "\" (measurements: " + join(measurement_names()) + ")");
+}
+
+CompileContext make_compile_context(const exec::TaskSpec& task) {
+  CompileContext c;
+  c.robot = task.robot;
+  c.scene = task.scene;
+  models::Plant plant(task.plant_spec());
+  task.apply_initial_state(plant);
+  c.sample = plant.measurements();
+  c.controller_parameters["initial_ee_pose"] = c.sample.ee_pose;
+  c.controller_parameters["initial_arm_position"] = c.sample.arm_position;
+  return c;
+}
+
+lang::Builtins make_template_builtins(const CompileContext& context) {
+  lang::Builtins b;
+  const int n_arm = static_cast<int>(context.sample.arm_position.size());
+  for (const TemplateInfo& t : controllers::template_registry()) b.functions[t.name] = template_function(t, n_arm);
+  b.constants["arm_type"] = Value::string(models::to_string(context.robot));
+  b.constants["object_info"] = Value::object(std::make_shared<SceneObject>(context.scene));
+  return b;
+}
+
+CompiledDesign compile_design(const Design& design, const CompileContext& context) {
+  const lang::Builtins builtins = make_template_builtins(context);
+  lang::Environment env;
+  std::vector<std::string> globals;
+  lang::CompileOptions options;
+  options.limits = context.limits;
+  std::map<std::string, Location> where;
+  for (const std::string& step : kStrategySteps) {
+    options.globals = globals;
+    const lang::Program p = lang::compile(design.text(step), step, builtins, options);
+    env = lang::run(p, std::move(env));
+    for (const std::string& n : p.top_level_names())
+      if (!contains(globals, n)) globals.push_back(n);
+    const std::vector<std::string> names = p.top_level_names();
+    if (!contains(names, step))
+      throw LangError(step, 1, 1, "an assignment \"" + step + " = ...\"",
+                      names.empty() ? "no assignment" : "assignments to " + join(names));
+    where[step] = assignment_of(p, step);
+  }
+  auto located = [&](const std::string& step, const std::string& expected) {
+    return LangError(step, where[step].line, where[step].column, expected, env.globals.at(step).describe());
+  };
+  const Value& task_model = env.globals.at("task_model");
+  const Value& tracking_model = env.globals.at("tracking_model");
+  const Value& task_ctrl = env.globals.at("task_controller");
+  const Value& tracking_ctrl = env.globals.at("tracking_controller");
+  if (!object_as<ModelObject>(task_model)) throw located("task_model", "a model template (e.g. setup_linear_model)");
+  const ModelObject* tm = object_as<ModelObject>(tracking_model);
+  if (!tm || !std::holds_alternative<controllers::ArmModel>(tm->model))
+    throw located("tracking_model", "an arm model (setup_arm_model or setup_arm_with_objects_model)");
+  const ControllerObject* task_obj = object_as<ControllerObject>(task_ctrl);
+  if (!task_ctrl.is_none() && !task_obj)
+    throw located("task_controller", "a controller template (e.g. LQRController) or None");
+  const ControllerObject* track_obj = object_as<ControllerObject>(tracking_ctrl);
+  const int n_arm = static_cast<int>(context.sample.arm_position.size());
+  bool has_tau = false;
+  if (track_obj)
+    for (const auto& p : track_obj->instance->output_ports()) has_tau = has_tau || (p.name == "tau" && p.size == n_arm);
+  if (!has_tau)
+    throw located("tracking_controller",
+                  "a controller template with output port \"tau\" of " + std::to_string(n_arm) +
+                      " joint torques (e.g. PoseForceController)");
+
+  // Converters: compiled, interface-checked and evaluated once on the sample measurements.
+  std::vector<std::string> task_ports;
+  if (task_obj)
+    for (const auto& p : task_obj->instance->output_ports()) task_ports.push_back("task_" + p.name);
+  const auto task_conv = compile_converters("task_converter", design.text("task_converter"),
+                                            task_obj ? task_obj->instance.get() : nullptr, {}, builtins, globals,
+                                            env, context);
+  const auto track_conv = compile_converters("tracking_converter", design.text("tracking_converter"),
+                                             track_obj->instance.get(), task_ports, builtins, globals, env, context);
+  controllers::PortValues task_outputs;
+  if (task_obj) {
+    const controllers::PortValues inputs = task_conv->evaluate(context.sample, {});
+    auto ws = task_obj->instance->make_workspace();
+    const auto out = task_obj->instance->compute(context.sample, inputs, task_obj->instance->initial_state(), ws.get());
+    for (const auto& [port, v] : out.outputs) task_outputs["task_" + port] = v;
+  }
+  track_conv->evaluate(context.sample, task_outputs);
+
+  // Metrics: defs of measurements returning numbers.
+  std::vector<std::string> metrics;
+  if (!design.text("metrics").empty()) {
+    options.globals = globals;
+    const lang::Program mp = lang::compile(design.text("metrics"), "metrics", builtins, options);
+    const lang::Environment menv = lang::run(mp, env);
+    for (const std::string& name : mp.functions()) {
+      const lang::Stmt* def = def_of(mp, name);
+      std::vector<std::pair<std::string, Value>> kwargs;
+      for (const std::string& p : def->params) {
+        if (!contains(measurement_names(), p))
+          throw LangError("metrics", def->line, def->column,
+                          "parameters of def " + name + " that are measurement names (" + join(measurement_names()) +
+                              ")",
+                          "\"" + p + "\"", lang::did_you_mean(p, measurement_names()));
+        kwargs.emplace_back(p, measurement_value(p, context.sample, context.controller_parameters));
+      }
+      const Value v = lang::call(mp, menv, name, {}, std::move(kwargs));
+      if (!v.is_scalar() && !(v.is_array() && v.size() == 1))
+        throw LangError("metrics", def->line, def->column, "def " + name + " to return a number", v.describe());
+      metrics.push_back(name);
+    }
+  }
+
+  exec::TaskConverter task_fn;
+  if (task_obj) task_fn = [task_conv](const models::Measurements& y) { return task_conv->evaluate(y, {}); };
+  exec::TrackingConverter track_fn = [track_conv](const models::Measurements& y,
+                                                  const controllers::PortValues& task) {
+    return track_conv->evaluate(y, task);
+  };
+  return CompiledDesign{
+      exec::ControlSystem(task_obj ? task_obj->make() : nullptr, std::move(task_fn), track_obj->make(),
+                          std::move(track_fn)),
+      object_as<ModelObject>(task_model)->model,
+      tm->model,
+      task_obj ? task_obj->template_name : "",
+      track_obj->template_name,
+      std::move(metrics),
+      design.canonical_text()};
+}
+
+}  // namespace mcv::synth
