@@ -49,9 +49,15 @@ function(mcverify_test module name)
                        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endfunction()
 
-foreach(dir core lang verify models controllers exec synth reports cli benchmarks)
+# Benchmarks are built by `make bench` (MCVERIFY_BUILD_BENCHMARKS=ON), not by `make test`, to keep CI short.
+option(MCVERIFY_BUILD_BENCHMARKS "Build the performance benchmarks (benchmarks/)" OFF)
+
+foreach(dir core lang verify models controllers exec synth reports cli)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()
 add_subdirectory(tests)
+if(MCVERIFY_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

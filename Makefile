@@ -20,7 +20,9 @@ test: build
 demo: build
 	@bash scripts/demo.sh $(BUILD)
 
-bench: build
+bench: deps
+	@cmake -S . -B $(BUILD) $(CMAKE_FLAGS) -DMCVERIFY_BUILD_BENCHMARKS=ON >/dev/null
+	@cmake --build $(BUILD) -j $(JOBS)
 	@bash benchmarks/run.sh $(BUILD)
 
 clean:
