@@ -1,7 +1,13 @@
-# Runs the built mcverify executable on JSON cases (the path comes in as a compile definition).
+# Runs the built mcverify executable on real inputs (the path comes in as a compile definition).
 if(TARGET mcverify)
   mcverify_test(cli cli_riccati_test riccati_cli_test.cc)
   target_link_libraries(cli_riccati_test PRIVATE mcv_core)
-  target_compile_definitions(cli_riccati_test PRIVATE MCVERIFY_BIN="$<TARGET_FILE:mcverify>")
-  add_dependencies(cli_riccati_test mcverify)
+  mcverify_test(cli cli_certify_test certify_cli_test.cc)
+  target_link_libraries(cli_certify_test PRIVATE mcv_verify)
+  mcverify_test(cli cli_robot_test robot_cli_test.cc)
+  target_link_libraries(cli_robot_test PRIVATE mcv_core)
+  foreach(t cli_riccati_test cli_certify_test cli_robot_test)
+    target_compile_definitions(${t} PRIVATE MCVERIFY_BIN="$<TARGET_FILE:mcverify>")
+    add_dependencies(${t} mcverify)
+  endforeach()
 endif()

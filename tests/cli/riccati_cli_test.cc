@@ -9,48 +9,15 @@
 #include <string>
 
 #include "core/io.h"
+#include "tests/cli/cli_runner.h"
 
 namespace {
 
 using mcv::Json;
-
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-std::filesystem::path temp_dir() {
-  static const std::filesystem::path dir = [] {
-    auto d = std::filesystem::temp_directory_path() / ("mcv_cli_riccati_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(d);
-    return d;
-  }();
-  return dir;
-}
-
-// Removes the scratch folder after the last test.
-class ScratchCleanup : public ::testing::Environment {
- public:
-  void TearDown() override { std::filesystem::remove_all(temp_dir()); }
-};
-const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
-
-CliRun run(const std::string& args) {
-  const auto out = temp_dir() / "stdout.txt", err = temp_dir() / "stderr.txt";
-  const std::string cmd = std::string(MCVERIFY_BIN) + " " + args + " >" + out.string() + " 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = mcv::read_text_file(out.string());
-  r.err = mcv::read_text_file(err.string());
-  return r;
-}
-
-std::string write_case(const std::string& name, const std::string& text) {
-  const auto p = temp_dir() / name;
-  mcv::write_file_atomic(p.string(), text);
-  return p.string();
-}
+using mcv::cli_test::CliRun;
+using mcv::cli_test::run;
+using mcv::cli_test::temp_dir;
+using mcv::cli_test::write_case;
 
 TEST(CliRiccati, CartPoleExampleSolves) {
   const CliRun r = run("riccati --input tasks/examples/cartpole_care.json --repeat 5");
