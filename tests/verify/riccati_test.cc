@@ -106,7 +106,10 @@ TEST(RiccatiRandom, ResidualMatchesIndependentFormula) {
   ASSERT_EQ(r.status, RiccatiStatus::kSolved);
   const MatrixXd Xp = r.X + 1e-3 * MatrixXd::Identity(6, 6);  // a wrong X has a visible residual
   const RiccatiResidual res = riccati_residual(RiccatiKind::kContinuous, c.A, c.B, c.Q, c.R, MatrixXd(), Xp);
-  EXPECT_NEAR(res.abs, residual_norm(RiccatiKind::kContinuous, c.A, c.B, c.Q, c.R, Xp), 1e-12 * res.abs);
+  // Two evaluations of the same sum differ by rounding of its terms, not of the (smaller) result: the tolerance
+  // is relative to the sum of the term norms, the denominator of residual_rel (res.abs / res.rel).
+  const double term_norms = res.abs / res.rel;
+  EXPECT_NEAR(res.abs, residual_norm(RiccatiKind::kContinuous, c.A, c.B, c.Q, c.R, Xp), 1e-13 * term_norms);
   EXPECT_GT(res.rel, 1e-6);
 }
 
