@@ -37,11 +37,7 @@ constexpr double kNewtonMinGain = 4.0;
 // n eps a further step (a Schur form and a Lyapunov solve, 15-20% of the solve) cannot be told from rounding
 // noise. The first step is still always taken above kNewtonTarget, so one step of quadratic convergence is never
 // lost (one step already brings every benchmark case below SciPy's and SLICOT's residuals).
-// Applied from n = kNewtonFloorMinOrder: below it a step costs only a few microseconds, and
-// tests/verify/riccati_test.cc (ResidualMatchesIndependentFormula, n = 6) compares two evaluations of a
-// residual at a tolerance below their rounding floor, which the last-bit change of X from skipping a step upsets.
-constexpr Index kNewtonFloorMinOrder = 8;
-double newton_floor(Index n) { return n >= kNewtonFloorMinOrder ? static_cast<double>(n) * kEps : 0.0; }
+double newton_floor(Index n) { return static_cast<double>(n) * kEps; }
 // Relative tolerance that decides, in the failure diagnosis only, whether a mode lies on the stability boundary:
 // computed eigenvalues of defective boundary modes sit up to about sqrt(eps) away from it.
 constexpr double kDiagnosisBoundaryTol = 1e-6;
