@@ -1,6 +1,6 @@
 // Balance certification benchmark (issue 4): the hand-designed Gen3 balance loop (exec/reference_designs.h) on the
 // real Simbody plant, as verify closed loops (exec/plant_closed_loop.h).
-//   1. plant_stability: time to linearize at the equilibrium and certify semistability (exec::
+//   1. plant_stability: time to linearize at the equilibrium and certify semistability (verify::
 //      check_plant_semistability: the arm's self-motion is a manifold of equilibria; sampled-data ZOH formula from the
 //      continuous linearization; central differences of the executor's one-period map).
 //   2. Throughput of sampled nonlinear trajectories (verify::integrate_ensemble) over a horizon from initial pole
@@ -22,6 +22,7 @@
 
 #include "exec/plant_closed_loop.h"
 #include "exec/reference_designs.h"
+#include "verify/semistability.h"
 #include "exec/task_spec.h"
 #include "verify/ensemble.h"
 #include "verify/obligations.h"
@@ -79,7 +80,7 @@ int main(int argc, char** argv) {
     verify::Obligation ob;
     for (int r = 0; r < kRepeats; ++r) {
       const Timer t;
-      ob = exec::check_plant_semistability(*loop, x_eq);
+      ob = verify::check_plant_semistability(*loop, x_eq);
       best_wall = std::min(best_wall, t.wall());
       best_cpu = std::min(best_cpu, t.cpu());
     }

@@ -22,12 +22,15 @@
 #include "exec/task_spec.h"
 #include "verify/linearize.h"
 #include "verify/obligations.h"
+#include "verify/semistability.h"
 
 namespace mcv::exec {
 namespace {
 
 using verify::ObligationStatus;
 using verify::TimeModel;
+using verify::check_plant_semistability;
+using verify::SemistabilityOptions;
 
 constexpr int kWrist = 6;  // Actuator7
 
