@@ -1,2 +1,2 @@
-mcverify_test(reports reports_test svg_plot_test.cc)
+mcverify_test(reports reports_test svg_plot_test.cc synthesis_report_test.cc)
 target_link_libraries(reports_test PRIVATE mcv_reports)

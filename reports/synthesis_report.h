@@ -1,0 +1,90 @@
+#pragma once
+// The report of `mcverify synthesize`: report.md and report.html from plain data (no dependency on verify/, exec/
+// or synth/; the pipeline fills the struct from its certificate, success check, time series and dialogues).
+//
+// Both renderings carry the same sections in the same order: title, header table (task file, designer, mode,
+// toolkit version, created, verdict, exit code), the task description, Obligations (one row per certificate
+// obligation with its sampled statistics, every counterexample in full, the certificate's hashes and the
+// independent check), Execution (the execution line and the success checks), Plots, Design, Dialogues, What was
+// not checked, Files.
+//
+// Every text from outside (task, design, designer answers, messages) is escaped: in HTML with xml_escape, so an
+// answer containing "<script>" stays text; in Markdown '<' becomes "&lt;" outside code blocks, table cells escape
+// '\' and '|' and turn line breaks into <br>, and code fences are longer than any backtick run they enclose.
+// Null JSON renders as "not available", missing keys are skipped or shown as "-", non-finite numbers print as
+// nan / inf, empty plots are skipped and a plot whose series are malformed is replaced by a note saying why.
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "core/io.h"
+#include "reports/svg_plot.h"
+
+namespace mcv::reports {
+
+// One SVG line plot.
+struct TimeSeriesPlot {
+  std::string title, x_label, y_label;
+  std::vector<Series> series;
+  std::vector<double> reference_lines;  // dashed horizontal lines (thresholds); non-finite ones are dropped
+};
+
+// Eigenvalues of one matrix: continuous (stable: Re < 0) or discrete (stable: |z| < 1).
+struct EigenvalueSet {
+  std::string label;
+  Eigen::VectorXcd values;
+  bool discrete = false;
+};
+
+// One designer dialogue.
+struct DialogueRecord {
+  std::string name;                         // "strategy", "data_flow", "parameters"
+  int rounds = 0;                           // answers requested (first turn + reflections)
+  std::vector<std::string> accepted_steps;
+  std::vector<std::string> problems;        // errors fed back in reflection turns, in order; shown in full in HTML
+                                            // (inside <details>), the first kMarkdownProblemLines lines in Markdown
+  std::string summary;                      // the designer's closing summary
+};
+
+struct SynthesisReport {
+  std::string task_name, task_file, task_description;
+  std::string designer;          // e.g. "builtin: rule-based offline designer (no LLM)"
+  std::string mode;              // "full" | "template" | "hierarchy" | "api"
+  std::string version, created;  // toolkit version, ISO 8601 UTC
+  std::string verdict;           // one line, e.g. "certified and succeeded" / "refuted: plant_stability"
+  int exit_code = 0;
+  std::string design_text;       // canonical design text
+  // Certificate JSON: {"status", "design_sha256", "task_sha256", "obligations": [{"name", "status", "message",
+  // "counterexample"?, "evidence", "settings", "seconds"}], ...}. Sampled statistics are read from every object in
+  // "evidence" whose key ends in "statistics" ({"samples", "passed", "beta", "epsilon", ...}), else "samples" and
+  // "beta" from "settings". Null when not certified or not run.
+  Json certificate;
+  Json certificate_check;        // {"ok", "mismatches": [...], "verified": [...]} or null
+  Json success;                  // {"status", "checks": [{"name", "passed", "value", "threshold", "detail"}]} or null
+  std::string execution;         // e.g. "executed 10 s at 1000 Hz on Simbody: completed"
+  std::vector<TimeSeriesPlot> plots;       // task state, task control, torques over time
+  std::vector<EigenvalueSet> eigenvalues;  // model closed loop (continuous), plant one-period map (discrete)
+  std::vector<TimeSeriesPlot> sampled;     // sampled verification trajectories
+  std::vector<DialogueRecord> dialogues;
+  std::vector<std::string> checks_not_run;  // what was not checked, and why
+  std::vector<std::string> files;           // files written next to the report (relative names)
+};
+
+// Lines of each fed-back problem shown in Markdown (the HTML shows all of them).
+constexpr int kMarkdownProblemLines = 20;
+
+// report.md (GitHub-flavoured Markdown; plots are listed by title, they are drawn in report.html).
+std::string render_markdown(const SynthesisReport& r);
+
+// report.html: one self-contained file with inline <svg> plots and inline CSS; no scripts, no external resources.
+std::string render_html(const SynthesisReport& r);
+
+// Writes dir/report.md and dir/report.html, each atomically (core/io.h write_file_atomic), creating dir and its
+// parents. Throws InputError naming the path when the folder cannot be created or a file cannot be written.
+void write_synthesis_report(const std::string& dir, const SynthesisReport& r);
+
+// Compact number text: "%.6g" for finite values, "nan", "inf", "-inf" otherwise.
+std::string format_number(double v);
+
+}  // namespace mcv::reports
