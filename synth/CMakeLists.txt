@@ -1,5 +1,6 @@
 # The synthesis pipeline: chat sources (LLM client over libcurl, replay), transcripts, response cache,
-# block extraction and prompt rendering.
+# block extraction and prompt rendering, the design compiler, certification of compiled designs, the dialogues
+# and the synthesis pipeline.
 add_library(mcv_synth
   chat.cpp
   transcript.cpp
@@ -9,8 +10,11 @@ add_library(mcv_synth
   extract.cpp
   prompt.cpp
   design.cpp
-  design_compiler.cpp)
+  design_compiler.cpp
+  certify.cpp
+  synthesize.cpp
+  builtin_designer.cpp)
 mcverify_module(mcv_synth)
-target_link_libraries(mcv_synth PUBLIC mcv_core mcv_lang mcv_controllers mcv_exec nlohmann_json::nlohmann_json PRIVATE CURL::libcurl fmt::fmt)
+target_link_libraries(mcv_synth PUBLIC mcv_core mcv_lang mcv_controllers mcv_exec mcv_verify mcv_reports nlohmann_json::nlohmann_json PRIVATE CURL::libcurl fmt::fmt)
 # Prompt texts are data: found at run time under this folder unless MCVERIFY_DATA_DIR overrides it.
 target_compile_definitions(mcv_synth PRIVATE MCVERIFY_PROMPTS_DIR="${PROJECT_SOURCE_DIR}/prompts")

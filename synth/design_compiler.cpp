@@ -391,6 +391,33 @@ struct ConverterSet {
   }
 };
 
+// A compiled metrics step: one def per metric, each returning a number.
+struct MetricSet {
+  lang::Program program;
+  lang::Environment env;
+  std::vector<ConverterFunction> functions;  // port = metric name
+  std::map<std::string, Eigen::VectorXd> controller_parameters;
+
+  std::vector<double> evaluate(const models::Measurements& y) const {
+    std::vector<double> out;
+    out.reserve(functions.size());
+    for (const ConverterFunction& f : functions) {
+      std::vector<std::pair<std::string, Value>> kwargs;
+      for (const std::string& p : f.params) kwargs.emplace_back(p, measurement_value(p, y, controller_parameters));
+      const Value v = lang::call(program, env, f.port, {}, std::move(kwargs));
+      if (v.is_scalar()) {
+        out.push_back(v.as_number());
+      } else if (v.is_array() && v.size() == 1) {
+        out.push_back(v.array()(0));
+      } else {
+        throw LangError("metrics", f.where.line, f.where.column, "def " + f.port + " to return a number",
+                        v.describe());
+      }
+    }
+    return out;
+  }
+};
+
 std::shared_ptr<const ConverterSet> compile_converters(const std::string& step, const std::string& text,
                                                        const controllers::Controller* controller,
                                                        const std::vector<std::string>& task_ports,
@@ -506,19 +533,29 @@ lang::Builtins make_template_builtins(const CompileContext& context) {
   return b;
 }
 
-CompiledDesign compile_design(const Design& design, const CompileContext& context) {
-  const lang::Builtins builtins = make_template_builtins(context);
+namespace {
+
+// The strategy steps evaluated in one growing scope, with their objects checked.
+struct StrategyScope {
+  lang::Builtins builtins;
   lang::Environment env;
   std::vector<std::string> globals;
+  const ModelObject* tracking_model = nullptr;
+  const ControllerObject* task_controller = nullptr;  // null for None
+  const ControllerObject* tracking_controller = nullptr;
+};
+
+void evaluate_strategy(const Design& design, const CompileContext& context, StrategyScope& s) {
+  s.builtins = make_template_builtins(context);
   lang::CompileOptions options;
   options.limits = context.limits;
   std::map<std::string, Location> where;
   for (const std::string& step : kStrategySteps) {
-    options.globals = globals;
-    const lang::Program p = lang::compile(design.text(step), step, builtins, options);
-    env = lang::run(p, std::move(env));
+    options.globals = s.globals;
+    const lang::Program p = lang::compile(design.text(step), step, s.builtins, options);
+    s.env = lang::run(p, std::move(s.env));
     for (const std::string& n : p.top_level_names())
-      if (!contains(globals, n)) globals.push_back(n);
+      if (!contains(s.globals, n)) s.globals.push_back(n);
     const std::vector<std::string> names = p.top_level_names();
     if (!contains(names, step))
       throw LangError(step, 1, 1, "an assignment \"" + step + " = ...\"",
@@ -526,28 +563,66 @@ CompiledDesign compile_design(const Design& design, const CompileContext& contex
     where[step] = assignment_of(p, step);
   }
   auto located = [&](const std::string& step, const std::string& expected) {
-    return LangError(step, where[step].line, where[step].column, expected, env.globals.at(step).describe());
+    return LangError(step, where[step].line, where[step].column, expected, s.env.globals.at(step).describe());
   };
-  const Value& task_model = env.globals.at("task_model");
-  const Value& tracking_model = env.globals.at("tracking_model");
-  const Value& task_ctrl = env.globals.at("task_controller");
-  const Value& tracking_ctrl = env.globals.at("tracking_controller");
+  const Value& task_model = s.env.globals.at("task_model");
+  const Value& tracking_model = s.env.globals.at("tracking_model");
+  const Value& task_ctrl = s.env.globals.at("task_controller");
+  const Value& tracking_ctrl = s.env.globals.at("tracking_controller");
   if (!object_as<ModelObject>(task_model)) throw located("task_model", "a model template (e.g. setup_linear_model)");
-  const ModelObject* tm = object_as<ModelObject>(tracking_model);
-  if (!tm || !std::holds_alternative<controllers::ArmModel>(tm->model))
+  s.tracking_model = object_as<ModelObject>(tracking_model);
+  if (!s.tracking_model || !std::holds_alternative<controllers::ArmModel>(s.tracking_model->model))
     throw located("tracking_model", "an arm model (setup_arm_model or setup_arm_with_objects_model)");
-  const ControllerObject* task_obj = object_as<ControllerObject>(task_ctrl);
-  if (!task_ctrl.is_none() && !task_obj)
+  s.task_controller = object_as<ControllerObject>(task_ctrl);
+  if (!task_ctrl.is_none() && !s.task_controller)
     throw located("task_controller", "a controller template (e.g. LQRController) or None");
-  const ControllerObject* track_obj = object_as<ControllerObject>(tracking_ctrl);
+  s.tracking_controller = object_as<ControllerObject>(tracking_ctrl);
   const int n_arm = static_cast<int>(context.sample.arm_position.size());
   bool has_tau = false;
-  if (track_obj)
-    for (const auto& p : track_obj->instance->output_ports()) has_tau = has_tau || (p.name == "tau" && p.size == n_arm);
+  if (s.tracking_controller)
+    for (const auto& p : s.tracking_controller->instance->output_ports())
+      has_tau = has_tau || (p.name == "tau" && p.size == n_arm);
   if (!has_tau)
     throw located("tracking_controller",
                   "a controller template with output port \"tau\" of " + std::to_string(n_arm) +
                       " joint torques (e.g. PoseForceController)");
+}
+
+std::vector<StrategySummary::Port> ports_of(const std::vector<controllers::ResolvedPort>& ports) {
+  std::vector<StrategySummary::Port> out;
+  for (const auto& p : ports) out.push_back({p.name, p.size, p.optional});
+  return out;
+}
+
+}  // namespace
+
+StrategySummary check_strategy(const Design& design, const CompileContext& context) {
+  StrategyScope s;
+  evaluate_strategy(design, context, s);
+  StrategySummary out;
+  out.task_model_kind = controllers::model_kind(object_as<ModelObject>(s.env.globals.at("task_model"))->model);
+  if (s.task_controller) {
+    out.task_controller_template = s.task_controller->template_name;
+    out.task_inputs = ports_of(s.task_controller->instance->input_ports());
+    out.task_outputs = ports_of(s.task_controller->instance->output_ports());
+  }
+  out.tracking_controller_template = s.tracking_controller->template_name;
+  out.tracking_inputs = ports_of(s.tracking_controller->instance->input_ports());
+  return out;
+}
+
+CompiledDesign compile_design(const Design& design, const CompileContext& context) {
+  StrategyScope scope;
+  evaluate_strategy(design, context, scope);
+  const lang::Builtins& builtins = scope.builtins;
+  const lang::Environment& env = scope.env;
+  const std::vector<std::string>& globals = scope.globals;
+  lang::CompileOptions options;
+  options.limits = context.limits;
+  const Value& task_model = env.globals.at("task_model");
+  const ModelObject* tm = scope.tracking_model;
+  const ControllerObject* task_obj = scope.task_controller;
+  const ControllerObject* track_obj = scope.tracking_controller;
 
   // Converters: compiled, interface-checked and evaluated once on the sample measurements.
   std::vector<std::string> task_ports;
@@ -567,29 +642,30 @@ CompiledDesign compile_design(const Design& design, const CompileContext& contex
   }
   track_conv->evaluate(context.sample, task_outputs);
 
-  // Metrics: defs of measurements returning numbers.
-  std::vector<std::string> metrics;
+  // Metrics: defs of measurements returning numbers, evaluated once on the sample measurements.
+  auto metric_set = std::make_shared<MetricSet>();
+  metric_set->controller_parameters = context.controller_parameters;
   if (!design.text("metrics").empty()) {
     options.globals = globals;
-    const lang::Program mp = lang::compile(design.text("metrics"), "metrics", builtins, options);
-    const lang::Environment menv = lang::run(mp, env);
-    for (const std::string& name : mp.functions()) {
-      const lang::Stmt* def = def_of(mp, name);
-      std::vector<std::pair<std::string, Value>> kwargs;
-      for (const std::string& p : def->params) {
+    metric_set->program = lang::compile(design.text("metrics"), "metrics", builtins, options);
+    metric_set->env = lang::run(metric_set->program, env);
+    for (const std::string& name : metric_set->program.functions()) {
+      const lang::Stmt* def = def_of(metric_set->program, name);
+      for (const std::string& p : def->params)
         if (!contains(measurement_names(), p))
           throw LangError("metrics", def->line, def->column,
                           "parameters of def " + name + " that are measurement names (" + join(measurement_names()) +
                               ")",
                           "\"" + p + "\"", lang::did_you_mean(p, measurement_names()));
-        kwargs.emplace_back(p, measurement_value(p, context.sample, context.controller_parameters));
-      }
-      const Value v = lang::call(mp, menv, name, {}, std::move(kwargs));
-      if (!v.is_scalar() && !(v.is_array() && v.size() == 1))
-        throw LangError("metrics", def->line, def->column, "def " + name + " to return a number", v.describe());
-      metrics.push_back(name);
+      metric_set->functions.push_back({name, 1, def->params, Location{def->line, def->column}});
     }
+    metric_set->evaluate(context.sample);
   }
+  std::vector<std::string> metrics;
+  for (const ConverterFunction& f : metric_set->functions) metrics.push_back(f.port);
+  std::vector<std::string> task_defs, tracking_defs;
+  for (const ConverterFunction& f : task_conv->functions) task_defs.push_back(f.port);
+  for (const ConverterFunction& f : track_conv->functions) tracking_defs.push_back(f.port);
 
   exec::TaskConverter task_fn;
   if (task_obj) task_fn = [task_conv](const models::Measurements& y) { return task_conv->evaluate(y, {}); };
@@ -598,13 +674,16 @@ CompiledDesign compile_design(const Design& design, const CompileContext& contex
     return track_conv->evaluate(y, task);
   };
   return CompiledDesign{
-      exec::ControlSystem(task_obj ? task_obj->make() : nullptr, std::move(task_fn), track_obj->make(),
-                          std::move(track_fn)),
+      std::make_shared<const exec::ControlSystem>(task_obj ? task_obj->make() : nullptr, std::move(task_fn),
+                                                  track_obj->make(), std::move(track_fn)),
       object_as<ModelObject>(task_model)->model,
       tm->model,
       task_obj ? task_obj->template_name : "",
       track_obj->template_name,
       std::move(metrics),
+      [metric_set](const models::Measurements& y) { return metric_set->evaluate(y); },
+      std::move(task_defs),
+      std::move(tracking_defs),
       design.canonical_text()};
 }
 

@@ -22,6 +22,7 @@
 // Every problem is a lang::LangError naming the step, line and column, what was expected and what was found.
 
 #include <Eigen/Dense>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -73,13 +74,39 @@ lang::Value measurement_value(const std::string& name, const models::Measurement
 // expected type and shape and what was found.
 lang::Builtins make_template_builtins(const CompileContext& context);
 
+// What the strategy steps chose, once they evaluate and their objects have the right kinds (the data-flow
+// dialogue shows the ports to the designer).
+struct StrategySummary {
+  struct Port {
+    std::string name;
+    int size = 0;
+    bool optional = false;
+  };
+  std::string task_model_kind;               // controllers::model_kind
+  std::string task_controller_template;      // "" when task_controller is None
+  std::vector<Port> task_inputs, task_outputs;
+  std::string tracking_controller_template;
+  std::vector<Port> tracking_inputs;
+};
+
+// Evaluates only the strategy steps (task_model, tracking_model, task_controller, tracking_controller) and checks
+// the kinds of their objects, as compile_design does, without the converters. Throws lang::LangError.
+StrategySummary check_strategy(const Design& design, const CompileContext& context);
+
 struct CompiledDesign {
-  exec::ControlSystem system;
+  // The control system that is verified and executed (immutable; shared by the verifier's workers and the
+  // executor).
+  std::shared_ptr<const exec::ControlSystem> system;
   controllers::Model task_model;
   controllers::Model tracking_model;
   std::string task_controller_template;      // registry name, "" when there is no task controller
   std::string tracking_controller_template;  // registry name
   std::vector<std::string> metrics;          // def names of the metrics step
+  // The metrics' values at y, in the order of `metrics` (pure; callable from many threads). Throws
+  // lang::LangError when a metric fails at y.
+  std::function<std::vector<double>(const models::Measurements& y)> evaluate_metrics;
+  std::vector<std::string> task_converter_defs;      // input ports of the task controller wired by a def
+  std::vector<std::string> tracking_converter_defs;  // input ports of the tracking controller wired by a def
   std::string canonical_text;                // Design::canonical_text() of the compiled design
 };
 

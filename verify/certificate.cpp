@@ -239,7 +239,8 @@ struct Checker {
                " (required " + g(margin) + ")");
   }
 
-  void plant_stability(const std::string& who, ObligationStatus status, const Json& ev, const std::string& w) {
+  void plant_stability(const std::string& who, ObligationStatus status, const Json& ev, const Json& settings,
+                       const std::string& w) {
     bool unstable = false;
     if (ev.contains("A") && ev.contains("continuous")) {
       const Eigen::MatrixXd A = matrix_field(ev, "A", w);
@@ -257,8 +258,58 @@ struct Checker {
                     complex_field(field(ev, "sampled_data", w), "eigenvalues", w + ".sampled_data"), Phi);
       unstable |= !stability_margin(Phi, TimeDomain::kDiscrete).stable;
     }
+    if (status == ObligationStatus::kCertified && ev.contains("neutral_modes")) {
+      semistability(who, ev, settings, w);
+      return;
+    }
     if (status == ObligationStatus::kCertified && unstable)
       mismatch(who + ": certified but a stored linearization is unstable");
+  }
+
+  // A semistability claim (verify/semistability.h): the stored Phi must have exactly as many eigenvalues within
+  // neutral_tol of 1 as neutral modes are listed, the rest must lie inside the unit circle with the stored
+  // transversal radius; the same for A_c + B_c K_x (the d eigenvalues nearest 0 set aside). The tangency of the
+  // neutral modes needs the plant and is not re-checked here.
+  void semistability(const std::string& who, const Json& ev, const Json& settings, const std::string& w) {
+    const Json& modes = field(ev, "neutral_modes", w);
+    if (!modes.is_array()) throw InputError(w + ".neutral_modes: expected a list");
+    const std::size_t d = modes.size();
+    const double neutral_tol = number_field(settings, "neutral_tol", w + ".settings");
+    const Eigen::MatrixXd Phi = matrix_field(ev, "Phi", w);
+    const Eigen::VectorXcd lambda = eigenvalues(Phi);
+    std::size_t neutral = 0;
+    double rho = 0.0;
+    for (Eigen::Index i = 0; i < lambda.size(); ++i) {
+      if (std::abs(lambda[i] - 1.0) <= neutral_tol)
+        ++neutral;
+      else
+        rho = std::max(rho, std::abs(lambda[i]));
+    }
+    const double rho_stored = number_field(ev, "transversal_spectral_radius", w);
+    if (neutral != d)
+      mismatch(who + ": " + std::to_string(d) + " neutral modes stored but Phi has " + std::to_string(neutral) +
+               " eigenvalues within " + g(neutral_tol) + " of 1");
+    if (!(rho < 1.0))
+      mismatch(who + ": certified semistable but the recomputed transversal spectral radius is " + g(rho));
+    if (!(std::abs(rho - rho_stored) <= tol.eigenvalue_rel * std::max(1.0, rho)))
+      mismatch(who + ": stored transversal spectral radius " + g(rho_stored) + " differs from the recomputed " + g(rho));
+    if (ev.contains("A_c") && ev.contains("B_c") && ev.contains("K_x") && ev.contains("transversal_spectral_abscissa")) {
+      const Eigen::MatrixXd Acl = matrix_field(ev, "A_c", w) + matrix_field(ev, "B_c", w) * matrix_field(ev, "K_x", w);
+      Eigen::VectorXcd mu = eigenvalues(Acl);
+      std::vector<std::complex<double>> sorted(mu.data(), mu.data() + mu.size());
+      std::sort(sorted.begin(), sorted.end(),
+                [](const std::complex<double>& a, const std::complex<double>& b) { return std::abs(a) < std::abs(b); });
+      double alpha = -INFINITY;
+      for (std::size_t i = d; i < sorted.size(); ++i) alpha = std::max(alpha, sorted[i].real());
+      const double alpha_stored = number_field(ev, "transversal_spectral_abscissa", w);
+      if (!(alpha < 0.0))
+        mismatch(who + ": certified semistable but the recomputed transversal spectral abscissa is " + g(alpha));
+      if (!(std::abs(alpha - alpha_stored) <= tol.eigenvalue_rel * std::max(1.0, std::abs(alpha))))
+        mismatch(who + ": stored transversal spectral abscissa " + g(alpha_stored) + " differs from the recomputed " +
+                 g(alpha));
+    }
+    verified(who + ": semistability: neutral eigenvalues and transversal spectrum recomputed (tangency of the "
+                   "neutral modes to the equilibria not re-checked: it needs the plant)");
   }
 
   void statistics(const std::string& who, ObligationStatus status, const Json& st, const std::string& w) {
@@ -322,7 +373,7 @@ CertificateCheck check_certificate(const Json& cert, const std::string& where,
     const std::string who = "obligation " + name;
     if (name == "riccati") ck.riccati(who, st, ev, settings, w + ".evidence");
     else if (name == "model_stability") ck.model_stability(who, st, ev, settings, w + ".evidence");
-    else if (name == "plant_stability") ck.plant_stability(who, st, ev, w + ".evidence");
+    else if (name == "plant_stability") ck.plant_stability(who, st, ev, settings, w + ".evidence");
     for (const char* key : {"statistics", "trajectory_statistics", "level_statistics"})
       if (ev.contains(key)) ck.statistics(who, st, ev[key], w + ".evidence." + key);
   }

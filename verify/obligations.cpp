@@ -379,15 +379,13 @@ Obligation check_plant_stability(const ClosedLoop& loop_in, const Eigen::Ref<con
 
 // --- model_fidelity --------------------------------------------------------------------------------------------
 
-Obligation check_model_fidelity(const ClosedLoop& model, const ClosedLoop& plant, const FidelityMaps& maps,
-                                const Set& initial_task_states, const FidelityOptions& options) {
-  Stopwatch clock;
-  options.sampling.validate("check_model_fidelity");
-  require(static_cast<bool>(maps.lift) && static_cast<bool>(maps.project), "check_model_fidelity: maps are empty");
-  require(initial_task_states.dimension() == model.state_dimension(),
-          "check_model_fidelity: the initial set must live in the task model's state space");
-  require(options.time_points >= 1 && options.horizon > 0.0, "check_model_fidelity: need horizon > 0, time_points >= 1");
-  const int p = model.state_dimension(), n = plant.state_dimension();
+namespace {
+
+// The fidelity comparison from matched initial states: Z0 (task model) and X0 (plant), column i of each.
+Obligation fidelity_from(const ClosedLoop& model, const ClosedLoop& plant,
+                         const std::function<void(const double* x, double* z)>& project, const Eigen::MatrixXd& Z0,
+                         const Eigen::MatrixXd& X0, const FidelityOptions& options, Stopwatch& clock) {
+  const int p = model.state_dimension();
   const std::size_t N = options.sampling.samples;
   Obligation ob;
   ob.name = "model_fidelity";
@@ -397,9 +395,6 @@ Obligation check_model_fidelity(const ClosedLoop& model, const ClosedLoop& plant
   ob.settings["tolerance"] = options.tolerance;
   ob.settings["rtol"] = options.integrator.rtol;
 
-  const Eigen::MatrixXd Z0 = sample_set(initial_task_states, N, options.sampling.seed);
-  Eigen::MatrixXd X0(n, static_cast<Eigen::Index>(N));
-  for (std::size_t i = 0; i < N; ++i) maps.lift(Z0.col(static_cast<Eigen::Index>(i)).data(), X0.col(static_cast<Eigen::Index>(i)).data());
   EnsembleOptions eo;
   eo.integrator = options.integrator;
   eo.horizon = options.horizon;
@@ -420,14 +415,14 @@ Obligation check_model_fidelity(const ClosedLoop& model, const ClosedLoop& plant
       continue;
     }
     double err = 0.0, scale = std::max(options.scale_floor, Z0.col(static_cast<Eigen::Index>(i)).norm());
-    double t_err = 0.0;
+    int k_err = 0;
     for (int k = 0; k < options.time_points; ++k) {
-      maps.project(b.recorded.col(k).data(), z.data());
+      project(b.recorded.col(k).data(), z.data());
       scale = std::max(scale, z.norm());
       const double e = (a.recorded.col(k) - z).norm();
       if (e > err) {
         err = e;
-        t_err = eo.record_times[static_cast<std::size_t>(k)];
+        k_err = k;
       }
     }
     const double rel = err / scale;
@@ -437,9 +432,16 @@ Obligation check_model_fidelity(const ClosedLoop& model, const ClosedLoop& plant
       ++passed;
     } else if (!first_bad) {
       first_bad = i;
-      ob.counterexample = make_cex(Z0.col(static_cast<Eigen::Index>(i)), t_err, rel,
+      project(b.recorded.col(k_err).data(), z.data());
+      const Eigen::VectorXd zm = a.recorded.col(k_err);
+      ob.counterexample = make_cex(Z0.col(static_cast<Eigen::Index>(i)), eo.record_times[static_cast<std::size_t>(k_err)],
+                                   rel,
                                    "normalized error between the task model's and the plant's task-state response " +
-                                       fmt(rel) + " exceeds " + fmt(options.tolerance));
+                                       fmt(rel) + " exceeds " + fmt(options.tolerance) + ": at t = " +
+                                       fmt(eo.record_times[static_cast<std::size_t>(k_err)]) +
+                                       " s the task model predicts z = " + fmt_state(zm) +
+                                       ", the plant has z = " + fmt_state(z));
+      ob.counterexample->state = z;
     }
   }
   const SampleStatistics st = make_statistics(N, passed, options.sampling.seed, options.sampling.beta);
@@ -459,6 +461,44 @@ Obligation check_model_fidelity(const ClosedLoop& model, const ClosedLoop& plant
                  " samples (epsilon " + fmt(st.epsilon) + ")";
   }
   return finish(ob, clock);
+}
+
+void check_fidelity_options(const FidelityOptions& options) {
+  options.sampling.validate("check_model_fidelity");
+  require(options.time_points >= 1 && options.horizon > 0.0, "check_model_fidelity: need horizon > 0, time_points >= 1");
+}
+
+}  // namespace
+
+Obligation check_model_fidelity(const ClosedLoop& model, const ClosedLoop& plant, const FidelityMaps& maps,
+                                const Set& initial_task_states, const FidelityOptions& options) {
+  Stopwatch clock;
+  check_fidelity_options(options);
+  require(static_cast<bool>(maps.lift) && static_cast<bool>(maps.project), "check_model_fidelity: maps are empty");
+  require(initial_task_states.dimension() == model.state_dimension(),
+          "check_model_fidelity: the initial set must live in the task model's state space");
+  const std::size_t N = options.sampling.samples;
+  const Eigen::MatrixXd Z0 = sample_set(initial_task_states, N, options.sampling.seed);
+  Eigen::MatrixXd X0(plant.state_dimension(), static_cast<Eigen::Index>(N));
+  for (std::size_t i = 0; i < N; ++i)
+    maps.lift(Z0.col(static_cast<Eigen::Index>(i)).data(), X0.col(static_cast<Eigen::Index>(i)).data());
+  return fidelity_from(model, plant, maps.project, Z0, X0, options, clock);
+}
+
+Obligation check_model_fidelity_from_plant(const ClosedLoop& model, const ClosedLoop& plant,
+                                           const std::function<void(const double* x, double* z)>& project,
+                                           const Set& initial_plant_states, const FidelityOptions& options) {
+  Stopwatch clock;
+  check_fidelity_options(options);
+  require(static_cast<bool>(project), "check_model_fidelity: the projection is empty");
+  require(initial_plant_states.dimension() == plant.state_dimension(),
+          "check_model_fidelity: the initial set must live in the plant's state space");
+  const std::size_t N = options.sampling.samples;
+  const Eigen::MatrixXd X0 = sample_set(initial_plant_states, N, options.sampling.seed);
+  Eigen::MatrixXd Z0(model.state_dimension(), static_cast<Eigen::Index>(N));
+  for (std::size_t i = 0; i < N; ++i)
+    project(X0.col(static_cast<Eigen::Index>(i)).data(), Z0.col(static_cast<Eigen::Index>(i)).data());
+  return fidelity_from(model, plant, project, Z0, X0, options, clock);
 }
 
 // --- region_of_attraction --------------------------------------------------------------------------------------

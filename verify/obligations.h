@@ -127,6 +127,13 @@ struct FidelityOptions {
 // inconclusive when an integration fails. Evidence: statistics, max and mean error.
 Obligation check_model_fidelity(const ClosedLoop& model, const ClosedLoop& plant, const FidelityMaps& maps,
                                 const Set& initial_task_states, const FidelityOptions& options);
+// The same claim with the initial states sampled in the plant's state space and z0 = project(x0): for plants
+// whose task state does not determine the state (a redundant arm holding its pose, a pole on a cart the arm
+// carries), where a lift would have to invent the other coordinates. The counterexample's initial_state is z0,
+// its state the plant's task state at the time of the largest error (`what` also gives the model's).
+Obligation check_model_fidelity_from_plant(const ClosedLoop& model, const ClosedLoop& plant,
+                                           const std::function<void(const double* x, double* z)>& project,
+                                           const Set& initial_plant_states, const FidelityOptions& options);
 
 // --- region_of_attraction ------------------------------------------------------------------------------------
 struct RoaOptions {

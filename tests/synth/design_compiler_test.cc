@@ -98,10 +98,10 @@ exec::BalanceDesign* DesignCompiler::reference_ = nullptr;
 
 TEST_F(DesignCompiler, BlankDesignOutputsZeroTorques) {
   const CompiledDesign c = compile_design(Design::blank(), *context_);
-  EXPECT_EQ(c.system.task_controller(), nullptr);
+  EXPECT_EQ(c.system->task_controller(), nullptr);
   EXPECT_EQ(c.tracking_controller_template, "IdentityController");
-  auto ws = c.system.make_workspace();
-  const exec::ControlStep s = c.system.step(context_->sample, c.system.initial_state(), ws);
+  auto ws = c.system->make_workspace();
+  const exec::ControlStep s = c.system->step(context_->sample, c.system->initial_state(), ws);
   ASSERT_EQ(s.tau.size(), 7);
   EXPECT_EQ(s.tau.cwiseAbs().maxCoeff(), 0.0);
 }
@@ -109,12 +109,12 @@ TEST_F(DesignCompiler, BlankDesignOutputsZeroTorques) {
 TEST_F(DesignCompiler, BalanceTorquesAgreeWithReferenceDesign) {
   const CompiledDesign c = compile_design(balance(), *context_);
   EXPECT_EQ(c.task_controller_template, "LQRController");
-  const auto& lqr = dynamic_cast<const controllers::LqrController&>(*c.system.task_controller());
+  const auto& lqr = dynamic_cast<const controllers::LqrController&>(*c.system->task_controller());
   EXPECT_LT((lqr.K() - reference_->K).norm(), 1e-12 * reference_->K.norm());
 
   models::Plant plant(task_->plant_spec());
   task_->apply_initial_state(plant);
-  auto ws = c.system.make_workspace();
+  auto ws = c.system->make_workspace();
   auto ref_ws = reference_->system.make_workspace();
   // The initial state and a perturbed one (pole, arm and velocities away from rest).
   for (int k = 0; k < 2; ++k) {
@@ -127,7 +127,7 @@ TEST_F(DesignCompiler, BalanceTorquesAgreeWithReferenceDesign) {
       plant.set_qdot(qd);
     }
     const models::Measurements y = plant.measurements();
-    const exec::ControlStep a = c.system.step(y, c.system.initial_state(), ws);
+    const exec::ControlStep a = c.system->step(y, c.system->initial_state(), ws);
     const exec::ControlStep b = reference_->system.step(y, reference_->system.initial_state(), ref_ws);
     EXPECT_LE((a.tau - b.tau).cwiseAbs().maxCoeff(), kTorqueAgreement * b.tau.cwiseAbs().maxCoeff()) << k;
     EXPECT_LE((a.task_state - b.task_state).cwiseAbs().maxCoeff(), 1e-15) << k;
@@ -141,7 +141,7 @@ TEST_F(DesignCompiler, BalanceDesignHoldsThePoleFor10Seconds) {
   exec::RunOptions options;
   options.control_period = task_->control_period();
   options.duration = task_->duration;
-  const exec::RunResult r = exec::run(c.system, plant, options);
+  const exec::RunResult r = exec::run(*c.system, plant, options);
   ASSERT_EQ(r.status, exec::RunStatus::kCompleted) << r.message;
   const exec::SuccessReport report = exec::evaluate_balance(r.trajectory, task_->balance);
   EXPECT_EQ(report.status, exec::SuccessStatus::kSucceeded) << report.summary();
@@ -149,16 +149,16 @@ TEST_F(DesignCompiler, BalanceDesignHoldsThePoleFor10Seconds) {
 
 TEST_F(DesignCompiler, ConvertersAreSafeToCallConcurrently) {
   const CompiledDesign c = compile_design(balance(), *context_);
-  auto ws0 = c.system.make_workspace();
-  const Eigen::VectorXd expected = c.system.step(context_->sample, c.system.initial_state(), ws0).tau;
+  auto ws0 = c.system->make_workspace();
+  const Eigen::VectorXd expected = c.system->step(context_->sample, c.system->initial_state(), ws0).tau;
   std::vector<double> worst(2, 0.0);
   std::vector<std::thread> threads;
   for (int t = 0; t < 2; ++t)
     threads.emplace_back([&, t] {
-      auto ws = c.system.make_workspace();
+      auto ws = c.system->make_workspace();
       for (int i = 0; i < 200; ++i)
         worst[t] = std::max(worst[t],
-                            (c.system.step(context_->sample, c.system.initial_state(), ws).tau - expected)
+                            (c.system->step(context_->sample, c.system->initial_state(), ws).tau - expected)
                                 .cwiseAbs()
                                 .maxCoeff());
     });

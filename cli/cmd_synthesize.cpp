@@ -1,0 +1,180 @@
+// mcverify synthesize --task FILE --certify [--designer builtin|llm|replay:FILE] [--mode ...] [--out DIR]:
+// the product's main job (synth/synthesize.h): dialogues, compilation, obligations, the gate, execution, reports.
+
+#include <unistd.h>
+
+#include <iostream>
+#include <memory>
+
+#include "cli/command.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "exec/task_spec.h"
+#include "reports/synthesis_report.h"
+#include "synth/builtin_designer.h"
+#include "synth/llm_client.h"
+#include "synth/replay.h"
+#include "synth/synthesize.h"
+#include "synth/transcript.h"
+
+namespace {
+
+struct SynthesizeArgs {
+  std::string task, designer = "builtin", mode = "full", out, prompts;
+  bool certify = false, json = false;
+  int threads = 0, max_reflections = 3, max_parameter_rounds = 4;
+  std::string llm_base_url, llm_model, llm_cache;
+};
+
+mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
+  auto a = std::make_shared<SynthesizeArgs>();
+  sub.add_option("--task", a->task, "task file (tasks/NAME.yaml)")->required();
+  sub.add_flag("--certify", a->certify,
+               "discharge every proof obligation, gate on the certificate and execute the certified design on "
+               "Simbody (without it: dialogues and compilation only; nothing is verified or executed)");
+  sub.add_option("--designer", a->designer,
+                 "builtin (offline rule-based designer, default), llm (OpenAI-compatible endpoint from "
+                 "MCVERIFY_LLM_BASE_URL / MCVERIFY_LLM_MODEL / MCVERIFY_LLM_API_KEY or OPENAI_API_KEY, or the "
+                 "--llm-* flags), or replay:FILE (re-run a transcript.jsonl offline)");
+  sub.add_option("--mode", a->mode, "prompt mode of the ablation study: full (default), template, hierarchy, api");
+  sub.add_option("--out", a->out, "output folder (default reports/<task name>/)");
+  sub.add_option("--threads", a->threads, "worker threads of sampled obligations (0: all cores); results do not "
+                                          "depend on it");
+  sub.add_option("--max-reflections", a->max_reflections, "reflection rounds of the strategy and data-flow dialogues");
+  sub.add_option("--max-parameter-rounds", a->max_parameter_rounds,
+                 "evaluated answers of the parameter dialogue (opening and reflections)");
+  sub.add_option("--prompts", a->prompts, "folder of the prompt texts (default: the installed prompts/)");
+  sub.add_option("--llm-base-url", a->llm_base_url, "LLM endpoint base URL (overrides MCVERIFY_LLM_BASE_URL)");
+  sub.add_option("--llm-model", a->llm_model, "LLM model name (overrides MCVERIFY_LLM_MODEL)");
+  sub.add_option("--llm-cache", a->llm_cache, "response cache folder of the LLM client (default: none)");
+  sub.add_flag("--json", a->json, "print the outcome as JSON");
+  sub.footer(std::string("Writes into --out: design.py (the design text), transcript.jsonl (every exchange with the "
+                         "designer; never an API key), certificate.json (with --certify), trajectory.csv (when the "
+                         "gate opened and the design ran), report.md and report.html (obligations, "
+                         "counterexamples, success checks, plots, dialogues, what was not checked). Exit 0 only "
+                         "when the design is certified and its execution meets the task's success criterion; 1 "
+                         "when an obligation is refuted or the execution fails; 3 when an obligation is "
+                         "inconclusive.\n") +
+             mcv::cli::kExitCodesHelp);
+  return [a]() -> int {
+    using namespace mcv;
+    if (a->threads < 0) throw InputError("--threads: expected a non-negative number, found " + std::to_string(a->threads));
+    if (a->max_reflections < 0 || a->max_reflections > 20)
+      throw InputError("--max-reflections: expected 0 to 20, found " + std::to_string(a->max_reflections));
+    if (a->max_parameter_rounds < 1 || a->max_parameter_rounds > 20)
+      throw InputError("--max-parameter-rounds: expected 1 to 20, found " + std::to_string(a->max_parameter_rounds));
+    const exec::TaskSpec task = exec::load_task_spec(a->task);
+    const std::string task_text = read_text_file(a->task);
+    synth::SynthesisOptions options;
+    options.mode = synth::prompt_mode_from_string(a->mode);
+    options.certify = a->certify;
+    options.max_reflections = a->max_reflections;
+    options.max_parameter_rounds = a->max_parameter_rounds;
+    options.prompts_dir = a->prompts;
+    options.certify_options.threads = a->threads;
+    const std::string out = a->out.empty() ? "reports/" + task.name : a->out;
+
+    // The designer (validated before anything is written).
+    std::unique_ptr<synth::ReplaySource> replay;
+    std::unique_ptr<synth::BuiltinDesigner> builtin;
+    synth::LlmConfig llm_config;
+    if (a->designer == "builtin") {
+      builtin = std::make_unique<synth::BuiltinDesigner>(task, a->prompts);
+    } else if (a->designer.rfind("replay:", 0) == 0) {
+      const std::string path = a->designer.substr(7);
+      if (path.empty()) throw InputError("--designer replay:FILE: the file name is missing");
+      replay = std::make_unique<synth::ReplaySource>(path);
+    } else if (a->designer == "llm") {
+      llm_config = synth::LlmConfig::from_environment();
+      if (!a->llm_base_url.empty()) llm_config.base_url = a->llm_base_url;
+      if (!a->llm_model.empty()) llm_config.model = a->llm_model;
+      llm_config.cache_dir = a->llm_cache;
+      llm_config.validate();
+    } else {
+      throw InputError("--designer: expected builtin, llm or replay:FILE, found \"" + a->designer + "\"");
+    }
+
+    make_directories(out);
+    synth::TranscriptWriter transcript(out + "/transcript.jsonl", synth::TranscriptWriter::Mode::kTruncate);
+    std::unique_ptr<synth::LlmClient> llm;
+    std::unique_ptr<synth::RecordingSource> recording;
+    synth::ChatSource* source = nullptr;
+    if (builtin) {
+      recording = std::make_unique<synth::RecordingSource>(*builtin, transcript);
+      source = recording.get();
+    } else if (replay) {
+      recording = std::make_unique<synth::RecordingSource>(*replay, transcript);
+      source = recording.get();
+    } else {
+      llm = std::make_unique<synth::LlmClient>(llm_config, &transcript);
+      source = llm.get();
+    }
+    if (isatty(STDERR_FILENO))
+      std::cerr << "mcverify synthesize: " << task.name << " with " << source->describe() << " (mode "
+                << a->mode << (a->certify ? ", certifying" : "") << ")\n";
+
+    const synth::SynthesisResult result = synth::synthesize(task, task_text, *source, options);
+
+    std::vector<std::string> files = {"design.py", "transcript.jsonl"};
+    write_file_atomic(out + "/design.py", result.design_text);
+    if (result.certificate) {
+      verify::write_certificate(out + "/certificate.json", *result.certificate);
+      files.push_back("certificate.json");
+    }
+    if (result.run) {
+      result.run->trajectory.write_csv(out + "/trajectory.csv");
+      files.push_back("trajectory.csv");
+    }
+    reports::SynthesisReport report = synth::make_report(task, result, options);
+    files.push_back("report.md");
+    files.push_back("report.html");
+    report.files = files;
+    reports::write_synthesis_report(out, report);
+
+    if (a->json) {
+      Json j{{"task", task.name},
+             {"designer", result.designer},
+             {"mode", a->mode},
+             {"verdict", result.verdict},
+             {"exit_code", result.exit_code},
+             {"gate_open", result.gate_open},
+             {"out", out},
+             {"files", files},
+             {"design_sha256", result.certificate ? result.certificate->design_sha256 : ""},
+             {"certificate_content_sha256",
+              result.certificate ? synth::certificate_content_sha256(result.certificate->to_json()) : ""}};
+      Json obligations = Json::array();
+      if (result.certificate)
+        for (const auto& o : result.certificate->obligations)
+          obligations.push_back({{"name", o.name}, {"status", verify::to_string(o.status)}, {"message", o.message}});
+      j["obligations"] = obligations;
+      j["success"] = result.success ? result.success->to_json() : Json();
+      cli::emit_json(j, "");
+    } else {
+      std::cout << task.name << ": designer " << result.designer << ", mode " << a->mode << "\n";
+      for (const auto& d : result.dialogues)
+        std::cout << "  dialogue " << d.name << ": " << d.rounds << " answer(s), accepted steps "
+                  << (d.accepted_steps.empty() ? std::string("none") : [&] {
+                       std::string s;
+                       for (const auto& x : d.accepted_steps) s += (s.empty() ? "" : ", ") + x;
+                       return s;
+                     }())
+                  << "\n";
+      if (result.certificate)
+        for (const auto& o : result.certificate->obligations)
+          std::cout << "  " << o.name << ": " << verify::to_string(o.status) << ": " << o.message << "\n";
+      if (result.success)
+        std::cout << "  execution: " << exec::to_string(result.success->status) << "\n" << result.success->summary();
+      std::cout << "verdict: " << result.verdict << "\n"
+                << "reports in " << out << "/ (report.html, report.md, certificate.json, design.py, "
+                << "transcript.jsonl)\n";
+    }
+    return result.exit_code;
+  };
+}
+
+}  // namespace
+
+MCV_REGISTER_COMMAND("synthesize",
+                     "design a controller for a task with a designer (builtin, llm, replay), certify it, and run it",
+                     setup_synthesize);

@@ -1,0 +1,68 @@
+#pragma once
+// The builtin designer: the offline default of `mcverify synthesize`. A rule-based control expert behind the
+// same ChatSource interface as an LLM, answering the same three dialogues in the same block format (tags and
+// fenced blocks, prose around them), so that extraction, reflection, verification and reports are exercised
+// exactly as with an LLM. It reads the conversation, not the pipeline's internals: which dialogue (the opening's
+// "Dialogue k of 3" heading), which turn (opening, reflection, summary: the prompts' fixed first lines) and, in
+// the parameter dialogue, the success checks and the verifier's findings shown to it.
+//
+// Its expertise, for a task with a cart-pole in the scene (tasks/balance.yaml):
+//   strategy    task state z = [y, theta, y', theta'] (cart position along world y from its start, PolePin angle,
+//               positive tilting the tip towards -y, and their rates); task control: the force on the cart along
+//               world y. The model is the cart-pole linearized about the upright pole, from Lagrange's equations
+//               with the pole's inertia about the pin (point mass at the tip, or a uniform rod), where the cart's
+//               mass M is the cart's own plus the arm's operational-space inertia along world y at the start pose
+//               (computed from the plant's mass matrix and end-effector Jacobian: the cart is welded to the arm,
+//               so the arm's inertia is part of what a force on the cart accelerates). LQRController with
+//               Bryson-rule weights from the task's tolerances; the arm-with-objects model and a
+//               PoseForceController with force control along world y only, holding the other five axes.
+//   data flow   converters from measured_ee_pose / measured_ee_twist and PolePin's joint state; the start pose
+//               (controller_parameters["initial_ee_pose"]) as the pose target; the LQR force as the wrench's y.
+//   parameters  metrics (pole angle, cart displacement, cart force); retuning from the success checks and the
+//               verifier's findings: cart travel or final offset too large -> heavier y weights; pole not settled
+//               -> heavier angle weight; end-effector pose disturbed, torques saturated, a refuted plant
+//               stability or a diverged run -> a heavier force weight R (gentler pushes). Weights change by a
+//               factor 4 per round; when everything holds it keeps the design and names the metrics only.
+// For any other scene it holds the start pose (no skill-specific rule) and says so in its answers.
+
+#include <string>
+#include <vector>
+
+#include "exec/task_spec.h"
+#include "synth/chat.h"
+
+namespace mcv::synth {
+
+class BuiltinDesigner : public ChatSource {
+ public:
+  // Derives the physical parameters from `task` (a plant is built once to read the arm's inertia).
+  explicit BuiltinDesigner(const exec::TaskSpec& task, std::string prompts_dir = "");
+
+  std::string complete(const std::vector<Message>& messages) override;
+  std::string name() const override { return "builtin"; }
+  std::string describe() const override;
+
+  // LQR weights the designer currently proposes: diag(Q) of [y, theta, y', theta'] and R.
+  struct Weights {
+    double q[4] = {0, 0, 0, 0};
+    double r = 1.0;
+  };
+  const Weights& weights() const { return weights_; }
+  double effective_cart_mass() const { return effective_cart_mass_; }
+
+ private:
+  std::string strategy_answer() const;
+  std::string data_flow_answer() const;
+  std::string parameters_answer(const std::string& evidence);
+  std::string summary_answer(int dialogue) const;
+  std::string controller_block() const;
+
+  exec::TaskSpec task_;
+  std::string prompts_dir_;
+  bool balance_ = false;
+  double effective_cart_mass_ = 0.0, arm_inertia_ = 0.0;
+  Weights weights_;
+  int parameter_turns_ = 0;
+};
+
+}  // namespace mcv::synth

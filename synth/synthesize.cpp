@@ -1,0 +1,654 @@
+#include "synth/synthesize.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <map>
+#include <sstream>
+
+#include "controllers/template.h"
+#include "core/error.h"
+#include "core/hash.h"
+#include "core/version.h"
+#include "synth/extract.h"
+#include "synth/prompt.h"
+#include "synth/transcript.h"
+
+namespace mcv::synth {
+namespace {
+
+std::string fmt(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+std::string fmt_vector(const Eigen::VectorXd& x) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < x.size(); ++i) s += (i ? ", " : "") + fmt(x[i]);
+  return s + "]";
+}
+
+std::string join(const std::vector<std::string>& v, const std::string& sep = ", ") {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : sep) + x;
+  return s;
+}
+
+// The steps each dialogue asks for, per mode, and the blocks a mode fixes.
+struct ModePlan {
+  std::vector<std::string> strategy, data_flow, parameters;
+  std::map<std::string, std::string> fixed;  // step -> text set before the first dialogue
+};
+
+ModePlan plan_of(PromptMode mode) {
+  ModePlan p;
+  switch (mode) {
+    case PromptMode::kFull:
+      p.strategy = {"task_model", "tracking_model", "task_controller", "tracking_controller"};
+      p.data_flow = {"task_converter", "tracking_converter"};
+      p.parameters = {"metrics", "task_model", "task_controller", "tracking_controller"};
+      break;
+    case PromptMode::kTemplate:
+      p.strategy = {"tracking_model", "tracking_controller"};
+      p.data_flow = {"tracking_converter"};
+      p.parameters = {"metrics", "tracking_controller", "tracking_converter"};
+      p.fixed = {{"task_model", "task_model = setup_placeholder_model()\n"}, {"task_controller", "task_controller = None\n"}};
+      break;
+    case PromptMode::kHierarchy:
+      // The two levels written as code: the task law and the tracking law in the converter of a joint-level
+      // template-free pass-through.
+      p.strategy = {"tracking_model"};
+      p.data_flow = {"tracking_converter"};
+      p.parameters = {"metrics", "tracking_converter"};
+      p.fixed = {{"task_model", "task_model = setup_placeholder_model()\n"},
+                 {"task_controller", "task_controller = None\n"},
+                 {"tracking_controller", "tracking_controller = IdentityController(tracking_model)\n"}};
+      break;
+    case PromptMode::kApi:
+      p.strategy = {};
+      p.data_flow = {"tracking_converter"};
+      p.parameters = {"metrics", "tracking_converter"};
+      p.fixed = {{"task_model", "task_model = setup_placeholder_model()\n"},
+                 {"tracking_model", "tracking_model = setup_arm_model(arm_type)\n"},
+                 {"task_controller", "task_controller = None\n"},
+                 {"tracking_controller", "tracking_controller = IdentityController(tracking_model)\n"}};
+      break;
+  }
+  return p;
+}
+
+
+// Applies the extracted blocks to a copy of `design`; throws LangError/InputError from replace_functions.
+// A dialogue's first answer replaces whole blocks (the converters written for the blank design's controllers do
+// not fit the chosen ones); fixes in later rounds replace only the functions they name.
+Design apply_blocks(const Design& design, const Extraction& ex, bool merge_functions) {
+  Design d = design;
+  for (const std::string& step : Design::step_names()) {
+    const auto it = ex.blocks.find(step);
+    if (it == ex.blocks.end()) continue;
+    if (merge_functions && Design::is_function_step(step))
+      d.replace_functions(step, it->second.code);
+    else
+      d.replace_step(step, it->second.code);
+  }
+  return d;
+}
+
+struct Feedback {
+  bool accepted = false;
+  std::string errors;           // what failed (parse, compile, verification verdict, success checks)
+  std::string counterexamples;  // verifier findings
+  std::string metrics;          // time series text
+};
+
+struct DialogueText {
+  std::string name;
+  std::string opening;  // rendered
+  std::vector<std::string> steps;
+  bool require_all_first = true;  // the first answer must hold every step (the parameter dialogue: any of them)
+  std::function<std::string(const Feedback&, const Design&)> reflection;  // rendered reflection prompt
+  std::function<std::string(const Design&)> summary;                      // rendered summary prompt
+};
+
+// One dialogue: opening, answers checked by `evaluate`, reflections, summary. Returns the record; `design`
+// becomes the last accepted design.
+reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& system, const DialogueText& text,
+                                     int max_answers, Design& design,
+                                     const std::function<Feedback(const Design&)>& evaluate) {
+  reports::DialogueRecord rec;
+  rec.name = text.name;
+  std::vector<Message> messages = {{"system", system}, {"user", text.opening}};
+  for (int round = 1; round <= max_answers; ++round) {
+    const std::string answer = source.complete(messages);
+    messages.push_back({"assistant", answer});
+    rec.rounds = round;
+    const Extraction ex = extract_blocks(answer, text.steps, round == 1 && text.require_all_first);
+    Feedback fb;
+    if (!ex.ok()) {
+      fb.errors = ex.complaint();
+    } else {
+      try {
+        const Design candidate = apply_blocks(design, ex, round > 1 || text.name == "parameters");
+        fb = evaluate(candidate);
+        if (fb.accepted) {
+          design = candidate;
+          for (const auto& [step, block] : ex.blocks) rec.accepted_steps.push_back(step);
+        }
+      } catch (const Error& e) {
+        fb.errors = e.what();
+      }
+    }
+    if (fb.accepted) break;
+    rec.problems.push_back(fb.errors + (fb.counterexamples.empty() ? "" : "\n" + fb.counterexamples));
+    if (round == max_answers) break;
+    messages.push_back({"user", text.reflection(fb, design)});
+  }
+  std::sort(rec.accepted_steps.begin(), rec.accepted_steps.end());
+  rec.accepted_steps.erase(std::unique(rec.accepted_steps.begin(), rec.accepted_steps.end()), rec.accepted_steps.end());
+  messages.push_back({"user", text.summary(design)});
+  rec.summary = source.complete(messages);
+  return rec;
+}
+
+std::string ports_text(const StrategySummary& s) {
+  std::ostringstream o;
+  auto ports = [&](const std::vector<StrategySummary::Port>& v) {
+    std::string t;
+    for (const auto& p : v)
+      t += (t.empty() ? "" : ", ") + p.name + " (" + std::to_string(p.size) + (p.optional ? ", optional" : "") + ")";
+    return t.empty() ? std::string("none") : t;
+  };
+  if (s.task_controller_template.empty()) {
+    o << "task_controller: None (no task converter functions)\n";
+  } else {
+    o << "task_controller " << s.task_controller_template << ": input ports " << ports(s.task_inputs)
+      << "; output ports " << ports(s.task_outputs) << " (available to the tracking converter as";
+    for (const auto& p : s.task_outputs) o << " task_" << p.name;
+    o << ")\n";
+  }
+  o << "tracking_controller " << s.tracking_controller_template << ": input ports " << ports(s.tracking_inputs)
+    << "\n";
+  return o.str();
+}
+
+std::string success_kind_text(const exec::TaskSpec& task) { return task.success_kind; }
+
+exec::RunResult rollout(const exec::ControlSystem& system, const exec::TaskSpec& task) {
+  models::Plant plant(task.plant_spec());
+  task.apply_initial_state(plant);
+  exec::RunOptions ro;
+  ro.control_period = task.control_period();
+  ro.duration = task.duration;
+  return exec::run(system, plant, ro);
+}
+
+exec::SuccessReport success_of(const exec::RunResult& run, const exec::TaskSpec& task) {
+  exec::BalanceCriterion c = task.balance;
+  c.min_duration = task.duration;
+  exec::SuccessReport r = exec::evaluate_balance(run.trajectory, c);
+  if (run.status != exec::RunStatus::kCompleted) {
+    r.status = exec::SuccessStatus::kFailed;
+    r.checks.insert(r.checks.begin(), exec::CriterionCheck{"run_completed", false, run.end_time, task.duration,
+                                                           std::string("the run stopped early: ") + run.message});
+  }
+  return r;
+}
+
+Evaluation evaluate_design(const CompiledDesign& compiled, const exec::TaskSpec& task, const CompileContext& context,
+                           const SynthesisOptions& options) {
+  Evaluation e;
+  if (options.certify) e.certification = certify_design(compiled, task, context, options.certify_options);
+  e.rollout = rollout(*compiled.system, task);
+  e.success = success_of(e.rollout, task);
+  e.metrics_text = evaluation_text(e.rollout, e.success, compiled, task, options.metric_interval);
+  return e;
+}
+
+int exit_code_for(verify::ObligationStatus s) { return verify::exit_code_of(s); }
+
+}  // namespace
+
+const char* to_string(PromptMode m) {
+  switch (m) {
+    case PromptMode::kApi: return "api";
+    case PromptMode::kHierarchy: return "hierarchy";
+    case PromptMode::kTemplate: return "template";
+    case PromptMode::kFull: return "full";
+  }
+  return "full";
+}
+
+PromptMode prompt_mode_from_string(const std::string& s) {
+  for (PromptMode m : {PromptMode::kApi, PromptMode::kHierarchy, PromptMode::kTemplate, PromptMode::kFull})
+    if (s == to_string(m)) return m;
+  throw InputError("--mode: expected one of api, hierarchy, template, full, found \"" + s + "\"");
+}
+
+std::string measurements_text(const CompileContext& context) {
+  const models::Measurements& y = context.sample;
+  std::ostringstream o;
+  o << "- measured_arm_position: vector (" << y.arm_position.size() << "), joint angles Actuator1.. in rad: "
+    << fmt_vector(y.arm_position) << "\n";
+  o << "- measured_arm_velocity: vector (" << y.arm_velocity.size() << "), rad/s: " << fmt_vector(y.arm_velocity)
+    << "\n";
+  o << "- measured_ee_pose: vector (6), [roll, pitch, yaw, x, y, z] of the end effector in the world frame (rad, m): "
+    << fmt_vector(y.ee_pose) << "\n";
+  o << "- measured_ee_twist: vector (6), [wx, wy, wz, vx, vy, vz] (rad/s, m/s): " << fmt_vector(y.ee_twist) << "\n";
+  o << "- measured_ee_wrench: vector (6), [mx, my, mz, fx, fy, fz] the environment applies at the end effector "
+       "(N m, N): "
+    << fmt_vector(y.ee_wrench) << "\n";
+  o << "- measured_joint_states: dict joint name -> {\"positions\": vector (1), \"velocities\": vector (1)}:";
+  for (const auto& [name, js] : y.joint_states)
+    o << "\n    " << name << ": positions " << fmt_vector(js.positions) << ", velocities " << fmt_vector(js.velocities);
+  o << "\n- measured_body_poses: dict body name -> vector (6) [roll, pitch, yaw, x, y, z]:";
+  for (const auto& [name, p] : y.body_poses) o << "\n    " << name << ": " << fmt_vector(p);
+  o << "\n- measured_body_velocities: dict body name -> vector (6) [wx, wy, wz, vx, vy, vz] (bodies as above)";
+  o << "\n- controller_parameters: dict of constants of the run:";
+  for (const auto& [name, v] : context.controller_parameters)
+    o << "\n    " << name << ": vector (" << v.size() << ") " << fmt_vector(v);
+  o << "\n";
+  return o.str();
+}
+
+std::string evaluation_text(const exec::RunResult& run, const exec::SuccessReport& success,
+                            const CompiledDesign& design, const exec::TaskSpec& task, double metric_interval) {
+  std::ostringstream o;
+  const exec::Trajectory& tr = run.trajectory;
+  o << "Simulation rollout from the task's initial state on the simulated plant (" << fmt(task.duration) << " s at "
+    << fmt(task.control_rate) << " Hz, zero-order hold): " << exec::to_string(run.status)
+    << (run.message.empty() ? "" : " (" + run.message + ")") << ", reached t = " << fmt(run.end_time) << " s\n";
+  o << "Success criterion (" << success_kind_text(task) << "): " << exec::to_string(success.status) << "\n";
+  for (const exec::CriterionCheck& c : success.checks)
+    o << "- " << c.name << ": " << (c.passed ? "passed" : "FAILED") << " (value " << fmt(c.value) << ", threshold "
+      << fmt(c.threshold) << "): " << c.detail << "\n";
+  if (tr.samples.empty()) return o.str();
+
+  // Sample indices every metric_interval.
+  const double T = tr.control_period > 0 ? tr.control_period : task.control_period();
+  const std::size_t stride = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(metric_interval / T)));
+  std::vector<std::size_t> idx;
+  for (std::size_t i = 0; i < tr.samples.size(); i += stride) idx.push_back(i);
+  if (idx.back() != tr.samples.size() - 1) idx.push_back(tr.samples.size() - 1);
+
+  std::vector<std::pair<std::string, std::vector<double>>> series;
+  const Eigen::Index p = tr.samples.front().task_state.size(), m = tr.samples.front().task_control.size();
+  for (Eigen::Index k = 0; k < p; ++k) {
+    std::vector<double> v;
+    for (std::size_t i : idx) v.push_back(tr.samples[i].task_state.size() > k ? tr.samples[i].task_state[k] : NAN);
+    series.emplace_back("task_state[" + std::to_string(k) + "]", std::move(v));
+  }
+  for (Eigen::Index k = 0; k < m; ++k) {
+    std::vector<double> v;
+    for (std::size_t i : idx) v.push_back(tr.samples[i].task_control.size() > k ? tr.samples[i].task_control[k] : NAN);
+    series.emplace_back("task_control[" + std::to_string(k) + "]", std::move(v));
+  }
+  {
+    models::Plant plant(task.plant_spec());
+    const Eigen::VectorXd limits = plant.effort_limits();
+    std::vector<double> v;
+    int saturated_ticks = 0;
+    for (const auto& s : tr.samples)
+      for (bool b : s.saturated) saturated_ticks += b ? 1 : 0;
+    for (std::size_t i : idx) v.push_back((tr.samples[i].tau.cwiseAbs().array() / limits.array()).maxCoeff());
+    series.emplace_back("max_torque_fraction_of_limit", std::move(v));
+    o << "Torque saturation: " << saturated_ticks << " joint-ticks clipped at the effort limits\n";
+    if (!design.metrics.empty()) {
+      std::vector<std::vector<double>> values(design.metrics.size());
+      std::string failure;
+      for (std::size_t i : idx) {
+        const exec::TrajectorySample& s = tr.samples[i];
+        plant.set_state(s.q, s.qdot);
+        plant.set_time(s.time);
+        models::Measurements y = plant.measurements();
+        std::vector<double> mv(design.metrics.size(), NAN);
+        if (failure.empty()) {
+          try {
+            mv = design.evaluate_metrics(y);
+          } catch (const Error& e) {
+            failure = "at t = " + fmt(s.time) + " s: " + e.what();
+          }
+        }
+        for (std::size_t k = 0; k < mv.size(); ++k) values[k].push_back(mv[k]);
+      }
+      if (!failure.empty()) o << "A metric failed to evaluate " << failure << "\n";
+      for (std::size_t k = 0; k < design.metrics.size(); ++k) series.emplace_back(design.metrics[k], values[k]);
+    }
+  }
+  o << "Time series, one value every " << fmt(static_cast<double>(stride) * T) << " s from t = 0 to t = "
+    << fmt(tr.samples[idx.back()].time) << " s:\n";
+  for (const auto& [name, v] : series) {
+    double max_abs = 0.0, t_max = 0.0;
+    for (std::size_t k = 0; k < v.size(); ++k)
+      if (std::isfinite(v[k]) && std::abs(v[k]) > max_abs) {
+        max_abs = std::abs(v[k]);
+        t_max = tr.samples[idx[k]].time;
+      }
+    o << "- " << name << ": max_abs " << fmt(max_abs) << " at t = " << fmt(t_max) << " s; final " << fmt(v.back())
+      << "; values:";
+    for (double x : v) o << " " << fmt(x);
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string certificate_content_sha256(const Json& certificate) {
+  Json c = certificate;
+  c.erase("created");
+  if (c.contains("obligations") && c["obligations"].is_array())
+    for (Json& o : c["obligations"])
+      if (o.is_object()) o.erase("seconds");
+  return sha256_hex(canonical_json(c));
+}
+
+SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_text, ChatSource& source,
+                           const SynthesisOptions& options) {
+  require(options.max_reflections >= 0 && options.max_parameter_rounds >= 1 && options.metric_interval > 0.0,
+          "synthesize: invalid options");
+  const std::string dir = options.prompts_dir.empty() ? default_prompts_dir() : options.prompts_dir;
+  const CompileContext context = make_compile_context(task);
+  const ModePlan plan = plan_of(options.mode);
+  const std::string system = render_prompt(load_prompt("system", dir), {});
+  auto render = [&](const std::string& name, const std::map<std::string, std::string>& values) {
+    return render_prompt(load_prompt(name, dir), values);
+  };
+  const std::string measurements = measurements_text(context);
+  const std::string catalogue = controllers::catalogue_yaml();
+
+  SynthesisResult result;
+  result.designer = options.designer_description.empty() ? source.describe() : options.designer_description;
+  Design design = Design::blank();
+  for (const auto& [step, text] : plan.fixed) design.replace_step(step, text);
+  const int answers = 1 + options.max_reflections;
+
+  auto reflection_of = [&](const std::string& name) {
+    return [&, name](const Feedback& fb, const Design& d) {
+      return render(name, {{"errors", fb.errors}, {"current_design", d.canonical_text()}});
+    };
+  };
+  auto summary_of = [&](const std::string& name) {
+    return [&, name](const Design& d) { return render(name, {{"current_design", d.canonical_text()}}); };
+  };
+
+  // 1. Strategy.
+  std::string summary = "(the strategy was fixed by the prompt mode: " + std::string(to_string(options.mode)) + ")";
+  if (!plan.strategy.empty()) {
+    DialogueText t;
+    t.name = "strategy";
+    t.opening = render("strategy", {{"task_description", task.description},
+                                    {"measurements", measurements},
+                                    {"template_catalogue", catalogue}});
+    t.steps = plan.strategy;
+    t.reflection = reflection_of("strategy_reflection");
+    t.summary = summary_of("strategy_summary");
+    result.dialogues.push_back(run_dialogue(source, system, t, answers, design, [&](const Design& d) {
+      Feedback fb;
+      try {
+        check_strategy(d, context);
+        fb.accepted = true;
+      } catch (const Error& e) {
+        fb.errors = e.what();
+      }
+      return fb;
+    }));
+    summary = result.dialogues.back().summary;
+  }
+
+  // 2. Data flow.
+  {
+    std::string ports;
+    try {
+      ports = ports_text(check_strategy(design, context));
+    } catch (const Error& e) {
+      ports = std::string("(the strategy does not evaluate: ") + e.what() + ")\n";
+    }
+    DialogueText t;
+    t.name = "data_flow";
+    t.opening = render("data_flow", {{"task_description", task.description},
+                                     {"summary", summary},
+                                     {"current_design", design.canonical_text()},
+                                     {"measurements", measurements},
+                                     {"template_catalogue", ports}});
+    t.steps = plan.data_flow;
+    t.reflection = reflection_of("data_flow_reflection");
+    t.summary = summary_of("data_flow_summary");
+    result.dialogues.push_back(run_dialogue(source, system, t, answers, design, [&](const Design& d) {
+      Feedback fb;
+      try {
+        compile_design(d, context);
+        fb.accepted = true;
+      } catch (const Error& e) {
+        fb.errors = e.what();
+      }
+      return fb;
+    }));
+    summary = result.dialogues.back().summary;
+  }
+
+  // 3. Parameters: every candidate is compiled, certified and rolled out; the evidence opens and feeds the
+  // dialogue. Evaluations are kept by design text (the final design is not evaluated twice).
+  std::map<std::string, Evaluation> evaluations;
+  auto evaluate = [&](const Design& d, Feedback& fb) {
+    const CompiledDesign compiled = compile_design(d, context);
+    auto it = evaluations.find(compiled.canonical_text);
+    if (it == evaluations.end())
+      it = evaluations.emplace(compiled.canonical_text, evaluate_design(compiled, task, context, options)).first;
+    const Evaluation& e = it->second;
+    fb.metrics = e.metrics_text;
+    const bool certified = !options.certify || e.certification.status() == verify::ObligationStatus::kCertified;
+    const bool succeeded = e.success.status == exec::SuccessStatus::kSucceeded;
+    fb.accepted = certified && succeeded;
+    if (options.certify) {
+      fb.counterexamples = e.certification.findings();
+      if (!certified)
+        fb.errors += "The verifier did not certify the design (" +
+                     std::string(verify::to_string(e.certification.status())) + "): see the findings below.\n";
+    } else {
+      fb.counterexamples = "(verification not requested: no obligations were checked)\n";
+    }
+    if (!succeeded) fb.errors += "The simulation rollout did not meet the success criterion: see the time series.\n";
+  };
+  {
+    Feedback initial;
+    try {
+      evaluate(design, initial);
+    } catch (const Error& e) {
+      initial.errors = std::string("The current design does not compile: ") + e.what() + "\n";
+      initial.metrics = "(no rollout: the design does not compile)\n";
+      initial.counterexamples = "(no verification: the design does not compile)\n";
+    }
+    DialogueText t;
+    t.name = "parameters";
+    t.opening = render("parameters", {{"task_description", task.description},
+                                      {"summary", summary},
+                                      {"current_design", design.canonical_text()},
+                                      {"metrics", initial.metrics},
+                                      {"counterexamples", initial.counterexamples}});
+    t.steps = plan.parameters;
+    t.require_all_first = false;
+    t.reflection = [&](const Feedback& fb, const Design& d) {
+      return render("parameters_reflection", {{"errors", fb.errors.empty() ? "(no errors)" : fb.errors},
+                                              {"counterexamples", fb.counterexamples.empty() ? "(none)" : fb.counterexamples},
+                                              {"metrics", fb.metrics.empty() ? "(no rollout)" : fb.metrics},
+                                              {"current_design", d.canonical_text()}});
+    };
+    t.summary = summary_of("parameters_summary");
+    Feedback last = initial;
+    result.dialogues.push_back(
+        run_dialogue(source, system, t, options.max_parameter_rounds, design, [&](const Design& d) {
+          Feedback fb;
+          // Keep the previous evidence when the candidate does not compile, so the designer still sees it.
+          fb.metrics = last.metrics;
+          fb.counterexamples = last.counterexamples;
+          try {
+            evaluate(d, fb);
+          } catch (const Error& e) {
+            fb.errors = std::string("The design does not compile: ") + e.what() + "\n";
+          }
+          last = fb;
+          return fb;
+        }));
+  }
+
+  // 4. The final design: compile, certificate, gate, execution.
+  result.design = design;
+  result.design_text = design.canonical_text();
+  try {
+    result.compiled.emplace(compile_design(design, context));
+  } catch (const Error& e) {
+    result.verdict = std::string("the final design does not compile: ") + e.what();
+    result.exit_code = 1;
+    return result;
+  }
+  if (!options.certify) {
+    result.verdict = "not certified (--certify not given): nothing was verified and nothing executed";
+    result.exit_code = 1;
+    return result;
+  }
+  auto it = evaluations.find(result.compiled->canonical_text);
+  if (it == evaluations.end())
+    it = evaluations.emplace(result.compiled->canonical_text, evaluate_design(*result.compiled, task, context, options))
+             .first;
+  result.evaluation = it->second;
+  const CertificationOutcome& cert = result.evaluation->certification;
+  Json extra{{"mode", to_string(options.mode)},
+             {"task", task.name},
+             {"equilibrium", vector_to_json(cert.x_eq)},
+             {"certify_options",
+              {{"fidelity_tolerance", options.certify_options.fidelity_tolerance},
+               {"roa_contraction", options.certify_options.roa_contraction},
+               {"seed", options.certify_options.seed}}}};
+  result.certificate = verify::make_certificate(result.design_text, task_text, result.designer, cert.obligations, extra);
+  result.certificate_check =
+      verify::check_certificate(result.certificate->to_json(), "certificate", result.design_text, task_text);
+  const verify::ObligationStatus status = result.certificate->status();
+  result.gate_open = status == verify::ObligationStatus::kCertified && result.certificate_check->ok();
+  if (!result.gate_open) {
+    std::vector<std::string> failing;
+    for (const verify::Obligation& o : cert.obligations)
+      if (o.status != verify::ObligationStatus::kCertified) failing.push_back(o.name + " " + verify::to_string(o.status));
+    result.verdict = status != verify::ObligationStatus::kCertified
+                         ? "not certified (" + join(failing) + "): the gate refused execution"
+                         : "the certificate does not check (" + join(result.certificate_check->mismatches, "; ") +
+                               "): the gate refused execution";
+    result.exit_code = status != verify::ObligationStatus::kCertified ? exit_code_for(status) : 1;
+    return result;
+  }
+  // The gate is open: the very control system that was certified runs on a fresh plant.
+  result.run = rollout(*result.compiled->system, task);
+  result.success = success_of(*result.run, task);
+  const bool ok = result.success->status == exec::SuccessStatus::kSucceeded;
+  result.verdict = ok ? "certified and succeeded" : "certified, but the execution failed the success criterion";
+  result.exit_code = ok ? 0 : 1;
+  return result;
+}
+
+reports::SynthesisReport make_report(const exec::TaskSpec& task, const SynthesisResult& result,
+                                     const SynthesisOptions& options) {
+  reports::SynthesisReport r;
+  r.task_name = task.name;
+  r.task_file = task.source;
+  r.task_description = task.description;
+  r.designer = result.designer;
+  r.mode = to_string(options.mode);
+  r.version = kVersion;
+  r.created = result.certificate ? result.certificate->created : utc_timestamp(std::chrono::system_clock::now());
+  r.verdict = result.verdict;
+  r.exit_code = result.exit_code;
+  r.design_text = result.design_text;
+  if (result.certificate) r.certificate = result.certificate->to_json();
+  if (result.certificate_check) r.certificate_check = result.certificate_check->to_json();
+  if (result.success) r.success = result.success->to_json();
+  r.dialogues = result.dialogues;
+
+  const exec::RunResult* run = result.run ? &*result.run : nullptr;
+  std::string prefix;
+  if (run) {
+    r.execution = "executed " + fmt(task.duration) + " s at " + fmt(task.control_rate) +
+                  " Hz on the Simbody plant behind the gate: " + exec::to_string(run->status) +
+                  (run->message.empty() ? "" : " (" + run->message + ")");
+  } else if (result.evaluation) {
+    run = &result.evaluation->rollout;
+    prefix = "simulation rollout (not executed): ";
+    r.execution = "not executed: " + result.verdict + ". The plots show the verifier's simulation rollout.";
+    r.success = result.evaluation->success.to_json();
+  } else {
+    r.execution = "not executed: " + result.verdict;
+  }
+  if (run && !run->trajectory.samples.empty()) {
+    const exec::Trajectory& tr = run->trajectory;
+    std::vector<double> t;
+    for (const auto& s : tr.samples) t.push_back(s.time);
+    auto component_series = [&](auto get, Eigen::Index size, const std::string& label) {
+      std::vector<reports::Series> out;
+      for (Eigen::Index k = 0; k < size; ++k) {
+        reports::Series s;
+        s.label = label + "[" + std::to_string(k) + "]";
+        s.x = t;
+        for (const auto& smp : tr.samples) {
+          const Eigen::VectorXd& v = get(smp);
+          s.y.push_back(v.size() > k ? v[k] : NAN);
+        }
+        out.push_back(std::move(s));
+      }
+      return out;
+    };
+    const auto& first = tr.samples.front();
+    if (first.task_state.size() > 0)
+      r.plots.push_back({prefix + "task state", "time (s)", "task state",
+                         component_series([](const exec::TrajectorySample& s) -> const Eigen::VectorXd& { return s.task_state; },
+                                          first.task_state.size(), "z"),
+                         {}});
+    if (first.task_control.size() > 0)
+      r.plots.push_back({prefix + "task control", "time (s)", "task control",
+                         component_series([](const exec::TrajectorySample& s) -> const Eigen::VectorXd& { return s.task_control; },
+                                          first.task_control.size(), "v"),
+                         {}});
+    auto torque = component_series([](const exec::TrajectorySample& s) -> const Eigen::VectorXd& { return s.tau; },
+                                   first.tau.size(), "tau");
+    for (std::size_t j = 0; j < torque.size() && j < tr.joint_names.size(); ++j) torque[j].label = tr.joint_names[j];
+    r.plots.push_back({prefix + "joint torques", "time (s)", "torque (N m)", torque, {}});
+    if (task.success_kind == "balance") {
+      const auto& names = tr.joint_names;
+      const auto pit = std::find(names.begin(), names.end(), task.balance.pole_joint);
+      if (pit != names.end()) {
+        const std::size_t j = static_cast<std::size_t>(pit - names.begin());
+        reports::Series s{task.balance.pole_joint, t, {}};
+        for (const auto& smp : tr.samples) s.y.push_back(smp.q[static_cast<Eigen::Index>(j)]);
+        r.plots.push_back({prefix + "pole angle", "time (s)", "angle (rad)", {s},
+                           {task.balance.angle_tolerance, -task.balance.angle_tolerance}});
+      }
+    }
+  }
+  if (result.evaluation) {
+    const CertificationOutcome& c = result.evaluation->certification;
+    if (c.model_eigenvalues.size() > 0)
+      r.eigenvalues.push_back({"task model closed loop eig(A - B K)", c.model_eigenvalues, false});
+    if (c.plant_eigenvalues.size() > 0)
+      r.eigenvalues.push_back({"plant one-period map eig(Phi) at the equilibrium", c.plant_eigenvalues, true});
+    const SampledTaskTrajectories& st = c.sampled;
+    if (!st.states.empty()) {
+      const Eigen::Index p = st.states.front().rows();
+      for (Eigen::Index k = 0; k < p; ++k) {
+        reports::TimeSeriesPlot plot;
+        plot.title = "region_of_attraction samples: task state z[" + std::to_string(k) + "]";
+        plot.x_label = "time (s)";
+        plot.y_label = "z[" + std::to_string(k) + "]";
+        for (std::size_t i = 0; i < st.states.size(); ++i) {
+          reports::Series s{st.labels[i], st.times, {}};
+          for (Eigen::Index j = 0; j < st.states[i].cols(); ++j) s.y.push_back(st.states[i](k, j));
+          plot.series.push_back(std::move(s));
+        }
+        r.sampled.push_back(std::move(plot));
+      }
+    }
+  }
+  if (!options.certify) r.checks_not_run.push_back("No obligation was checked: --certify was not given.");
+  for (const std::string& s : certification_limits()) r.checks_not_run.push_back(s);
+  r.checks_not_run.push_back("Obligations of the catalogue not brought by the chosen templates (e.g. "
+                             "safety_invariance, safety_feasibility) were not checked.");
+  return r;
+}
+
+}  // namespace mcv::synth
