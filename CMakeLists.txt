@@ -25,6 +25,28 @@ find_package(OpenSSL REQUIRED)
 find_package(CURL REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(GTest REQUIRED)
+find_package(SUNDIALS REQUIRED)
+
+# Link-order rule: libSimTKmath (Simbody 3.7) embeds and exports an old SUNDIALS NVector (N_VNew_Serial,
+# N_VScaleAddMulti, ...). The dynamic linker binds every such symbol to the first library in the executable's
+# NEEDED list that defines it, so when Simbody's libraries come first our CVODE 6 builds vectors with SimTK's
+# NVector and crashes inside CVode. Every executable therefore links the SUNDIALS libraries before anything else
+# (verify/ensemble.cpp also checks the binding at run time and refuses to integrate when it is wrong).
+set(MCV_SUNDIALS_LIBRARIES
+    SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
+    SUNDIALS::sunlinsolklu_shared SUNDIALS::sunmatrixdense_shared SUNDIALS::sunmatrixsparse_shared
+    SUNDIALS::sunnonlinsolfixedpoint_shared)
+# (CMake reorders target_link_libraries items after the static libraries that need them, so the SUNDIALS files go
+# in as link options, which precede every library on the command line.)
+function(mcverify_executable name)
+  add_executable(${name} ${ARGN})
+  set(files)
+  foreach(lib ${MCV_SUNDIALS_LIBRARIES})
+    list(APPEND files "$<TARGET_LINKER_FILE:${lib}>")
+  endforeach()
+  # --no-as-needed: at the front no symbol is needed yet, and the linker would drop them.
+  target_link_options(${name} PRIVATE "LINKER:--push-state,--no-as-needed" ${files} "LINKER:--pop-state")
+endfunction()
 
 enable_testing()
 
@@ -43,7 +65,7 @@ endfunction()
 # Tests: one executable per module folder, labelled by module, run by ctest.
 include(GoogleTest)
 function(mcverify_test module name)
-  add_executable(${name} ${ARGN})
+  mcverify_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${name} PROPERTIES LABELS ${module} DISCOVERY_TIMEOUT 60
                        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

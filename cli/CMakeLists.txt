@@ -1,7 +1,7 @@
 # Every cli/cmd_*.cpp is a subcommand that registers itself; they are compiled into the executable directly
 # (not a static library) so their registrars always run.
 file(GLOB MCV_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-add_executable(mcverify main.cpp command.cpp ${MCV_CLI_COMMANDS})
+mcverify_executable(mcverify main.cpp command.cpp ${MCV_CLI_COMMANDS})
 mcverify_module(mcverify)
 target_link_libraries(mcverify PRIVATE mcv_core CLI11::CLI11 fmt::fmt)
 # Modules the subcommands use are linked when they exist.

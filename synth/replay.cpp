@@ -70,8 +70,8 @@ ReplaySource::ReplaySource(const std::string& path) : path_(path) {
 
 std::string ReplaySource::describe() const {
   const TranscriptEntry& first = answers_.front();
-  return fmt::format("replay: {} (exchange {} of {}, recorded from {}{})", path_, next_, answers_.size(),
-                     first.source, first.model.empty() ? "" : " model " + first.model);
+  return fmt::format("replay: {} ({} recorded answers, recorded from {}{})", path_, answers_.size(), first.source,
+                     first.model.empty() ? "" : " model " + first.model);
 }
 
 std::string ReplaySource::complete(const std::vector<Message>& messages) {

@@ -24,7 +24,7 @@ class ReplaySource : public ChatSource {
   // difference and a short excerpt of both texts around it.
   std::string complete(const std::vector<Message>& messages) override;
   std::string name() const override { return "replay"; }
-  std::string describe() const override;  // "replay: PATH (exchange i of n, recorded from <source> model M)"
+  std::string describe() const override;  // "replay: PATH (n recorded answers, recorded from <source> model M)"
 
   std::size_t consumed() const { return next_; }
   std::size_t size() const { return answers_.size(); }

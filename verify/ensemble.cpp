@@ -9,6 +9,8 @@
 #include <sunmatrix/sunmatrix_sparse.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -20,6 +22,25 @@
 #include "core/error.h"
 
 namespace mcv::verify {
+
+// libSimTKmath (Simbody 3.7) embeds and exports an old SUNDIALS NVector under the same names. When an executable
+// lists Simbody's libraries before SUNDIALS', the dynamic linker binds N_VNew_Serial and friends to SimTK's copy and
+// CVODE 6 crashes on the foreign vectors (the root CMakeLists.txt links SUNDIALS first in every executable).
+// Checked once: a wrong binding is refused with an explanation instead of a crash.
+void check_sundials_binding() {
+  static const std::string problem = [] {
+    Dl_info a{}, b{};
+    if (!dladdr(reinterpret_cast<void*>(&N_VNew_Serial), &a) || !dladdr(reinterpret_cast<void*>(&CVodeCreate), &b) ||
+        !a.dli_fname || !b.dli_fname)
+      return std::string();
+    const std::string nvec = a.dli_fname;
+    if (nvec.find("SimTK") == std::string::npos) return std::string();
+    return "SUNDIALS' N_VNew_Serial is bound to " + nvec + " (Simbody's embedded, older NVector) instead of the "
+           "library of CVodeCreate (" + b.dli_fname + "): link the SUNDIALS libraries before Simbody's "
+           "(mcverify_executable in CMakeLists.txt)";
+  }();
+  if (!problem.empty()) throw NumericalError(problem);
+}
 
 const char* to_string(IntegratorMethod m) {
   switch (m) {
@@ -224,6 +245,7 @@ struct TrajectoryIntegrator::Impl {
 
   void setup() {
     opt.validate();
+    check_sundials_binding();
     u.assign(static_cast<std::size_t>(std::max(m, 0)), 0.0);
     if (model == TimeModel::kDiscrete) return;
     if (SUNContext_Create(nullptr, &ctx) != 0) throw NumericalError("SUNContext_Create failed");

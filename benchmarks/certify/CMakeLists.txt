@@ -3,6 +3,6 @@
 if(NOT TARGET mcv_exec)
   return()
 endif()
-add_executable(bench_certify_balance balance_certify.cpp)
+mcverify_executable(bench_certify_balance balance_certify.cpp)
 target_link_libraries(bench_certify_balance PRIVATE mcv_exec mcv_verify)
 set_target_properties(bench_certify_balance PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

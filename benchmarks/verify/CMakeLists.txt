@@ -1,4 +1,4 @@
 # Certification throughput (trajectories per second) of the ensemble engine against a fixed-step RK4 loop.
-add_executable(bench_verify_throughput throughput.cpp)
+mcverify_executable(bench_verify_throughput throughput.cpp)
 target_link_libraries(bench_verify_throughput PRIVATE mcv_verify)
 set_target_properties(bench_verify_throughput PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

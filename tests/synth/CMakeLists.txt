@@ -13,3 +13,8 @@ target_link_libraries(synth_test PRIVATE mcv_synth mcv_core PkgConfig::HTTPLIB T
 # The design compiler: real lang, real templates, real Simbody.
 mcverify_test(synth synth_design_compiler_test design_compiler_test.cc)
 target_link_libraries(synth_design_compiler_test PRIVATE mcv_synth mcv_exec mcv_lang fmt::fmt)
+
+# The pipeline end to end: builtin designer, replay, and the LLM client against a scripted server on 127.0.0.1,
+# on real Simbody with real CVODE.
+mcverify_test(synth synth_synthesize_test synthesize_test.cc test_servers.cc)
+target_link_libraries(synth_synthesize_test PRIVATE mcv_synth mcv_exec PkgConfig::HTTPLIB Threads::Threads fmt::fmt)

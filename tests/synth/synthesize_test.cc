@@ -1,0 +1,284 @@
+// The synthesis pipeline end to end (issue 5): dialogues, compilation, certification, the gate and execution on
+// the real Simbody plant, with the builtin designer, a replayed transcript, and an LLM client talking to a real
+// HTTP server on 127.0.0.1. The task is tests/synth/data/balance_quick.yaml: tasks/balance.yaml with small sample
+// counts (the pipeline is the same; only the sampled claims are weaker).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "core/io.h"
+#include "exec/reference_designs.h"
+#include "exec/task_spec.h"
+#include "reports/synthesis_report.h"
+#include "synth/builtin_designer.h"
+#include "synth/llm_client.h"
+#include "synth/replay.h"
+#include "synth/synthesize.h"
+#include "synth/transcript.h"
+#include "test_servers.h"
+#include "test_util.h"
+
+namespace mcv::synth {
+namespace {
+
+using testing::ScriptedServer;
+using testing::TempDir;
+
+constexpr const char* kTask = "tests/synth/data/balance_quick.yaml";
+
+std::string full(double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
+}
+
+const exec::TaskSpec& task() {
+  static const exec::TaskSpec t = exec::load_task_spec(kTask);
+  return t;
+}
+
+const std::string& task_text() {
+  static const std::string t = read_text_file(kTask);
+  return t;
+}
+
+SynthesisOptions quick_options() {
+  SynthesisOptions o;
+  o.certify_options.threads = 1;
+  return o;
+}
+
+double final_pole_angle(const exec::RunResult& run) {
+  const auto& names = run.trajectory.joint_names;
+  const auto it = std::find(names.begin(), names.end(), "PolePin");
+  EXPECT_NE(it, names.end());
+  return run.trajectory.samples.back().q[it - names.begin()];
+}
+
+void expect_certified_and_successful(const SynthesisResult& r) {
+  EXPECT_EQ(r.exit_code, 0) << r.verdict;
+  EXPECT_TRUE(r.gate_open) << r.verdict;
+  ASSERT_TRUE(r.certificate.has_value());
+  EXPECT_EQ(r.certificate->status(), verify::ObligationStatus::kCertified);
+  ASSERT_TRUE(r.certificate_check.has_value());
+  EXPECT_TRUE(r.certificate_check->ok());
+  std::vector<std::string> names;
+  for (const auto& o : r.certificate->obligations) {
+    names.push_back(o.name);
+    EXPECT_EQ(o.status, verify::ObligationStatus::kCertified) << o.name << ": " << o.message;
+  }
+  // Every obligation LQRController + linear model + PoseForceController bring, plus the baseline ones.
+  EXPECT_EQ(names, (std::vector<std::string>{"interface", "riccati", "model_stability", "plant_stability",
+                                             "model_fidelity", "region_of_attraction"}));
+  ASSERT_TRUE(r.run.has_value());
+  EXPECT_EQ(r.run->status, exec::RunStatus::kCompleted);
+  ASSERT_TRUE(r.success.has_value());
+  EXPECT_EQ(r.success->status, exec::SuccessStatus::kSucceeded) << r.success->summary();
+  // The pole is held upright from 0.1 rad: within the task's tolerance at the end of the 10 s run.
+  EXPECT_LT(std::abs(final_pole_angle(*r.run)), task().balance.angle_tolerance);
+  // The certificate checks independently from its JSON and the texts it hashes.
+  const verify::CertificateCheck again =
+      verify::check_certificate(r.certificate->to_json(), "certificate", r.design_text, task_text());
+  EXPECT_TRUE(again.ok());
+}
+
+TEST(Synthesize, BuiltinDesignerBalancesThePoleOffline) {
+  BuiltinDesigner designer(task());
+  const SynthesisResult r = synthesize(task(), task_text(), designer, quick_options());
+  expect_certified_and_successful(r);
+  EXPECT_EQ(r.designer.rfind("builtin:", 0), 0u) << r.designer;
+  EXPECT_NE(r.certificate->designer.find("builtin"), std::string::npos);
+  ASSERT_EQ(r.dialogues.size(), 3u);
+  EXPECT_EQ(r.dialogues[0].name, "strategy");
+  EXPECT_EQ(r.dialogues[1].name, "data_flow");
+  EXPECT_EQ(r.dialogues[2].name, "parameters");
+  // The task model is derived from the plant: the cart's 0.1 kg plus the arm's inertia along y.
+  const exec::BalanceDesign reference = exec::make_balance_design(task());
+  EXPECT_NEAR(designer.effective_cart_mass(), reference.effective_cart_mass, 1e-12);
+  EXPECT_NE(r.design_text.find("LQRController"), std::string::npos);
+  EXPECT_NE(r.design_text.find("PoseForceController"), std::string::npos);
+
+  // The report names the designer, every obligation and the verdict.
+  const reports::SynthesisReport report = make_report(task(), r, quick_options());
+  const std::string md = reports::render_markdown(report);
+  EXPECT_NE(md.find("builtin"), std::string::npos);
+  EXPECT_NE(md.find("region_of_attraction"), std::string::npos);
+  EXPECT_NE(md.find("certified and succeeded"), std::string::npos);
+  EXPECT_FALSE(report.eigenvalues.empty());
+  EXPECT_FALSE(report.sampled.empty());
+  EXPECT_FALSE(report.checks_not_run.empty());
+}
+
+TEST(Synthesize, ReplayOfATranscriptGivesTheIdenticalDesignAndCertificate) {
+  TempDir dir;
+  const std::string path = dir.file("transcript.jsonl");
+  SynthesisResult recorded;
+  {
+    BuiltinDesigner designer(task());
+    TranscriptWriter writer(path, TranscriptWriter::Mode::kTruncate);
+    RecordingSource source(designer, writer);
+    recorded = synthesize(task(), task_text(), source, quick_options());
+  }
+  std::string design[2], hash[2];
+  for (int k = 0; k < 2; ++k) {
+    ReplaySource replay(path);
+    const SynthesisResult r = synthesize(task(), task_text(), replay, quick_options());
+    EXPECT_TRUE(replay.exhausted()) << "replay " << k << " used " << replay.consumed() << " of " << replay.size();
+    ASSERT_TRUE(r.certificate.has_value());
+    design[k] = r.design_text;
+    hash[k] = certificate_content_sha256(r.certificate->to_json());
+    EXPECT_EQ(r.exit_code, recorded.exit_code);
+    EXPECT_EQ(r.certificate->design_sha256, recorded.certificate->design_sha256);
+    // Apart from the designer's name, the obligations are those of the recorded run, evidence included.
+    ASSERT_EQ(r.certificate->obligations.size(), recorded.certificate->obligations.size());
+    for (std::size_t i = 0; i < r.certificate->obligations.size(); ++i) {
+      Json a = r.certificate->obligations[i].to_json(), b = recorded.certificate->obligations[i].to_json();
+      a.erase("seconds");
+      b.erase("seconds");
+      EXPECT_EQ(a, b) << r.certificate->obligations[i].name;
+    }
+  }
+  EXPECT_EQ(design[0], recorded.design_text);
+  EXPECT_EQ(design[0], design[1]);
+  EXPECT_EQ(hash[0], hash[1]);
+}
+
+TEST(Synthesize, ReplayThatDivergesSaysWhere) {
+  TempDir dir;
+  const std::string path = dir.file("transcript.jsonl");
+  {
+    BuiltinDesigner designer(task());
+    TranscriptWriter writer(path, TranscriptWriter::Mode::kTruncate);
+    RecordingSource source(designer, writer);
+    synthesize(task(), task_text(), source, quick_options());
+  }
+  // The same transcript against another task description: the first request already differs.
+  exec::TaskSpec other = task();
+  other.description += " Keep it gentle.";
+  ReplaySource replay(path);
+  testing::expect_throw_containing<ServiceError>([&] { synthesize(other, task_text(), replay, quick_options()); },
+                                                 {"diverges", "exchange 1"});
+}
+
+// The design blocks an LLM might write, with the task model's A as a parameter.
+testing::Reply ok_reply(const std::string& content) {
+  testing::Reply r;
+  r.body = testing::completion_body(content);
+  return r;
+}
+
+std::string strategy_answer(const std::string& theta_row) {
+  const double M = exec::make_balance_design(task()).effective_cart_mass;
+  return "The pole is an inverted pendulum on the cart; I use LQR on the linearized cart-pole and a pose/force "
+         "controller along y.\n\n<task_model>\n```python\nimport numpy as np\nM = " +
+         full(M) +
+         "\nm = 0.01\nl = 0.25\ng = 9.81\n"
+         "A = np.array([[0, 0, 1, 0], [0, 0, 0, 1], [0, m * g / M, 0, 0], " +
+         theta_row +
+         "])\n"
+         "B = np.array([[0], [0], [1 / M], [1 / (M * l)]])\n"
+         "task_model = setup_linear_model(np.zeros(4), np.zeros(1), A, B)\n```\n\n"
+         "<tracking_model>\n```python\ntracking_model = setup_arm_with_objects_model(arm_type, object_info)\n```\n\n"
+         "<task_controller>\n```python\nQ = np.diag([2000.0, 100.0, 10.0, 1.0])\nR = np.array([[1.0]])\n"
+         "task_controller = LQRController(task_model, Q, R)\n```\n\n"
+         "<tracking_controller>\n```python\n"
+         "tracking_controller = PoseForceController(tracking_model, force_control_axis_mask=[0, 0, 0, 0, 1, 0])\n```\n";
+}
+
+const char* kDataFlowAnswer =
+    "Converters:\n\n<task_converter>\n```python\nimport numpy as np\n"
+    "def x(measured_ee_pose, measured_ee_twist, measured_joint_states, controller_parameters):\n"
+    "    y0 = controller_parameters[\"initial_ee_pose\"][4]\n"
+    "    pole = measured_joint_states[\"PolePin\"]\n"
+    "    return np.array([measured_ee_pose[4] - y0, pole[\"positions\"][0], measured_ee_twist[4], "
+    "pole[\"velocities\"][0]])\n```\n\n"
+    "<tracking_converter>\n```python\nimport numpy as np\n"
+    "def target_pose(controller_parameters):\n    return controller_parameters[\"initial_ee_pose\"]\n\n"
+    "def wrench(task_u):\n    w = np.zeros(6)\n    w[4] = task_u[0]\n    return w\n```\n";
+
+const char* kMetricsAnswer =
+    "I will watch the pole angle.\n\n<metrics>\n```python\n"
+    "def pole_angle(measured_joint_states):\n    return measured_joint_states[\"PolePin\"][\"positions\"][0]\n```\n";
+
+TEST(Synthesize, SignErrorInTheTaskModelIsRefutedAndTheCounterexampleLeadsToACertifiedDesign) {
+  // The gravity term of theta'' written with the wrong sign: a hanging pendulum instead of an inverted one.
+  const std::string wrong = "[0, -(M + m) * g / (M * l), 0, 0]";
+  const std::string right = "[0, (M + m) * g / (M * l), 0, 0]";
+  const std::string fix_answer =
+      "The verifier's model_fidelity counterexample shows the plant's pole falling where my model predicts it "
+      "returning: the gravity term of theta'' must be positive for an inverted pendulum.\n\n" +
+      strategy_answer(right).substr(strategy_answer(right).find("<task_model>"),
+                                    strategy_answer(right).find("<tracking_model>") -
+                                        strategy_answer(right).find("<task_model>"));
+  ScriptedServer server({ok_reply(strategy_answer(wrong)),
+                         ok_reply("Strategy: LQR on the cart-pole, pose/force control along y."),
+                         ok_reply(kDataFlowAnswer),
+                         ok_reply("Converters: task state from the pose, wrench along y."),
+                         ok_reply(kMetricsAnswer),
+                         ok_reply(fix_answer),
+                         ok_reply("Fixed the sign of the gravity term; certified.")});
+  TempDir dir;
+  TranscriptWriter writer(dir.file("transcript.jsonl"), TranscriptWriter::Mode::kTruncate);
+  LlmConfig config;
+  config.base_url = server.base_url();
+  config.model = "scripted-model";
+  config.max_attempts = 1;
+  LlmClient client(config, &writer);
+  const SynthesisResult r = synthesize(task(), task_text(), client, quick_options());
+
+  ASSERT_EQ(server.requests(), 7);
+  // The parameter dialogue opened with the refutation and needed the reflection turn.
+  ASSERT_EQ(r.dialogues.size(), 3u);
+  const reports::DialogueRecord& params = r.dialogues[2];
+  EXPECT_EQ(params.rounds, 2);
+  ASSERT_EQ(params.problems.size(), 1u);
+  EXPECT_NE(params.problems[0].find("refuted"), std::string::npos) << params.problems[0];
+  // The reflection turn (request 6) carried the verifier's counterexample back to the designer.
+  const std::string reflection = server.received()[5].body;
+  EXPECT_NE(reflection.find("model_fidelity: refuted"), std::string::npos);
+  EXPECT_NE(reflection.find("counterexample: initial state"), std::string::npos);
+  // ... and the corrected model is certified and balances the pole.
+  expect_certified_and_successful(r);
+  EXPECT_NE(r.design_text.find(right), std::string::npos);
+  EXPECT_EQ(r.design_text.find(wrong), std::string::npos);
+  EXPECT_EQ(r.designer.rfind("llm: model scripted-model", 0), 0u) << r.designer;
+}
+
+TEST(Synthesize, WithoutCertifyNothingIsVerifiedOrExecuted) {
+  BuiltinDesigner designer(task());
+  SynthesisOptions o = quick_options();
+  o.certify = false;
+  const SynthesisResult r = synthesize(task(), task_text(), designer, o);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_FALSE(r.gate_open);
+  EXPECT_FALSE(r.certificate.has_value());
+  EXPECT_FALSE(r.run.has_value());
+  EXPECT_NE(r.verdict.find("--certify"), std::string::npos);
+}
+
+TEST(Synthesize, DesignerThatNeverAnswersInFormatKeepsTheBlankDesignAndTheGateClosed) {
+  std::vector<testing::Reply> script(40, ok_reply("I am not sure what to do here."));
+  ScriptedServer server(script);
+  LlmConfig config;
+  config.base_url = server.base_url();
+  config.model = "confused-model";
+  config.max_attempts = 1;
+  LlmClient client(config);
+  SynthesisOptions o = quick_options();
+  o.max_reflections = 1;
+  o.max_parameter_rounds = 1;
+  const SynthesisResult r = synthesize(task(), task_text(), client, o);
+  // The blank design (zero torques) is what remains: the arm falls, so plant_stability is refuted and nothing runs.
+  EXPECT_EQ(r.design_text, Design::blank().canonical_text());
+  EXPECT_FALSE(r.gate_open);
+  EXPECT_FALSE(r.run.has_value());
+  EXPECT_NE(r.exit_code, 0);
+  ASSERT_FALSE(r.dialogues.empty());
+  EXPECT_NE(r.dialogues[0].problems.at(0).find("no block for step \"task_model\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace mcv::synth
