@@ -32,14 +32,29 @@ std::string arm_doc_suffix() {
 // ---------------------------------------------------------------------------------------------------------------
 // Shared machinery
 
-Eigen::MatrixXd damped_inverse(const Eigen::MatrixXd& G, double delta) {
-  if (G.size() == 0) return G;
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (G + G.transpose()));
-  const Eigen::VectorXd s = eig.eigenvalues().cwiseMax(0.0);
+namespace {
+
+// damped_inverse on a matrix type: Eigen's dynamic type in general, and one with fixed 6 x 6 storage for the
+// operational-space matrices of the controllers (no heap allocation, unrolled small loops).
+template <typename Matrix>
+Eigen::MatrixXd damped_inverse_of(const Eigen::MatrixXd& G, double delta) {
+  const Eigen::SelfAdjointEigenSolver<Matrix> eig(Matrix(0.5 * (G + G.transpose())));
+  using Vector = typename Eigen::SelfAdjointEigenSolver<Matrix>::RealVectorType;
+  const Vector s = eig.eigenvalues().cwiseMax(0.0);
   const double floor2 = std::pow(delta * s.maxCoeff(), 2);
-  Eigen::VectorXd d(s.size());
+  Vector d(s.size());
   for (Eigen::Index i = 0; i < s.size(); ++i) d[i] = s[i] > 0.0 ? s[i] / (s[i] * s[i] + floor2) : 0.0;
   return eig.eigenvectors() * d.asDiagonal() * eig.eigenvectors().transpose();
+}
+
+}  // namespace
+
+Eigen::MatrixXd damped_inverse(const Eigen::MatrixXd& G, double delta) {
+  if (G.size() == 0) return G;
+  if (G.rows() <= 6 && G.cols() <= 6) {
+    return damped_inverse_of<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>>(G, delta);
+  }
+  return damped_inverse_of<Eigen::MatrixXd>(G, delta);
 }
 
 Eigen::Matrix<double, 6, 6> operational_space_inertia(const Eigen::MatrixXd& J, const Eigen::MatrixXd& Minv,
@@ -69,13 +84,16 @@ std::unique_ptr<ControllerWorkspace> ArmController::make_workspace() const {
 }
 
 models::Plant& ArmController::load_state(const models::Measurements& y, ControllerWorkspace* ws) const {
+  // Messages are built only on failure: this runs on every control tick.
   auto* arm_ws = dynamic_cast<ArmWorkspace*>(ws);
-  require(arm_ws != nullptr && arm_ws->plant != nullptr && arm_ws->plant->nq() == nq_,
-          info().name + ": workspace missing or not made by this controller's make_workspace()");
-  require(y.arm_position.size() == n_arm_ && y.arm_velocity.size() == n_arm_,
-          info().name + ": measured_arm_position / measured_arm_velocity must have " + std::to_string(n_arm_) +
-              " entries, found " + std::to_string(y.arm_position.size()) + " / " +
-              std::to_string(y.arm_velocity.size()));
+  if (!(arm_ws != nullptr && arm_ws->plant != nullptr && arm_ws->plant->nq() == nq_)) {
+    throw InputError(info().name + ": workspace missing or not made by this controller's make_workspace()");
+  }
+  if (y.arm_position.size() != n_arm_ || y.arm_velocity.size() != n_arm_) {
+    throw InputError(info().name + ": measured_arm_position / measured_arm_velocity must have " +
+                     std::to_string(n_arm_) + " entries, found " + std::to_string(y.arm_position.size()) + " / " +
+                     std::to_string(y.arm_velocity.size()));
+  }
   Eigen::VectorXd& q = arm_ws->q;
   Eigen::VectorXd& qdot = arm_ws->qdot;
   q.resize(nq_);
@@ -85,8 +103,10 @@ models::Plant& ArmController::load_state(const models::Measurements& y, Controll
   for (int i = n_arm_; i < nq_; ++i) {
     const std::string& name = object_joints_[i - n_arm_];
     const auto it = y.joint_states.find(name);
-    require(it != y.joint_states.end() && it->second.positions.size() == 1 && it->second.velocities.size() == 1,
-            info().name + ": measured_joint_states lacks the 1-DoF object joint \"" + name + "\" of its model");
+    if (!(it != y.joint_states.end() && it->second.positions.size() == 1 && it->second.velocities.size() == 1)) {
+      throw InputError(info().name + ": measured_joint_states lacks the 1-DoF object joint \"" + name +
+                       "\" of its model");
+    }
     q[i] = it->second.positions[0];
     qdot[i] = it->second.velocities[0];
   }
@@ -103,7 +123,7 @@ ArmWorkspace& ArmController::load_dynamics(const models::Measurements& y, Contro
 }
 
 ControllerOutput ArmController::saturate(const Eigen::VectorXd& tau, const Eigen::VectorXd& state) const {
-  require(tau.allFinite(), info().name + ": computed a non-finite torque");
+  if (!tau.allFinite()) throw InputError(info().name + ": computed a non-finite torque");
   ControllerOutput out;
   Eigen::VectorXd clipped = tau.cwiseMin(effort_limits_).cwiseMax(-effort_limits_);
   out.saturated.resize(n_arm_);

@@ -19,15 +19,18 @@ void Controller::check_inputs(const PortValues& inputs) const {
       for (const auto& p : ports) names += (names.empty() ? "" : ", ") + p.name;
       throw InputError(info().name + ": unknown input port \"" + name + "\" (ports: " + names + ")");
     }
-    require(value.size() == it->size, info().name + ": input port \"" + name + "\" has " +
-                                          std::to_string(value.size()) + " entries, expected " +
-                                          std::to_string(it->size));
-    require(value.allFinite(), info().name + ": input port \"" + name + "\" has a non-finite entry");
+    // Messages are built only on failure: this runs on every control tick.
+    if (value.size() != it->size) {
+      throw InputError(info().name + ": input port \"" + name + "\" has " + std::to_string(value.size()) +
+                       " entries, expected " + std::to_string(it->size));
+    }
+    if (!value.allFinite()) throw InputError(info().name + ": input port \"" + name + "\" has a non-finite entry");
   }
   for (const auto& p : ports) {
-    require(p.optional || inputs.count(p.name) != 0,
-            info().name + ": required input port \"" + p.name + "\" (" + std::to_string(p.size) +
-                " entries) is not wired");
+    if (!p.optional && inputs.count(p.name) == 0) {
+      throw InputError(info().name + ": required input port \"" + p.name + "\" (" + std::to_string(p.size) +
+                       " entries) is not wired");
+    }
   }
 }
 

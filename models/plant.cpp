@@ -85,8 +85,9 @@ Vector6d spatial_to_eigen(const SimTK::Vec3& angular, const SimTK::Vec3& linear)
   return out;
 }
 
-void require_finite(const Eigen::VectorXd& v, const std::string& what) {
-  require(v.allFinite(), what + ": every entry must be finite");
+// The message is built only on failure: these checks run several times per control tick.
+void require_finite(const Eigen::VectorXd& v, const char* what) {
+  if (!v.allFinite()) throw InputError(std::string(what) + ": every entry must be finite");
 }
 
 std::string join_names(const std::vector<std::string>& names) {
@@ -123,6 +124,36 @@ Eigen::VectorXd home_configuration(ArmType arm) {
   return q;
 }
 
+// An explicit Runge-Kutta rule (Butcher tableau, at most kMaxStages stages) for PlantOptions' own integrators.
+constexpr int kMaxStages = 3;
+struct ExplicitRule {
+  int stages = 0;
+  double a[kMaxStages][kMaxStages] = {};  // a[i][j], j < i
+  double b[kMaxStages] = {};
+  double c[kMaxStages] = {};
+};
+
+ExplicitRule explicit_rule(PlantOptions::Integrator integrator) {
+  ExplicitRule r;
+  if (integrator == PlantOptions::Integrator::kExplicitHeun) {  // trapezoidal: k2 at the Euler predictor
+    r.stages = 2;
+    r.a[1][0] = 1.0;
+    r.b[0] = r.b[1] = 0.5;
+    r.c[1] = 1.0;
+  } else if (integrator == PlantOptions::Integrator::kExplicitKutta3) {  // Kutta's third-order rule
+    r.stages = 3;
+    r.a[1][0] = 0.5;
+    r.a[2][0] = -1.0;
+    r.a[2][1] = 2.0;
+    r.b[0] = 1.0 / 6.0;
+    r.b[1] = 2.0 / 3.0;
+    r.b[2] = 1.0 / 6.0;
+    r.c[1] = 0.5;
+    r.c[2] = 1.0;
+  }
+  return r;
+}
+
 // A named frame fixed on a mobilized body: every URDF link, Cart, Pole and every box.
 struct NamedFrame {
   std::string name;
@@ -157,6 +188,8 @@ struct Plant::Impl {
   }
   Vector6d weld_reaction() const;
   void set_torques(SimTK::State& s, const Eigen::VectorXd& tau);
+  // One step of length h of the explicit rule on `state` (PlantOptions' own integrators).
+  void explicit_step(double h);
 
   PlantSpec spec;
   RobotDescription robot;
@@ -186,6 +219,22 @@ struct Plant::Impl {
   bool integrator_live = false;
   IntegratorStatistics past_statistics;  // of the integrator's runs before its last initialize()
   bool integrator_initialized = false;   // initialize() has been called at least once
+  // PlantOptions' own explicit integrators (rule.stages > 0; `integrator` is then null): the rule, its counters
+  // and scratch (stage derivatives kq, ku: nq x stages; start of the step q0, u0).
+  ExplicitRule rule;
+  IntegratorStatistics explicit_statistics;
+  Eigen::MatrixXd kq, ku;
+  Eigen::VectorXd q0, u0;
+
+  // The tree for evaluate_dynamics' composite-body mass matrix and hinge-column Jacobian: ancestor_or_self(a, b)
+  // for mobilized bodies a, b (Ground included, index 0); scratch of evaluate_dynamics (nb spatial inertias, nq
+  // hinge columns about the ground origin).
+  std::vector<std::vector<char>> ancestor_or_self;
+  std::vector<int> parent_body;  // nb, -1 for Ground
+  mutable std::vector<Eigen::Matrix<double, 6, 6>> composite_inertia;
+  mutable std::vector<Vector6d> composite_gravity;          // nb: gravity wrench on the subtree, about the origin
+  mutable SimTK::Vector_<SimTK::SpatialVec> gravity_scratch;  // nb: gravity on each body, at its origin
+  mutable Eigen::Matrix<double, 6, Eigen::Dynamic> hinge;
   Eigen::VectorXd applied_torques;  // n_arm, held since the last advance()/set_applied_torques()
   SimTK::Vector mobility_scratch;   // nq
 };
@@ -331,11 +380,52 @@ Plant::Impl::Impl(const PlantSpec& s)
     }
   }
   require(state.getNQ() == nq && state.getNU() == nq, "Plant: unexpected number of Simbody coordinates");
+  const int nb = matter.getNumBodies();
+  ancestor_or_self.assign(nb, std::vector<char>(nb, 0));
+  for (int b = 0; b < nb; ++b) {
+    // Simbody numbers a parent before its children, so walking up visits smaller indices only.
+    for (SimTK::MobilizedBodyIndex a(b);; a = matter.getMobilizedBody(a).getParentMobilizedBody().getMobilizedBodyIndex()) {
+      ancestor_or_self[a][b] = 1;
+      if (a == SimTK::GroundIndex) break;
+    }
+  }
+  for (int i = 0; i < nq; ++i) {
+    const SimTK::MobilizedBody& m = matter.getMobilizedBody(coordinate_body[i]);
+    if (m.getNumU(state) != 1) throw std::logic_error("Plant: every mobilizer with coordinates must be 1-DoF");
+  }
+  parent_body.assign(nb, -1);
+  for (int b = 1; b < nb; ++b) {
+    parent_body[b] = matter.getMobilizedBody(SimTK::MobilizedBodyIndex(b)).getParentMobilizedBody().getMobilizedBodyIndex();
+  }
+  composite_inertia.resize(nb);
+  composite_gravity.resize(nb);
+  gravity_scratch.resize(nb);
+  hinge.resize(6, nq);
   for (int i = 0; i < n_arm; ++i) state.updQ()[i] = q_home[i];
   applied_torques = Eigen::VectorXd::Zero(n_arm);
   set_torques(state, applied_torques);
 
+  require(std::isfinite(spec.options.fixed_step) && spec.options.fixed_step >= 0.0,
+          "plant options: fixed_step must be finite and >= 0 s (0: error-controlled steps)");
+  require(std::isfinite(spec.options.max_step) && spec.options.max_step >= 0.0,
+          "plant options: max_step must be finite and >= 0 s (0: unbounded)");
+  rule = explicit_rule(spec.options.integrator);
+  if (rule.stages > 0) {
+    require(spec.options.fixed_step > 0.0,
+            "plant options: the explicit integrators (ExplicitHeun, ExplicitKutta3) need fixed_step > 0");
+    require(!welded && matter.getNumConstraints() == 0 && state.getNZ() == 0,
+            "plant options: the explicit integrators (ExplicitHeun, ExplicitKutta3) need a plant without "
+            "constraints (weld_end_effector is false); use a Simbody integrator");
+    kq.resize(nq, rule.stages);
+    ku.resize(nq, rule.stages);
+    q0.resize(nq);
+    u0.resize(nq);
+    return;
+  }
   switch (spec.options.integrator) {
+    case PlantOptions::Integrator::kExplicitHeun:
+    case PlantOptions::Integrator::kExplicitKutta3:
+      break;  // handled above
     case PlantOptions::Integrator::kRungeKuttaMerson:
       integrator = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(system);
       break;
@@ -353,10 +443,6 @@ Plant::Impl::Impl(const PlantSpec& s)
       break;
   }
   require(integrator != nullptr, "plant options: unknown integrator");
-  require(std::isfinite(spec.options.fixed_step) && spec.options.fixed_step >= 0.0,
-          "plant options: fixed_step must be finite and >= 0 s (0: error-controlled steps)");
-  require(std::isfinite(spec.options.max_step) && spec.options.max_step >= 0.0,
-          "plant options: max_step must be finite and >= 0 s (0: unbounded)");
   integrator->setAccuracy(spec.options.integrator_accuracy);
   if (spec.options.fixed_step > 0.0) {
     integrator->setFixedStepSize(spec.options.fixed_step);
@@ -369,6 +455,56 @@ Plant::Impl::Impl(const PlantSpec& s)
 void Plant::Impl::set_torques(SimTK::State& s, const Eigen::VectorXd& tau) {
   for (int i = 0; i < nq; ++i) mobility_scratch[i] = i < n_arm ? tau[i] : 0.0;
   torques.setAllMobilityForces(s, mobility_scratch);
+}
+
+void Plant::Impl::explicit_step(double h) {
+  SimTK::State& s = state;
+  const double t0 = s.getTime();
+  for (int i = 0; i < nq; ++i) {
+    q0[i] = s.getQ()[i];
+    u0[i] = s.getU()[i];
+  }
+  for (int k = 0; k < rule.stages; ++k) {
+    if (k > 0) {
+      s.setTime(t0 + rule.c[k] * h);
+      SimTK::Vector& q = s.updQ();
+      for (int i = 0; i < nq; ++i) {
+        double dq = 0.0;
+        for (int j = 0; j < k; ++j) dq += rule.a[k][j] * kq(i, j);
+        q[i] = q0[i] + h * dq;
+      }
+      SimTK::Vector& u = s.updU();
+      for (int i = 0; i < nq; ++i) {
+        double du = 0.0;
+        for (int j = 0; j < k; ++j) du += rule.a[k][j] * ku(i, j);
+        u[i] = u0[i] + h * du;
+      }
+    }
+    // The first stage at the start of the step reuses whatever the plant's queries realized there already.
+    system.realize(s, SimTK::Stage::Acceleration);
+    const SimTK::Vector& qdot = s.getQDot();
+    const SimTK::Vector& udot = s.getUDot();
+    for (int i = 0; i < nq; ++i) {
+      kq(i, k) = qdot[i];
+      ku(i, k) = udot[i];
+    }
+  }
+  s.setTime(t0 + h);
+  SimTK::Vector& q = s.updQ();
+  for (int i = 0; i < nq; ++i) {
+    double dq = 0.0;
+    for (int j = 0; j < rule.stages; ++j) dq += rule.b[j] * kq(i, j);
+    q[i] = q0[i] + h * dq;
+  }
+  SimTK::Vector& u = s.updU();
+  for (int i = 0; i < nq; ++i) {
+    double du = 0.0;
+    for (int j = 0; j < rule.stages; ++j) du += rule.b[j] * ku(i, j);
+    u[i] = u0[i] + h * du;
+  }
+  explicit_statistics.steps_taken += 1;
+  explicit_statistics.steps_attempted += 1;
+  explicit_statistics.realizations += rule.stages;
 }
 
 const NamedFrame& Plant::Impl::frame(const std::string& name) const {
@@ -587,10 +723,12 @@ void Plant::measurements(Measurements& m) const {
   }
   for (int k = 0; k < static_cast<int>(p.frames.size()); ++k) {
     const NamedFrame& f = p.frames[k];
+    // One read of the body's transform and spatial velocity; the frame origin moves with v + w x (R p).
     const SimTK::MobilizedBody& b = p.matter.getMobilizedBody(f.body);
-    const Vector6d pose = pose_from_transform(to_eigen(b.getBodyTransform(s) * f.X_BF));
-    const Vector6d twist =
-        spatial_to_eigen(b.getBodyAngularVelocity(s), b.findStationVelocityInGround(s, f.X_BF.p()));
+    const SimTK::Transform& X = b.getBodyTransform(s);
+    const SimTK::SpatialVec& V = b.getBodyVelocity(s);
+    const Vector6d pose = pose_from_transform(to_eigen(X * f.X_BF));
+    const Vector6d twist = spatial_to_eigen(V[0], V[1] + SimTK::cross(V[0], X.R() * f.X_BF.p()));
     m.body_poses[f.name] = pose;
     m.body_velocities[f.name] = twist;
     if (k == p.ee_frame) {
@@ -617,13 +755,38 @@ double Plant::potential_energy() const {
 
 void Plant::advance(const Eigen::VectorXd& tau, double t_end) {
   Impl& p = *impl_;
-  require(tau.size() == p.n_arm, "Plant::advance: expected " + std::to_string(p.n_arm) + " torques, got " +
-                                     std::to_string(tau.size()));
+  // Messages are built only on failure (this runs once per control tick).
+  if (tau.size() != p.n_arm) {
+    throw InputError("Plant::advance: expected " + std::to_string(p.n_arm) + " torques, got " +
+                     std::to_string(tau.size()));
+  }
   require_finite(tau, "Plant::advance");
-  require(std::isfinite(t_end) && t_end >= time(),
-          "Plant::advance: t_end (" + std::to_string(t_end) + ") must be finite and not before time() (" +
-              std::to_string(time()) + ")");
+  if (!(std::isfinite(t_end) && t_end >= time())) {
+    throw InputError("Plant::advance: t_end (" + std::to_string(t_end) + ") must be finite and not before time() (" +
+                     std::to_string(time()) + ")");
+  }
   p.applied_torques = tau;
+  if (p.rule.stages > 0) {
+    // Steps of exactly fixed_step; the last one of the interval is shortened (or lengthened by round-off of the
+    // tick times, up to 1e-9 of a step) to end exactly at t_end.
+    p.set_torques(p.state, tau);
+    const double h = p.spec.options.fixed_step;
+    try {
+      while (p.state.getTime() < t_end) {
+        const double remaining = t_end - p.state.getTime();
+        if (remaining <= h * (1.0 + 1e-9)) {
+          p.explicit_step(remaining);
+          p.state.setTime(t_end);
+        } else {
+          p.explicit_step(h);
+        }
+      }
+    } catch (const SimTK::Exception::Base& e) {
+      throw NumericalError(std::string("Plant::advance: realization failed at t = ") +
+                           std::to_string(p.state.getTime()) + ": " + e.what());
+    }
+    return;
+  }
   try {
     if (!p.integrator_live) {
       p.set_torques(p.state, tau);
@@ -656,6 +819,9 @@ Vector6d Plant::weld_reaction() const { return impl_->weld_reaction(); }
 
 IntegratorStatistics Plant::integrator_statistics() const {
   IntegratorStatistics s = impl_->past_statistics;
+  s.steps_taken += impl_->explicit_statistics.steps_taken;
+  s.steps_attempted += impl_->explicit_statistics.steps_attempted;
+  s.realizations += impl_->explicit_statistics.realizations;
   if (!impl_->integrator_initialized) return s;
   s.steps_taken += impl_->integrator->getNumStepsTaken();
   s.steps_attempted += impl_->integrator->getNumStepsAttempted();
@@ -665,10 +831,10 @@ IntegratorStatistics Plant::integrator_statistics() const {
 
 void Plant::set_state(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
   Impl& p = *impl_;
-  require(q.size() == p.nq, "Plant::set_state: expected " + std::to_string(p.nq) + " positions, got " +
-                                std::to_string(q.size()));
-  require(qdot.size() == p.nq, "Plant::set_state: expected " + std::to_string(p.nq) + " velocities, got " +
-                                   std::to_string(qdot.size()));
+  if (q.size() != p.nq || qdot.size() != p.nq) {  // messages built only on failure: once per control tick
+    throw InputError("Plant::set_state: expected " + std::to_string(p.nq) + " positions and velocities, got " +
+                     std::to_string(q.size()) + " and " + std::to_string(qdot.size()));
+  }
   require_finite(q, "Plant::set_state (q)");
   require_finite(qdot, "Plant::set_state (qdot)");
   SimTK::State& s = p.modifiable();
@@ -688,21 +854,75 @@ void Plant::evaluate_dynamics(DynamicsTerms& out, const std::string& body) const
   out.bias.resize(n);
   out.gravity.resize(n);
   out.J.resize(6, n);
-  SimTK::Matrix M;
-  p.matter.calcM(s, M);
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) out.M(i, j) = M(i, j);
-  SimTK::Vector residual;
-  const auto& gravity_forces = p.gravity_body_forces(s);
-  p.matter.calcResidualForceIgnoringConstraints(s, SimTK::Vector(), gravity_forces, SimTK::Vector(), residual);
-  for (int i = 0; i < n; ++i) out.bias[i] = residual[i];
-  if (p.has_gravity) {
-    SimTK::Vector g;
-    p.matter.multiplyBySystemJacobianTranspose(s, gravity_forces, g);
-    for (int i = 0; i < n; ++i) out.gravity[i] = -g[i];
-  } else {
-    out.gravity.setZero();
+  // Mass matrix by composite bodies, from Simbody's body transforms, mass properties and hinge columns (Position
+  // stage): spatial quantities about the ground origin in Ground, [angular; linear]. Body b's spatial inertia is
+  // [Ic - m [c]x^2, m [c]x; -m [c]x, m 1] (central inertia Ic, mass centre c); the composite one of b sums b's
+  // subtree; coordinate i moves body b_i with hinge column S_i = [w; v - w x o_b] (Simbody's H column about b's
+  // origin o_b shifted to the ground origin), and M_ij = S_i' Ic_j S_j when b_i is an ancestor of (or is) b_j,
+  // zero when neither body is an ancestor of the other. Equal to calcM to round-off, at a fraction of its cost.
+  // Gravity the same way: body b feels [c x m g; m g] about the ground origin; gravity_i = -S_i' (sum over b_i's
+  // subtree), which equals -J' F_gravity (gravity_forces()); the per-body forces at the body origins feed the
+  // residual (bias) as Force::Gravity's body forces would.
+  const int nb = p.matter.getNumBodies();
+  const Eigen::Vector3d g_vec(0.0, 0.0, p.has_gravity ? -kGravity : 0.0);
+  p.gravity_scratch[0] = SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0));
+  p.composite_gravity[0].setZero();
+  for (int b = 1; b < nb; ++b) {
+    const SimTK::MobilizedBody& m = p.matter.getMobilizedBody(SimTK::MobilizedBodyIndex(b));
+    const SimTK::MassProperties& mp = m.getBodyMassProperties(s);
+    const SimTK::Transform& X = m.getBodyTransform(s);
+    const double mass = mp.getMass();
+    const Eigen::Vector3d c = to_eigen(X * mp.getMassCenter());
+    const SimTK::Mat33 Ic_G = X.R() * mp.calcCentralInertia().toMat33() * ~X.R();
+    Eigen::Matrix3d Ic;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) Ic(i, j) = Ic_G(i, j);
+    Eigen::Matrix3d cx;
+    cx << 0.0, -c[2], c[1], c[2], 0.0, -c[0], -c[1], c[0], 0.0;
+    Eigen::Matrix<double, 6, 6>& I = p.composite_inertia[b];
+    I.topLeftCorner<3, 3>() = Ic - mass * cx * cx;
+    I.topRightCorner<3, 3>() = mass * cx;
+    I.bottomLeftCorner<3, 3>() = -mass * cx;
+    I.bottomRightCorner<3, 3>() = mass * Eigen::Matrix3d::Identity();
+    const Eigen::Vector3d fg = mass * g_vec;
+    p.composite_gravity[b] << c.cross(fg), fg;
+    p.gravity_scratch[b] = SimTK::SpatialVec(SimTK::cross(X.R() * mp.getMassCenter(), to_simtk(fg)), to_simtk(fg));
   }
+  for (int b = nb - 1; b > 1; --b) {
+    const int parent = p.parent_body[b];
+    if (parent > 0) {
+      p.composite_inertia[parent] += p.composite_inertia[b];
+      p.composite_gravity[parent] += p.composite_gravity[b];
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const SimTK::MobilizedBody& m = p.matter.getMobilizedBody(p.coordinate_body[i]);
+    const SimTK::SpatialVec H = m.getHCol(s, SimTK::MobilizerUIndex(0));
+    const SimTK::Vec3 v0 = H[1] - SimTK::cross(H[0], m.getBodyOriginLocation(s));
+    for (int k = 0; k < 3; ++k) {
+      p.hinge(k, i) = H[0][k];
+      p.hinge(3 + k, i) = v0[k];
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    const int bj = p.coordinate_body[j];
+    const Vector6d F = p.composite_inertia[bj] * p.hinge.col(j);  // the force of moving b_j's subtree by u_j
+    for (int i = 0; i <= j; ++i) {
+      const int bi = p.coordinate_body[i];
+      double mij = 0.0;
+      if (p.ancestor_or_self[bi][bj]) {
+        mij = p.hinge.col(i).dot(F);
+      } else if (p.ancestor_or_self[bj][bi]) {
+        mij = p.hinge.col(j).dot(p.composite_inertia[bi] * p.hinge.col(i));
+      }
+      out.M(i, j) = mij;
+      out.M(j, i) = mij;
+    }
+  }
+  for (int i = 0; i < n; ++i) out.gravity[i] = -p.hinge.col(i).dot(p.composite_gravity[p.coordinate_body[i]]);
+  SimTK::Vector residual;
+  p.matter.calcResidualForceIgnoringConstraints(s, SimTK::Vector(), p.gravity_scratch, SimTK::Vector(), residual);
+  for (int i = 0; i < n; ++i) out.bias[i] = residual[i];
   if (f.body == SimTK::GroundIndex) {
     out.J.setZero();
     out.pose = pose_from_transform(to_eigen(f.X_BF));
@@ -710,11 +930,20 @@ void Plant::evaluate_dynamics(DynamicsTerms& out, const std::string& body) const
     out.jdot_qdot.setZero();
     return;
   }
-  SimTK::Matrix J;
-  p.matter.calcFrameJacobian(s, f.body, f.X_BF.p(), J);
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < 6; ++i) out.J(i, j) = J(i, j);
+  // The frame Jacobian from the same hinge columns: coordinate j moves the frame origin p iff b_j is an ancestor
+  // of (or is) the frame's body, with angular velocity w_j and linear velocity v_j + w_j x p. Equal to
+  // calcFrameJacobian to round-off.
   const SimTK::MobilizedBody& m = p.matter.getMobilizedBody(f.body);
+  const Eigen::Vector3d origin = to_eigen(m.findStationLocationInGround(s, f.X_BF.p()));
+  for (int j = 0; j < n; ++j) {
+    if (p.ancestor_or_self[p.coordinate_body[j]][f.body]) {
+      const Eigen::Vector3d w = p.hinge.col(j).head<3>();
+      out.J.col(j).head<3>() = w;
+      out.J.col(j).tail<3>() = p.hinge.col(j).tail<3>() + w.cross(origin);
+    } else {
+      out.J.col(j).setZero();
+    }
+  }
   out.pose = pose_from_transform(to_eigen(m.getBodyTransform(s) * f.X_BF));
   out.twist = spatial_to_eigen(m.getBodyAngularVelocity(s), m.findStationVelocityInGround(s, f.X_BF.p()));
   const SimTK::SpatialVec jdu = p.matter.calcBiasForFrameJacobian(s, f.body, f.X_BF.p());

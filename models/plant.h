@@ -76,7 +76,21 @@ struct PlantOptions {
   // The further Simbody integrators, for the accuracy/cost trade-off of benchmarks/RESULTS.md ("Executor"):
   // RungeKuttaFeldberg (5th order, 6 realizations per step), SemiExplicitEuler2 (1st/2nd order embedded pair,
   // 2 per step), Verlet (2nd order, ~2 per step).
-  enum class Integrator { kRungeKuttaMerson, kRungeKutta3, kRungeKuttaFeldberg, kSemiExplicitEuler2, kVerlet };
+  // Two further methods are ours (models/plant.cpp), not Simbody's integrators: explicit Runge-Kutta at a fixed
+  // step straight on the Simbody state, without Simbody's integrator bookkeeping (error norm, projection, event
+  // checks: ~0.1 M instructions per 1 ms tick, benchmarks/RESULTS.md "Executor"). They need fixed_step > 0 and a
+  // plant without constraints (not weld_end_effector); otherwise the Plant constructor throws mcv::InputError.
+  // kExplicitHeun: the explicit trapezoidal rule (2nd order, 2 realizations per step); kExplicitKutta3: Kutta's
+  // third-order rule (3 realizations per step).
+  enum class Integrator {
+    kRungeKuttaMerson,
+    kRungeKutta3,
+    kRungeKuttaFeldberg,
+    kSemiExplicitEuler2,
+    kVerlet,
+    kExplicitHeun,
+    kExplicitKutta3
+  };
   Integrator integrator = Integrator::kRungeKuttaMerson;
   // > 0: every integrator step is exactly this long (s) and no step is rejected (Simbody's setFixedStepSize:
   // initial = minimum = maximum step), i.e. error control off; a step is shortened only to end exactly at a

@@ -1,7 +1,8 @@
 // Balance-scene driver for profiling and integrator accuracy (benchmarks/RESULTS.md, "Executor").
 //   balance_profile run INTEGRATOR [DURATION]   one run; prints CPU/wall time, real-time factor, success
 //   balance_profile accuracy [DURATION]         every integrator against the RungeKuttaMerson 1e-8 reference
-// INTEGRATOR: merson | rk3 | feldberg | semi_euler2 | verlet | merson_1e-6 | rk3_fixed | merson_fixed
+// INTEGRATOR: merson | rk3 | feldberg | semi_euler2 | verlet | merson_1e-6 | rk3_fixed | merson_fixed | heun_fixed |
+//   kutta3_fixed (the variants() table below)
 // Run under `valgrind --tool=callgrind` with a short DURATION (e.g. 0.5) for instruction counts.
 
 #include <sys/resource.h>
@@ -49,6 +50,8 @@ const std::vector<Variant>& variants() {
       {"semi_euler2_fixed", PlantOptions::Integrator::kSemiExplicitEuler2, 1e-8, 1e-3},
       {"verlet", PlantOptions::Integrator::kVerlet, 1e-8, 0.0},
       {"verlet_fixed", PlantOptions::Integrator::kVerlet, 1e-8, 1e-3},
+      {"heun_fixed", PlantOptions::Integrator::kExplicitHeun, 1e-8, 1e-3},
+      {"kutta3_fixed", PlantOptions::Integrator::kExplicitKutta3, 1e-8, 1e-3},
   };
   return v;
 }

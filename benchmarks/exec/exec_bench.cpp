@@ -22,10 +22,13 @@ void BM_BalanceRun(benchmark::State& state) {
   const BalanceDesign design = mcv::exec::make_balance_design(task());
   mcv::models::PlantSpec spec = task().plant_spec();
   // 0: RungeKuttaMerson at 1e-8 (error-controlled), 1: RungeKutta3 at 1e-8, 2: RungeKutta3 with a fixed 1 ms
-  // step (one step per tick), 3: RungeKuttaMerson with a fixed 1 ms step.
+  // step (one step per tick), 3: RungeKuttaMerson with a fixed 1 ms step, 4: our explicit Heun rule at a fixed
+  // 1 ms step, 5: our explicit Kutta3 rule at a fixed 1 ms step.
+  using I = mcv::models::PlantOptions::Integrator;
   const int variant = static_cast<int>(state.range(0));
-  spec.options.integrator = variant == 0 || variant == 3 ? mcv::models::PlantOptions::Integrator::kRungeKuttaMerson
-                                                         : mcv::models::PlantOptions::Integrator::kRungeKutta3;
+  const I integrators[] = {I::kRungeKuttaMerson, I::kRungeKutta3,  I::kRungeKutta3,
+                           I::kRungeKuttaMerson, I::kExplicitHeun, I::kExplicitKutta3};
+  spec.options.integrator = integrators[variant];
   spec.options.fixed_step = variant >= 2 ? task().control_period() : 0.0;
   mcv::models::Plant plant(spec);
   mcv::exec::RunOptions options;
@@ -39,10 +42,11 @@ void BM_BalanceRun(benchmark::State& state) {
   }
   state.counters["real_time_factor"] =
       benchmark::Counter(task().duration * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  const char* labels[] = {"RungeKuttaMerson", "RungeKutta3", "RungeKutta3 fixed 1 ms", "RungeKuttaMerson fixed 1 ms"};
+  const char* labels[] = {"RungeKuttaMerson",         "RungeKutta3",         "RungeKutta3 fixed 1 ms",
+                          "RungeKuttaMerson fixed 1 ms", "ExplicitHeun fixed 1 ms", "ExplicitKutta3 fixed 1 ms"};
   state.SetLabel(labels[variant]);
 }
-BENCHMARK(BM_BalanceRun)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_BalanceRun)->DenseRange(0, 5)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
 // One control tick, controller side: ControlSystem::step (task converter, LQR, tracking converter,
 // PoseForceController with its model plant: M, J, bias, pose) at a mid-swing state.

@@ -15,8 +15,9 @@ namespace {
 
 constexpr std::uint64_t kSeed = 11;
 constexpr double kTick = 1e-3;  // s
-// evaluate_dynamics runs the very Simbody operators the separate queries run, on the same realized state:
-// results agree to round-off.
+// evaluate_dynamics computes M, J and gravity by its own composite-body and hinge-column sums from Simbody's
+// body transforms, mass properties and hinge columns (the separate queries use calcM, calcFrameJacobian and
+// Force::Gravity), on the same realized state: the entries are O(1) and results agree to round-off.
 constexpr double kSameOperatorTolerance = 1e-12;
 
 PlantSpec scene_spec() {
@@ -66,6 +67,23 @@ TEST(EvaluateDynamics, MatchesTheSeparateQueries) {
     EXPECT_LT((t.pose - plant.body_pose("table")).cwiseAbs().maxCoeff(), kSameOperatorTolerance);
   }
   EXPECT_THROW(plant.evaluate_dynamics(t, "no_such_body"), InputError);
+}
+
+// The same on the Panda (another tree: its flange frame on link 7, the hand links fixed to it).
+TEST(EvaluateDynamics, MatchesTheSeparateQueriesOnThePanda) {
+  PlantSpec spec;
+  spec.arm = ArmType::kFrankaPanda;
+  Plant plant(spec);
+  Rng rng(kSeed + 6);
+  DynamicsTerms t;
+  for (int trial = 0; trial < 5; ++trial) {
+    set_random_state(plant, rng);
+    plant.evaluate_dynamics(t);
+    EXPECT_LT((t.M - plant.mass_matrix()).cwiseAbs().maxCoeff(), kSameOperatorTolerance);
+    EXPECT_LT((t.bias - plant.bias_forces()).cwiseAbs().maxCoeff(), kSameOperatorTolerance);
+    EXPECT_LT((t.gravity - plant.gravity_forces()).cwiseAbs().maxCoeff(), kSameOperatorTolerance);
+    EXPECT_LT((t.J - plant.ee_jacobian()).cwiseAbs().maxCoeff(), kSameOperatorTolerance);
+  }
 }
 
 // Jdot qdot = d/dt (J(q(t))) qdot along q(t) = q + t qdot, by central differences with step h: truncation error
@@ -159,6 +177,10 @@ TEST(Integrators, AllOptionsAgreeWithMerson) {
       {"RungeKutta3 fixed 1 ms", PlantOptions::Integrator::kRungeKutta3, kTick, 1e-5},
       {"RungeKuttaMerson fixed 1 ms", PlantOptions::Integrator::kRungeKuttaMerson, kTick, 1e-6},
       {"RungeKuttaFeldberg", PlantOptions::Integrator::kRungeKuttaFeldberg, 0.0, 1e-6},
+      // Our explicit rules (Simbody's RungeKutta3 is Kutta's rule as well: same bound); Heun, 2nd order, is
+      // measured at 1.6e-5 rad over the 10 s balance run (benchmarks/RESULTS.md "Executor"), 2e-4 rad here.
+      {"ExplicitKutta3 fixed 1 ms", PlantOptions::Integrator::kExplicitKutta3, kTick, 1e-5},
+      {"ExplicitHeun fixed 1 ms", PlantOptions::Integrator::kExplicitHeun, kTick, 2e-4},
   };
   for (const Case& c : cases) {
     PlantSpec spec = scene_spec();
@@ -199,6 +221,64 @@ TEST(Integrators, StatisticsSurviveRestarts) {
   const IntegratorStatistics b = plant.integrator_statistics();
   EXPECT_GE(b.steps_taken, a.steps_taken + 10);
   EXPECT_GE(b.realizations, a.realizations + b.steps_taken - a.steps_taken);
+}
+
+// Our explicit Kutta3 rule and Simbody's RungeKutta3 at the same fixed step take the same steps: Simbody's
+// RungeKutta3 is Kutta's third-order rule, so the trajectories agree to round-off accumulated over 200 steps.
+TEST(Integrators, ExplicitKutta3MatchesSimbodyRungeKutta3) {
+  constexpr int kTicks = 200;
+  constexpr double kRoundOffTolerance = 1e-10;
+  PlantSpec spec = scene_spec();
+  spec.options.fixed_step = kTick;
+  spec.options.integrator = PlantOptions::Integrator::kRungeKutta3;
+  Plant simbody(spec);
+  spec.options.integrator = PlantOptions::Integrator::kExplicitKutta3;
+  Plant ours(spec);
+  Rng rng(kSeed + 5);
+  const Eigen::VectorXd qdot0 = random_vector(ours.nq(), rng, 0.3);
+  simbody.set_qdot(qdot0);
+  ours.set_qdot(qdot0);
+  for (int k = 1; k <= kTicks; ++k) {
+    const Eigen::VectorXd tau = simbody.gravity_forces().head(7) + random_vector(7, rng, 1.0);
+    simbody.advance(tau, k * kTick);
+    ours.advance(tau, k * kTick);
+    ASSERT_EQ(ours.time(), k * kTick);  // ends exactly at the tick
+  }
+  EXPECT_LT((simbody.q() - ours.q()).cwiseAbs().maxCoeff(), kRoundOffTolerance);
+  EXPECT_LT((simbody.qdot() - ours.qdot()).cwiseAbs().maxCoeff(), kRoundOffTolerance);
+  const IntegratorStatistics s = ours.integrator_statistics();
+  EXPECT_EQ(s.steps_taken, kTicks);
+  EXPECT_EQ(s.steps_attempted, kTicks);
+  EXPECT_EQ(s.realizations, 3 * kTicks);
+}
+
+// A tick longer than the fixed step is split into whole steps plus one shortened step ending at the tick; the
+// state can be set between ticks (no integrator history to restart).
+TEST(Integrators, ExplicitRulesSplitLongTicksAndAcceptStateChanges) {
+  PlantSpec spec = scene_spec();
+  spec.options.fixed_step = kTick;
+  spec.options.integrator = PlantOptions::Integrator::kExplicitHeun;
+  Plant plant(spec);
+  plant.advance(plant.gravity_forces().head(7), 2.5 * kTick);
+  EXPECT_EQ(plant.time(), 2.5 * kTick);
+  EXPECT_EQ(plant.integrator_statistics().steps_taken, 3);
+  EXPECT_EQ(plant.integrator_statistics().realizations, 6);
+  plant.set_q(plant.q());
+  plant.advance(plant.gravity_forces().head(7), 3.5 * kTick);
+  EXPECT_EQ(plant.integrator_statistics().steps_taken, 4);
+  // Gravity compensation with the arm at rest keeps it at rest up to the pole's reaction (small over 3.5 ms).
+  EXPECT_LT(plant.qdot().head(7).cwiseAbs().maxCoeff(), 1e-2);
+}
+
+TEST(Integrators, ExplicitRulesNeedAFixedStepAndNoConstraints) {
+  PlantSpec spec = scene_spec();
+  spec.options.integrator = PlantOptions::Integrator::kExplicitHeun;
+  EXPECT_THROW(Plant{spec}, InputError);  // fixed_step = 0
+  spec.options.fixed_step = kTick;
+  spec.options.weld_end_effector = true;
+  EXPECT_THROW(Plant{spec}, InputError);
+  spec.options.integrator = PlantOptions::Integrator::kExplicitKutta3;
+  EXPECT_THROW(Plant{spec}, InputError);
 }
 
 TEST(Integrators, RejectsBadStepOptions) {
