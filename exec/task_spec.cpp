@@ -197,6 +197,11 @@ models::PlantSpec TaskSpec::plant_spec() const {
   models::PlantSpec spec;
   spec.arm = robot;
   spec.scene = scene;
+  // The executor's integrator: the explicit Heun rule at one step per control period (2 realizations per tick).
+  // On the 10 s balance run it stays within 8e-6 rad (pole), 1.6e-5 rad (arm) and 3.5e-6 m (end effector) of
+  // RungeKuttaMerson at 1e-8, for about half its CPU time (benchmarks/RESULTS.md, "Executor").
+  spec.options.integrator = models::PlantOptions::Integrator::kExplicitHeun;
+  spec.options.fixed_step = control_period();
   return spec;
 }
 

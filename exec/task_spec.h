@@ -56,7 +56,8 @@ struct TaskSpec {
   std::map<std::string, ObligationSettings> obligations;
 
   double control_period() const { return 1.0 / control_rate; }
-  // The plant this task runs on (robot, scene; default options).
+  // The plant this task runs on: robot, scene, default options except the integrator, which is the explicit
+  // Heun rule with fixed_step = control_period() (PlantOptions; accuracy in benchmarks/RESULTS.md "Executor").
   models::PlantSpec plant_spec() const;
   // Sets the plant to the task's initial state (arm configuration, object joints, zero velocity, time 0).
   // Throws mcv::InputError naming the joint when the plant has no joint of that name.

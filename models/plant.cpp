@@ -4,8 +4,10 @@
 // along it; the mobilizer frames are rotated so that Simbody's z (Pin) or x (Slider) axis is the URDF axis), links
 // on fixed joints merged into their body as fixed frames, then the cart (Weld to the end-effector body) and the
 // pole (Pin "PolePin" on the cart); static boxes are frames on Ground. Torques enter through one
-// Force::DiscreteForces (its values live in the State, so the system itself stays immutable), URDF damping
-// through Force::MobilityLinearDamper, gravity through Force::Gravity.
+// Force::DiscreteForces (its values live in the State, so the system itself stays immutable); gravity and the
+// URDF viscous damping through one Force::Custom (GravityAndDamping below: one force element instead of
+// Force::Gravity plus one Force::MobilityLinearDamper per joint, ~40 % of the force subsystem's cost per
+// realization with Debian's Simbody, benchmarks/RESULTS.md "Executor").
 
 #include "models/plant.h"
 
@@ -124,6 +126,57 @@ Eigen::VectorXd home_configuration(ArmType arm) {
   return q;
 }
 
+// Gravity (-kGravity along world z) on every body, at its origin: [ (R c) x m g; m g ] with c the mass centre in
+// the body frame, into `out` (one entry per mobilized body; Ground's is zero). Position stage.
+void gravity_body_forces_into(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::State& s,
+                              SimTK::Vector_<SimTK::SpatialVec>& out) {
+  const int nb = matter.getNumBodies();
+  out.resize(nb);
+  out[0] = SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0));
+  for (int b = 1; b < nb; ++b) {
+    const SimTK::MobilizedBody& m = matter.getMobilizedBody(SimTK::MobilizedBodyIndex(b));
+    const SimTK::MassProperties& mp = m.getBodyMassProperties(s);
+    const SimTK::Vec3 f(0.0, 0.0, -kGravity * mp.getMass());
+    out[b] = SimTK::SpatialVec(SimTK::cross(m.getBodyRotation(s) * mp.getMassCenter(), f), f);
+  }
+}
+
+// Gravity and the viscous joint damping -d_i u_i (coordinate i is mobility i; all mobilizers are 1-DoF) as one
+// force element. Potential energy: sum of m g z of the mass centres (Force::Gravity's, zero height at z = 0).
+class GravityAndDamping : public SimTK::Force::Custom::Implementation {
+ public:
+  GravityAndDamping(const SimTK::SimbodyMatterSubsystem& matter, bool gravity, Eigen::VectorXd damping)
+      : matter_(matter), gravity_(gravity), damping_(std::move(damping)) {}
+
+  void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces, SimTK::Vector_<SimTK::Vec3>&,
+                 SimTK::Vector& mobility_forces) const override {
+    if (gravity_) {
+      gravity_body_forces_into(matter_, s, scratch_);
+      for (int b = 1; b < scratch_.size(); ++b) body_forces[b] += scratch_[b];
+    }
+    const SimTK::Vector& u = s.getU();
+    for (int i = 0; i < static_cast<int>(damping_.size()); ++i) {
+      if (damping_[i] != 0.0) mobility_forces[i] -= damping_[i] * u[i];
+    }
+  }
+
+  SimTK::Real calcPotentialEnergy(const SimTK::State& s) const override {
+    if (!gravity_) return 0.0;
+    double pe = 0.0;
+    for (int b = 1; b < matter_.getNumBodies(); ++b) {
+      const SimTK::MobilizedBody& m = matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(b));
+      pe += kGravity * m.getBodyMass(s) * m.findMassCenterLocationInGround(s)[2];
+    }
+    return pe;
+  }
+
+ private:
+  const SimTK::SimbodyMatterSubsystem& matter_;
+  bool gravity_;
+  Eigen::VectorXd damping_;
+  mutable SimTK::Vector_<SimTK::SpatialVec> scratch_;  // one system per plant, not shared between threads
+};
+
 // An explicit Runge-Kutta rule (Butcher tableau, at most kMaxStages stages) for PlantOptions' own integrators.
 constexpr int kMaxStages = 3;
 struct ExplicitRule {
@@ -183,8 +236,11 @@ struct Plant::Impl {
   Eigen::Isometry3d frame_pose(const NamedFrame& f) const;
   Vector6d frame_velocity(const NamedFrame& f) const;
   Eigen::MatrixXd frame_jacobian(const NamedFrame& f) const;
+  // Gravity's body forces at the state (zero without gravity), in a scratch vector valid until the next call.
   const SimTK::Vector_<SimTK::SpatialVec>& gravity_body_forces(const SimTK::State& s) const {
-    return has_gravity ? gravity.getBodyForces(s) : zero_body_forces;
+    if (!has_gravity) return zero_body_forces;
+    gravity_body_forces_into(matter, s, gravity_scratch);
+    return gravity_scratch;
   }
   Vector6d weld_reaction() const;
   void set_torques(SimTK::State& s, const Eigen::VectorXd& tau);
@@ -201,7 +257,6 @@ struct Plant::Impl {
   SimTK::SimbodyMatterSubsystem matter;
   SimTK::GeneralForceSubsystem forces;
   SimTK::Force::DiscreteForces torques;
-  SimTK::Force::Gravity gravity;
   bool has_gravity = false;
   SimTK::Constraint::Weld weld;
   bool welded = false;
@@ -349,15 +404,11 @@ Plant::Impl::Impl(const PlantSpec& s)
   damping = Eigen::VectorXd::Zero(nq);
   for (int i = 0; i < nq; ++i) {
     const bool on = joints[i].actuated ? spec.options.joint_damping : true;
-    if (on && joints[i].damping > 0.0) {
-      damping[i] = joints[i].damping;
-      SimTK::Force::MobilityLinearDamper(forces, matter.updMobilizedBody(coordinate_body[i]), SimTK::MobilizerUIndex(0),
-                                         damping[i]);
-    }
+    if (on && joints[i].damping > 0.0) damping[i] = joints[i].damping;
   }
-  if (spec.options.gravity) {
-    gravity = SimTK::Force::Gravity(forces, matter, SimTK::UnitVec3(0, 0, -1), kGravity);
-    has_gravity = true;
+  has_gravity = spec.options.gravity;
+  if (has_gravity || damping.cwiseAbs().maxCoeff() > 0.0) {
+    SimTK::Force::Custom(forces, new GravityAndDamping(matter, has_gravity, damping));
   }
   if (spec.options.weld_end_effector) {
     weld = SimTK::Constraint::Weld(matter.updGround(), to_simtk(X_G_ee_home), matter.updMobilizedBody(ee_body),
@@ -657,7 +708,7 @@ Eigen::VectorXd Plant::gravity_forces() const {
   if (!impl_->has_gravity) return Eigen::VectorXd::Zero(impl_->nq);
   const SimTK::State& s = impl_->realized(SimTK::Stage::Position);
   SimTK::Vector f;
-  impl_->matter.multiplyBySystemJacobianTranspose(s, impl_->gravity.getBodyForces(s), f);
+  impl_->matter.multiplyBySystemJacobianTranspose(s, impl_->gravity_body_forces(s), f);
   return -to_eigen(f);
 }
 
@@ -862,7 +913,7 @@ void Plant::evaluate_dynamics(DynamicsTerms& out, const std::string& body) const
   // zero when neither body is an ancestor of the other. Equal to calcM to round-off, at a fraction of its cost.
   // Gravity the same way: body b feels [c x m g; m g] about the ground origin; gravity_i = -S_i' (sum over b_i's
   // subtree), which equals -J' F_gravity (gravity_forces()); the per-body forces at the body origins feed the
-  // residual (bias) as Force::Gravity's body forces would.
+  // residual (bias), equal to gravity_body_forces_into().
   const int nb = p.matter.getNumBodies();
   const Eigen::Vector3d g_vec(0.0, 0.0, p.has_gravity ? -kGravity : 0.0);
   p.gravity_scratch[0] = SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0));

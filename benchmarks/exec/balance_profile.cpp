@@ -2,7 +2,7 @@
 //   balance_profile run INTEGRATOR [DURATION]   one run; prints CPU/wall time, real-time factor, success
 //   balance_profile accuracy [DURATION]         every integrator against the RungeKuttaMerson 1e-8 reference
 // INTEGRATOR: merson | rk3 | feldberg | semi_euler2 | verlet | merson_1e-6 | rk3_fixed | merson_fixed | heun_fixed |
-//   kutta3_fixed (the variants() table below)
+//   kutta3_fixed | task (the task's own plant options, TaskSpec::plant_spec(); the variants() table below)
 // Run under `valgrind --tool=callgrind` with a short DURATION (e.g. 0.5) for instruction counts.
 
 #include <sys/resource.h>
@@ -35,6 +35,7 @@ struct Variant {
   PlantOptions::Integrator integrator;
   double accuracy;
   double fixed_step;  // 0: error-controlled
+  bool task_default = false;  // true: the options of TaskSpec::plant_spec() as they are
 };
 
 const std::vector<Variant>& variants() {
@@ -52,6 +53,7 @@ const std::vector<Variant>& variants() {
       {"verlet_fixed", PlantOptions::Integrator::kVerlet, 1e-8, 1e-3},
       {"heun_fixed", PlantOptions::Integrator::kExplicitHeun, 1e-8, 1e-3},
       {"kutta3_fixed", PlantOptions::Integrator::kExplicitKutta3, 1e-8, 1e-3},
+      {"task", PlantOptions::Integrator::kRungeKuttaMerson, 0.0, 0.0, true},
   };
   return v;
 }
@@ -73,9 +75,11 @@ Outcome run_once(const Variant& v, double duration) {
   const mcv::exec::TaskSpec task = mcv::exec::load_task_spec("tasks/balance.yaml");
   const mcv::exec::BalanceDesign design = mcv::exec::make_balance_design(task);
   mcv::models::PlantSpec spec = task.plant_spec();
-  spec.options.integrator = v.integrator;
-  spec.options.integrator_accuracy = v.accuracy;
-  spec.options.fixed_step = v.fixed_step;
+  if (!v.task_default) {
+    spec.options.integrator = v.integrator;
+    spec.options.integrator_accuracy = v.accuracy;
+    spec.options.fixed_step = v.fixed_step;
+  }
   mcv::models::Plant plant(spec);
   task.apply_initial_state(plant);
   mcv::exec::RunOptions options;

@@ -34,7 +34,11 @@ TEST(TaskSpec, BalanceFile) {
   EXPECT_EQ(t.obligations.at("region_of_attraction").samples, 300);
   EXPECT_DOUBLE_EQ(t.obligations.at("riccati").horizon, 10.0);  // defaults to the duration
 
-  models::Plant plant(t.plant_spec());
+  // The executor's integrator: explicit Heun at one step per control period.
+  const models::PlantSpec spec = t.plant_spec();
+  EXPECT_EQ(spec.options.integrator, models::PlantOptions::Integrator::kExplicitHeun);
+  EXPECT_DOUBLE_EQ(spec.options.fixed_step, t.control_period());
+  models::Plant plant(spec);
   t.apply_initial_state(plant);
   EXPECT_DOUBLE_EQ(plant.q()[plant.joint_index("PolePin")], 0.1);
 }

@@ -17,7 +17,7 @@ constexpr std::uint64_t kSeed = 11;
 constexpr double kTick = 1e-3;  // s
 // evaluate_dynamics computes M, J and gravity by its own composite-body and hinge-column sums from Simbody's
 // body transforms, mass properties and hinge columns (the separate queries use calcM, calcFrameJacobian and
-// Force::Gravity), on the same realized state: the entries are O(1) and results agree to round-off.
+// gravity_body_forces_into), on the same realized state: the entries are O(1) and results agree to round-off.
 constexpr double kSameOperatorTolerance = 1e-12;
 
 PlantSpec scene_spec() {
