@@ -81,7 +81,10 @@ struct PlantOptions {
   // checks: ~0.1 M instructions per 1 ms tick, benchmarks/RESULTS.md "Executor"). They need fixed_step > 0 and a
   // plant without constraints (not weld_end_effector); otherwise the Plant constructor throws mcv::InputError.
   // kExplicitHeun: the explicit trapezoidal rule (2nd order, 2 realizations per step); kExplicitKutta3: Kutta's
-  // third-order rule (3 realizations per step).
+  // third-order rule (3 realizations per step; the rule of Simbody's RungeKutta3, same trajectory to round-off).
+  // integrator_accuracy and max_step do not apply to them. On the 10 s balance run at fixed_step = 1 ms, Heun
+  // stays within 8e-6 rad (pole), 1.6e-5 rad (arm), 3.5e-6 m (end effector) of RungeKuttaMerson at 1e-8; the
+  // executor's tasks use it (TaskSpec::plant_spec()).
   enum class Integrator {
     kRungeKuttaMerson,
     kRungeKutta3,
@@ -93,8 +96,9 @@ struct PlantOptions {
   };
   Integrator integrator = Integrator::kRungeKuttaMerson;
   // > 0: every integrator step is exactly this long (s) and no step is rejected (Simbody's setFixedStepSize:
-  // initial = minimum = maximum step), i.e. error control off; a step is shortened only to end exactly at a
-  // tick. 0 (default): error-controlled steps at integrator_accuracy. Must be finite and >= 0.
+  // initial = minimum = maximum step; our explicit rules step so by construction), i.e. error control off; a
+  // step is shortened only to end exactly at a tick. 0 (default): error-controlled steps at integrator_accuracy.
+  // Must be finite and >= 0.
   // Measured on the 10 s balance run (benchmarks/RESULTS.md, "Executor"): kRungeKutta3 with fixed_step = 1e-3
   // (3 realizations per tick, Merson takes 1 step of 5) stays within 1.0e-7 rad (pole) and 2e-7 rad (arm) of
   // RungeKuttaMerson at 1e-8, for 30 % less CPU; kSemiExplicitEuler2 at 1e-3 is off by 1.8e-4 rad.
@@ -214,9 +218,10 @@ class Plant {
   double potential_energy() const;
 
   // Integrates from time() to t_end holding the torques tau constant (zero-order hold), with Simbody's
-  // RungeKuttaMerson (or options.integrator) at options.integrator_accuracy, ending exactly at t_end. Throws mcv::NumericalError if the integrator fails.
-  // The integrator (and its step-size history) carries over between calls; any set_q/set_qdot/set_time
-  // restarts it. Torques are applied as given: saturation at effort_limits() is the controller's job.
+  // RungeKuttaMerson (or options.integrator) at options.integrator_accuracy, ending exactly at t_end. Throws
+  // mcv::NumericalError if the integrator (or, for the explicit rules, a realization) fails.
+  // A Simbody integrator (and its step-size history) carries over between calls; any set_q/set_qdot/set_time
+  // restarts it. The explicit rules keep no history. Torques are applied as given: saturation at effort_limits() is the controller's job.
   // Throws mcv::InputError for a wrong size of tau, a non-finite entry or t_end < time().
   void advance(const Eigen::VectorXd& tau, double t_end);
 

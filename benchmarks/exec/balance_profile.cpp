@@ -1,5 +1,6 @@
 // Balance-scene driver for profiling and integrator accuracy (benchmarks/RESULTS.md, "Executor").
-//   balance_profile run INTEGRATOR [DURATION]   one run; prints CPU/wall time, real-time factor, success
+//   balance_profile run INTEGRATOR [DURATION [CSV]]  one run; prints CPU/wall time, real-time factor, success;
+//                                               writes the trajectory to CSV when given
 //   balance_profile accuracy [DURATION]         every integrator against the RungeKuttaMerson 1e-8 reference
 // INTEGRATOR: merson | rk3 | feldberg | semi_euler2 | verlet | merson_1e-6 | rk3_fixed | merson_fixed | heun_fixed |
 //   kutta3_fixed | task (the task's own plant options, TaskSpec::plant_spec(); the variants() table below)
@@ -116,6 +117,7 @@ int main(int argc, char** argv) {
     }
     const double duration = argc > 3 ? std::atof(argv[3]) : 10.0;
     const Outcome o = run_once(*v, duration);
+    if (argc > 4) o.result.trajectory.write_csv(argv[4]);  // e.g. to compare two builds' trajectories
     const double ticks = static_cast<double>(o.result.trajectory.samples.size());
     std::printf("%s: %.2f s simulated, CPU %.3f s (RTF %.1fx), wall %.3f s (RTF %.1fx), status %s, success %s, "
                 "per tick: %.2f steps, %.2f attempts, %.2f realizations\n",
