@@ -6,8 +6,8 @@
 // pole (Pin "PolePin" on the cart); static boxes are frames on Ground. Torques enter through one
 // Force::DiscreteForces (its values live in the State, so the system itself stays immutable); gravity and the
 // URDF viscous damping through one Force::Custom (GravityAndDamping below: one force element instead of
-// Force::Gravity plus one Force::MobilityLinearDamper per joint, ~40 % of the force subsystem's cost per
-// realization with Debian's Simbody, benchmarks/RESULTS.md "Executor").
+// Force::Gravity plus one Force::MobilityLinearDamper per joint: ~6 k instructions, ~30 % of the force
+// subsystem's cost, fewer per realization with Debian's Simbody, benchmarks/RESULTS.md "Executor").
 
 #include "models/plant.h"
 
@@ -435,9 +435,10 @@ Plant::Impl::Impl(const PlantSpec& s)
   ancestor_or_self.assign(nb, std::vector<char>(nb, 0));
   for (int b = 0; b < nb; ++b) {
     // Simbody numbers a parent before its children, so walking up visits smaller indices only.
-    for (SimTK::MobilizedBodyIndex a(b);; a = matter.getMobilizedBody(a).getParentMobilizedBody().getMobilizedBodyIndex()) {
+    for (SimTK::MobilizedBodyIndex a(b);;) {
       ancestor_or_self[a][b] = 1;
       if (a == SimTK::GroundIndex) break;
+      a = matter.getMobilizedBody(a).getParentMobilizedBody().getMobilizedBodyIndex();
     }
   }
   for (int i = 0; i < nq; ++i) {
@@ -446,7 +447,8 @@ Plant::Impl::Impl(const PlantSpec& s)
   }
   parent_body.assign(nb, -1);
   for (int b = 1; b < nb; ++b) {
-    parent_body[b] = matter.getMobilizedBody(SimTK::MobilizedBodyIndex(b)).getParentMobilizedBody().getMobilizedBodyIndex();
+    const SimTK::MobilizedBody& m = matter.getMobilizedBody(SimTK::MobilizedBodyIndex(b));
+    parent_body[b] = m.getParentMobilizedBody().getMobilizedBodyIndex();
   }
   composite_inertia.resize(nb);
   composite_gravity.resize(nb);
@@ -531,8 +533,18 @@ void Plant::Impl::explicit_step(double h) {
         u[i] = u0[i] + h * du;
       }
     }
-    // The first stage at the start of the step reuses whatever the plant's queries realized there already.
-    system.realize(s, SimTK::Stage::Acceleration);
+    // The first stage at the start of the step reuses whatever the plant's queries realized there already. A
+    // failed realization leaves the plant at the start of the step.
+    try {
+      system.realize(s, SimTK::Stage::Acceleration);
+    } catch (const SimTK::Exception::Base&) {
+      s.setTime(t0);
+      for (int i = 0; i < nq; ++i) {
+        s.updQ()[i] = q0[i];
+        s.updU()[i] = u0[i];
+      }
+      throw;
+    }
     const SimTK::Vector& qdot = s.getQDot();
     const SimTK::Vector& udot = s.getUDot();
     for (int i = 0; i < nq; ++i) {

@@ -221,7 +221,8 @@ class Plant {
   // RungeKuttaMerson (or options.integrator) at options.integrator_accuracy, ending exactly at t_end. Throws
   // mcv::NumericalError if the integrator (or, for the explicit rules, a realization) fails.
   // A Simbody integrator (and its step-size history) carries over between calls; any set_q/set_qdot/set_time
-  // restarts it. The explicit rules keep no history. Torques are applied as given: saturation at effort_limits() is the controller's job.
+  // restarts it. The explicit rules keep no history. Torques are applied as given: saturation at
+  // effort_limits() is the controller's job.
   // Throws mcv::InputError for a wrong size of tau, a non-finite entry or t_end < time().
   void advance(const Eigen::VectorXd& tau, double t_end);
 
