@@ -25,6 +25,10 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 // B R^{-1} B' (forming it loses about log10(1/rcond) digits); above it Laub's Schur method on the 2n x 2n
 // Hamiltonian matrix is as accurate and about twice as fast as QZ.
 constexpr double kSchurMinRcondR = 1e-6;
+// DARE: the Schur method on the 2n x 2n symplectic matrix forms A~^{-1} (A~ = A - B R^{-1} S'), which costs up to
+// log10(1/rcond) digits in the initial X; from this reciprocal condition on, Hewer's refinement recovers them (the
+// result is checked against the refinement floor, and the extended pencil settles the case otherwise).
+constexpr double kSymplecticMinRcondA = 1e-6;
 // Newton refinement is skipped once the relative residual is at rounding level, and stops after a kept step that
 // gained less than kNewtonMinGain: the iterate has then reached the floor of the residual evaluation (about
 // eps * sqrt(n) for the CARE, lower for the DARE whose denominator holds ||X||), and further Lyapunov solves (each
@@ -235,6 +239,7 @@ struct Subspace {
   lapack_int info = 0;
   Eigen::VectorXd ar, ai, beta;  // eigenvalues (ar + i ai) / beta; beta = 1 for the Schur method
   const char* method = "";
+  bool schur = false;  // dgees (real Schur form of a matrix) rather than dgges (QZ): decides the meaning of info
 };
 
 // Laub's method: ordered real Schur form of H = [A~ -G; -Q~ -A~'] (CARE, R well conditioned).
@@ -254,6 +259,7 @@ Subspace care_schur(const Problem& p, const Eigen::LLT<MatrixXd>& llt, bool bala
   H.bottomRightCorner(n, n) = -At.transpose();
   Subspace s;
   s.method = "Schur method on the Hamiltonian matrix";
+  s.schur = true;
   const Eigen::VectorXd d = symplectic_scaling(H, nullptr, n, balance);
   apply_scaling(d, &H);
   s.scale = d;
@@ -270,6 +276,55 @@ Subspace care_schur(const Problem& p, const Eigen::LLT<MatrixXd>& llt, bool bala
   s.info = LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_lhp, N, H.data(), N, &s.sdim, s.ar.data(),
                               s.ai.data(), s.Z.data(), N, work.data(), static_cast<lapack_int>(work.size()),
                               bwork.data());
+  return s;
+}
+
+extern "C" lapack_logical select_outside_unit_disc(const double* wr, const double* wi) {
+  return std::hypot(*wr, *wi) > 1;
+}
+
+// Laub's method for the DARE (A~ = A - B R^{-1} S' and R well conditioned): ordered real Schur form of the
+// 2n x 2n symplectic matrix in its inverse form, S^{-1} = [A~^{-1}, A~^{-1} G; Q~ A~^{-1}, A~' + Q~ A~^{-1} G] with
+// G = B R^{-1} B' and Q~ = Q - S R^{-1} S', the inverse of the pencil matrix [I G; 0 A~']^{-1} [A~ 0; -Q~ I]. Its
+// unstable invariant subspace (|mu| > 1) is the stable one of the pencil (lambda = 1 / mu), the graph of X. In
+// the inverse form QR leaves the wanted eigenvalues on top, as QZ does for the reversed pencil below; in the
+// forward form they end up at the bottom and dtrsen moves each one (callgrind, DARE n = 32: dtrsen 14% of the
+// instructions in the forward form, < 0.1% in the inverse form). dgees costs 35-50% of dgges on the same order.
+Subspace dare_schur(const Problem& p, const Eigen::LLT<MatrixXd>& llt, const MatrixXd& At, const MatrixXd& Qt,
+                    const Eigen::PartialPivLU<MatrixXd>& lu, bool balance) {
+  const Index n = p.n;
+  MatrixXd rhs(n, 2 * n);
+  rhs.leftCols(n).setIdentity();
+  rhs.rightCols(n).noalias() = p.B * llt.solve(p.B.transpose());
+  const MatrixXd W = lu.solve(rhs);  // [A~^{-1}, A~^{-1} G]
+  MatrixXd H(2 * n, 2 * n);
+  H.topRows(n) = W;
+  H.bottomRows(n).noalias() = Qt * W;
+  H.bottomRightCorner(n, n) += At.transpose();
+  Subspace s;
+  s.method = "Schur method on the symplectic matrix";
+  s.schur = true;
+  const Eigen::VectorXd d = symplectic_scaling(H, nullptr, n, balance);
+  apply_scaling(d, &H);
+  s.scale = d;
+  const lapack_int N = static_cast<lapack_int>(2 * n);
+  s.Z.resize(N, N);
+  s.ar.resize(N);
+  s.ai.resize(N);
+  s.beta.resize(N);
+  std::vector<lapack_logical> bwork(N);
+  double query = 0;
+  LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_outside_unit_disc, N, H.data(), N, &s.sdim, s.ar.data(),
+                     s.ai.data(), s.Z.data(), N, &query, -1, bwork.data());
+  std::vector<double> work(std::max<lapack_int>(3 * N, static_cast<lapack_int>(query)));
+  s.info = LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_outside_unit_disc, N, H.data(), N, &s.sdim,
+                              s.ar.data(), s.ai.data(), s.Z.data(), N, work.data(),
+                              static_cast<lapack_int>(work.size()), bwork.data());
+  // Back to lambda = 1 / mu = (ar - i ai) / |mu|^2 in the (ar + i ai) / beta convention.
+  for (Index i = 0; i < N; ++i) {
+    s.beta(i) = s.ar(i) * s.ar(i) + s.ai(i) * s.ai(i);
+    s.ai(i) = -s.ai(i);
+  }
   return s;
 }
 
@@ -396,24 +451,16 @@ RiccatiResult no_solution(const Problem& p, const std::string& fallback,
   return why.empty() ? fail(fallback_status, fallback) : fail(RiccatiStatus::kNoStabilizingSolution, why);
 }
 
-RiccatiResult solve(const Problem& p, const RiccatiOptions& o) {
+// X from the stable subspace s, its refinement, and the checks on the result.
+RiccatiResult finish(const Problem& p, const Subspace& s, const RiccatiOptions& o) {
   const Index n = p.n;
   const bool care = p.kind == RiccatiKind::kContinuous;
   const char* pencil = care ? "Hamiltonian" : "symplectic";
   const char* boundary = care ? "the imaginary axis" : "the unit circle";
 
-  Subspace s;
-  bool schur = false;
-  if (care) {
-    Eigen::LLT<MatrixXd> llt(p.R);
-    schur = llt.rcond() >= kSchurMinRcondR;
-    s = schur ? care_schur(p, llt, o.balance) : extended_pencil_qz(p, o.balance);
-  } else {
-    s = extended_pencil_qz(p, o.balance);
-  }
   // dgees: N+1 reordering failed, N+2 rounding moved a selected eigenvalue; dgges: N+2 the same, N+3 dtgsen failed.
   const lapack_int N = static_cast<lapack_int>(2 * n);
-  const bool reorder_failed = schur ? (s.info == N + 1 || s.info == N + 2) : (s.info == N + 2 || s.info == N + 3);
+  const bool reorder_failed = s.schur ? (s.info == N + 1 || s.info == N + 2) : (s.info == N + 2 || s.info == N + 3);
   if (reorder_failed)
     return no_solution(p, std::string("the ") + pencil + " pencil has eigenvalues too close to " + boundary +
                               " to separate the stable subspace (LAPACK reordering info " + std::to_string(s.info) +
@@ -518,6 +565,37 @@ RiccatiResult solve(const Problem& p, const RiccatiOptions& o) {
   r.message = std::string("solved by ") + s.method + ", " + std::to_string(steps) + " Newton step" +
               (steps == 1 ? "" : "s") + " kept";
   return r;
+}
+
+RiccatiResult solve(const Problem& p, const RiccatiOptions& o) {
+  if (p.kind == RiccatiKind::kContinuous) {
+    Eigen::LLT<MatrixXd> llt(p.R);
+    return finish(p, llt.rcond() >= kSchurMinRcondR ? care_schur(p, llt, o.balance) : extended_pencil_qz(p, o.balance),
+                  o);
+  }
+  // DARE: the Schur method on the symplectic matrix needs R and A~ = A - B R^{-1} S' invertible; with both well
+  // conditioned it is tried first, and its result stands when it is solved at the refinement floor. Anything
+  // else (a failure, whose diagnosis belongs to the pencil, or a residual above the floor) is settled by the
+  // extended pencil, which never inverts A or R; of two solved results the one with the lower residual is kept.
+  Eigen::LLT<MatrixXd> llt(p.R);
+  if (llt.info() == Eigen::Success && llt.rcond() >= kSchurMinRcondR) {
+    MatrixXd At = p.A, Qt = p.Q;
+    if (p.has_S) {
+      const MatrixXd RinvSt = llt.solve(p.S.transpose());
+      At.noalias() -= p.B * RinvSt;
+      Qt.noalias() -= p.S * RinvSt;
+    }
+    const Eigen::PartialPivLU<MatrixXd> lu(At);
+    if (lu.rcond() >= kSymplecticMinRcondA) {
+      RiccatiResult fast = finish(p, dare_schur(p, llt, At, Qt, lu, o.balance), o);
+      if (fast.status == RiccatiStatus::kSolved && fast.residual_rel <= newton_floor(p.n)) return fast;
+      RiccatiResult robust = finish(p, extended_pencil_qz(p, o.balance), o);
+      const bool keep_fast = fast.status == RiccatiStatus::kSolved &&
+                             !(robust.status == RiccatiStatus::kSolved && robust.residual_rel < fast.residual_rel);
+      return keep_fast ? fast : robust;
+    }
+  }
+  return finish(p, extended_pencil_qz(p, o.balance), o);
 }
 
 }  // namespace

@@ -196,6 +196,31 @@ TEST(RiccatiSingularR, CareWithIllConditionedRUsesExtendedPencil) {
   EXPECT_LE(r.residual_rel, 1e-10);
 }
 
+// The DARE has two subspace methods: Laub's Schur method on the symplectic matrix when A (and R) are well
+// conditioned, which forms A^{-1}, and the extended pencil otherwise, which inverts neither.
+TEST(RiccatiPaths, DareChoosesSymplecticMatrixOrExtendedPencilByConditionOfA) {
+  const RandomCase c = random_case(RiccatiKind::kDiscrete, 12, 3, 99);
+  const RiccatiResult fast = solve_dare(c.A, c.B, c.Q, c.R);
+  ASSERT_EQ(fast.status, RiccatiStatus::kSolved) << fast.message;
+  EXPECT_NE(fast.message.find("symplectic matrix"), std::string::npos) << fast.message;
+  EXPECT_LE(fast.residual_rel, kWellConditionedResidual);
+  // A with a zero eigenvalue (a deadbeat mode): A^{-1} does not exist, the pencil takes over.
+  MatrixXd As = c.A;
+  As.col(0).setZero();
+  const RiccatiResult pencil = solve_dare(As, c.B, c.Q, c.R);
+  ASSERT_EQ(pencil.status, RiccatiStatus::kSolved) << pencil.message;
+  EXPECT_NE(pencil.message.find("extended symplectic pencil"), std::string::npos) << pencil.message;
+  EXPECT_LE(pencil.residual_rel, kWellConditionedResidual);
+  // cond(A) ~ 1e5, inside the symplectic matrix's range: the digits lost in forming A^{-1} are recovered by the
+  // refinement, the residual is that of a well-conditioned problem.
+  MatrixXd Ae = As;
+  Ae(0, 0) = 1e-5;
+  const RiccatiResult near = solve_dare(Ae, c.B, c.Q, c.R);
+  ASSERT_EQ(near.status, RiccatiStatus::kSolved) << near.message;
+  EXPECT_NE(near.message.find("symplectic matrix"), std::string::npos) << near.message;
+  EXPECT_LE(near.residual_rel, kWellConditionedResidual);
+}
+
 TEST(RiccatiFailure, NotStabilizable) {
   const MatrixXd A = (MatrixXd(2, 2) << 1, 0, 0, -1).finished();
   const MatrixXd B = (MatrixXd(2, 1) << 0, 1).finished();
