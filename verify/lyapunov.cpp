@@ -3,6 +3,7 @@
 #include <lapacke.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -151,6 +152,29 @@ Eigen::MatrixXd solve_discrete_lyapunov(const Eigen::Ref<const Eigen::MatrixXd>&
   Eigen::MatrixXd X = U * Y * U.transpose();
   if (exactly_symmetric(Q)) X = 0.5 * (X + X.transpose()).eval();
   return X;
+}
+
+Eigen::MatrixXd solve_transposed_lyapunov_schur(const Eigen::MatrixXd& T, const Eigen::MatrixXd& C) {
+  assert(T.rows() == T.cols() && C.rows() == T.rows() && C.cols() == T.rows());
+  Eigen::MatrixXd Y = C;
+  // dtrsyl: op(T1) Y + Y op(T2) = C with op(T1) = T', op(T2) = T.
+  double scale = 1.0;
+  const lapack_int n = static_cast<lapack_int>(T.rows());
+  const lapack_int info =
+      LAPACKE_dtrsyl_work(LAPACK_COL_MAJOR, 'T', 'N', 1, n, n, T.data(), n, T.data(), n, Y.data(), n, &scale);
+  if (info < 0)
+    throw NumericalError("solve_transposed_lyapunov_schur: LAPACK dtrsyl rejected argument " + std::to_string(-info));
+  if (info == 1)
+    throw NumericalError(
+        "solve_transposed_lyapunov_schur: the equation is singular or nearly so (T has eigenvalues lambda_i + "
+        "lambda_j close to 0; LAPACK dtrsyl had to perturb them)");
+  if (scale != 1.0) Y /= scale;
+  return Y;
+}
+
+Eigen::MatrixXd solve_stein_schur(const Eigen::MatrixXd& T, const Eigen::MatrixXd& F) {
+  assert(T.rows() == T.cols() && F.rows() == T.rows() && F.cols() == T.rows());
+  return triangular_stein(T, F);
 }
 
 Eigen::MatrixXd solve_sylvester(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,

@@ -22,6 +22,14 @@ Eigen::MatrixXd solve_continuous_lyapunov(const Eigen::Ref<const Eigen::MatrixXd
 Eigen::MatrixXd solve_discrete_lyapunov(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                         const Eigen::Ref<const Eigen::MatrixXd>& Q);
 
+// The triangular kernels of the two solvers above, for callers that already hold a real Schur form T (upper
+// quasi-triangular, a 2 x 2 diagonal block wherever the subdiagonal is non-zero, as dgees returns it). Not
+// validated beyond debug assertions; the same NumericalError on (nearly) singular equations.
+// Solves T' Y + Y T = C (T n x n, C n x n).
+Eigen::MatrixXd solve_transposed_lyapunov_schur(const Eigen::MatrixXd& T, const Eigen::MatrixXd& C);
+// Solves T Y T' - Y = F (T n x n, F n x n).
+Eigen::MatrixXd solve_stein_schur(const Eigen::MatrixXd& T, const Eigen::MatrixXd& F);
+
 // Solves A X + X B = C for X (n x m). A n x n, B m x m, C n x m. Unique iff lambda_i(A) + lambda_j(B) != 0;
 // throws NumericalError when LAPACK reports the equation as (nearly) singular.
 Eigen::MatrixXd solve_sylvester(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "core/error.h"
@@ -240,6 +241,7 @@ struct Subspace {
   Eigen::VectorXd ar, ai, beta;  // eigenvalues (ar + i ai) / beta; beta = 1 for the Schur method
   const char* method = "";
   bool schur = false;  // dgees (real Schur form of a matrix) rather than dgges (QZ): decides the meaning of info
+  MatrixXd T;          // Schur methods: the real Schur form of the scaled matrix (leading n x n block selected)
 };
 
 // Laub's method: ordered real Schur form of H = [A~ -G; -Q~ -A~'] (CARE, R well conditioned).
@@ -276,6 +278,7 @@ Subspace care_schur(const Problem& p, const Eigen::LLT<MatrixXd>& llt, bool bala
   s.info = LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_lhp, N, H.data(), N, &s.sdim, s.ar.data(),
                               s.ai.data(), s.Z.data(), N, work.data(), static_cast<lapack_int>(work.size()),
                               bwork.data());
+  s.T = std::move(H);
   return s;
 }
 
@@ -320,6 +323,7 @@ Subspace dare_schur(const Problem& p, const Eigen::LLT<MatrixXd>& llt, const Mat
   s.info = LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_outside_unit_disc, N, H.data(), N, &s.sdim,
                               s.ar.data(), s.ai.data(), s.Z.data(), N, work.data(),
                               static_cast<lapack_int>(work.size()), bwork.data());
+  s.T = std::move(H);
   // Back to lambda = 1 / mu = (ar - i ai) / |mu|^2 in the (ar + i ai) / beta convention.
   for (Index i = 0; i < N; ++i) {
     s.beta(i) = s.ar(i) * s.ar(i) + s.ai(i) * s.ai(i);
@@ -437,6 +441,56 @@ MatrixXd newton_step(const Problem& p, const MatrixXd& X, const Evaluation& e) {
   return X + D;
 }
 
+// Newton correction from the Schur form of a Schur method, without a new Schur form of the closed loop. With V =
+// diag(d) U1 the unscaled basis of the selected subspace, the closed loop of X0 = U2 U1^{-1} is similar to the
+// selected block T11: A - BK = V T11 V^{-1} (CARE, Hamiltonian matrix) and (A - BK)^{-1} = V T11 V^{-1} (DARE,
+// inverse symplectic matrix), up to the rounding of the Schur form. In E = V' D V the correction equation becomes
+// triangular: T11' E + E T11 = -V' Res V (CARE), T11' E T11 - E = T11' (V' Res V) T11 (DARE, solved on the
+// flipped transpose P T11' P, which is upper quasi-triangular). The operator stays that of X0 at every step (a
+// simplified Newton iteration): it differs from the current closed loop's by O(eps / rcond(U1) + ||X - X0||),
+// far below the residual being corrected, and a step that does not gain kNewtonMinGain falls back to exact
+// Newton. Saves the n x n Schur form of each exact step (measured: 15-20% of a solve at n = 8-32).
+class SchurCorrection {
+ public:
+  SchurCorrection(const Problem& p, const Subspace& s, const MatrixXd& U1_lu, const std::vector<lapack_int>& ipiv)
+      : care_(p.kind == RiccatiKind::kContinuous), lu_(U1_lu), ipiv_(ipiv), d_(s.scale.head(p.n)) {
+    const Index n = p.n;
+    T11_ = s.T.topLeftCorner(n, n);
+    if (!care_) Tflip_ = T11_.transpose().reverse();
+    V_ = d_.asDiagonal() * s.Z.topLeftCorner(n, n);
+  }
+
+  // X + D for the residual of the evaluation e; throws NumericalError when the triangular equation is singular.
+  MatrixXd step(const MatrixXd& X, const Evaluation& e) const {
+    const Index n = X.rows();
+    const lapack_int ni = static_cast<lapack_int>(n);
+    const MatrixXd res = 0.5 * (e.res + e.res.transpose());
+    const MatrixXd F = V_.transpose() * res * V_;
+    MatrixXd E;
+    if (care_) {
+      E = solve_transposed_lyapunov_schur(T11_, -F);
+    } else {
+      const MatrixXd G = T11_.transpose() * F * T11_;
+      E = solve_stein_schur(Tflip_, G.reverse()).reverse();
+    }
+    // D = V^{-T} E V^{-1} = diag(1/d) U1^{-T} E U1^{-1} diag(1/d), by two transposed solves with the LU of U1.
+    LAPACKE_dgetrs_work(LAPACK_COL_MAJOR, 'T', ni, ni, lu_.data(), ni, ipiv_.data(), E.data(), ni);
+    MatrixXd Wt = E.transpose();
+    LAPACKE_dgetrs_work(LAPACK_COL_MAJOR, 'T', ni, ni, lu_.data(), ni, ipiv_.data(), Wt.data(), ni);
+    MatrixXd Xn = X;
+    for (Index j = 0; j < n; ++j)
+      for (Index i = 0; i < n; ++i) Xn(i, j) += Wt(j, i) / (d_(i) * d_(j));
+    return Xn;
+  }
+
+ private:
+  bool care_;
+  const MatrixXd& lu_;
+  const std::vector<lapack_int>& ipiv_;
+  Eigen::VectorXd d_;
+  MatrixXd T11_, Tflip_, V_;
+};
+
 RiccatiResult fail(RiccatiStatus status, const std::string& message) {
   RiccatiResult r;
   r.status = status;
@@ -505,20 +559,47 @@ RiccatiResult finish(const Problem& p, const Subspace& s, const RiccatiOptions& 
   X = 0.5 * (X + X.transpose()).eval();
 
   Evaluation e = evaluate(p, X);
-  int steps = 0;
-  for (int k = 0; k < o.max_newton_steps && !(e.norms.rel <= kNewtonTarget); ++k) {
+  std::optional<SchurCorrection> schur_correction;
+  if (s.schur) schur_correction.emplace(p, s, U1, ipiv);
+  // A candidate step from X: the Schur-form correction or an exact one; empty when it fails or does not lower
+  // the residual.
+  struct Candidate {
+    MatrixXd X;
+    Evaluation e;
+  };
+  auto attempt = [&](bool from_schur_form) -> std::optional<Candidate> {
     MatrixXd Xn;
     try {
-      Xn = newton_step(p, X, e);
+      Xn = from_schur_form ? schur_correction->step(X, e) : newton_step(p, X, e);
     } catch (const NumericalError&) {
-      break;  // the closed loop of the current iterate makes the Lyapunov equation singular: keep X
+      return std::nullopt;  // the correction equation is singular for the current closed loop
     }
     Xn = 0.5 * (Xn + Xn.transpose()).eval();
     Evaluation en = evaluate(p, Xn);
-    if (!(en.norms.rel < e.norms.rel)) break;
-    const bool converging = en.norms.rel * kNewtonMinGain <= e.norms.rel;
-    X = std::move(Xn);
-    e = std::move(en);
+    if (!(en.norms.rel < e.norms.rel)) return std::nullopt;
+    return Candidate{std::move(Xn), std::move(en)};
+  };
+  int steps = 0;
+  for (int k = 0; k < o.max_newton_steps && !(e.norms.rel <= kNewtonTarget); ++k) {
+    std::optional<Candidate> c;
+    if (schur_correction) {
+      c = attempt(true);
+      // After a kept step of its own, a Schur-form step that gains less than kNewtonMinGain has met the rounding
+      // floor of the residual evaluation, which an exact step meets as well: it is kept when it lowers the
+      // residual and ends the refinement (below), else the refinement ends. A first step that does not converge
+      // means the operator of X0 does not fit (U1 ill conditioned): exact Newton from here on.
+      if (steps > 0 && !c) break;
+      if (steps == 0 &&
+          (!c || !(c->e.norms.rel * kNewtonMinGain <= e.norms.rel || c->e.norms.rel <= newton_floor(n)))) {
+        schur_correction.reset();
+        c.reset();
+      }
+    }
+    if (!c) c = attempt(false);
+    if (!c) break;
+    const bool converging = c->e.norms.rel * kNewtonMinGain <= e.norms.rel;
+    X = std::move(c->X);
+    e = std::move(c->e);
     ++steps;
     if (!converging || e.norms.rel <= newton_floor(n)) break;
   }

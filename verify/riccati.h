@@ -7,9 +7,11 @@
 // X is the stabilizing solution: A - BK Hurwitz (CARE) or Schur (DARE).
 // Method: deflating subspace of the (extended) Hamiltonian / symplectic pencil by ordered QZ (LAPACK dgges /
 // dgges3 with a selector, van Dooren's extended pencil so that R is never inverted in the DARE and may be
-// singular; for the CARE with a well-conditioned R, rcond(R) >= 1e-6, Laub's ordered real Schur form of the
-// Hamiltonian matrix, dgees with a selector), with symplectic scaling, then Newton refinement (Kleinman for CARE,
-// Hewer for DARE) kept only while it lowers the residual.
+// singular), or Laub's ordered real Schur form (dgees with a selector) of the 2n x 2n Hamiltonian matrix (CARE,
+// rcond(R) >= 1e-6) or of the inverse symplectic matrix (DARE, rcond(R) and rcond(A - B R^{-1} S') >= 1e-6; a
+// result above the refinement floor n eps, or a failure, is redone on the extended pencil), with symplectic
+// scaling, then Newton refinement (Kleinman for CARE, Hewer for DARE) kept only while it lowers the residual; after
+// a Schur method its correction equations are solved on the Schur form already computed.
 // Residuals are recomputed from X independently of the solve.
 
 #include <Eigen/Dense>

@@ -46,6 +46,26 @@ TEST(Lyapunov, ContinuousRandomResidualAndSymmetry) {
   }
 }
 
+// The triangular kernels on a real Schur form T (from the Schur decomposition of a random matrix with complex
+// pairs), including the eigenvalues |mu| > 1 the DARE refinement feeds to the Stein kernel.
+TEST(Lyapunov, SchurKernelsOnQuasiTriangularForms) {
+  for (int n : {1, 2, 7, 24}) {
+    Rng rng = sample_stream(14, n);
+    const MatrixXd C = randn(rng, n, n);
+    const MatrixXd Tc = Eigen::RealSchur<MatrixXd>(shifted(rng, n, -0.5), false).matrixT();
+    const MatrixXd Y = solve_transposed_lyapunov_schur(Tc, C);
+    EXPECT_LE((Tc.transpose() * Y + Y * Tc - C).norm(), kResidualTol * (2 * Tc.norm() * Y.norm() + C.norm()))
+        << "n=" << n;
+    MatrixXd A = randn(rng, n, n);
+    A *= 1.5 / A.eigenvalues().cwiseAbs().minCoeff();  // every |mu| >= 1.5: T Y T' - Y is far from singular
+    const MatrixXd Td = Eigen::RealSchur<MatrixXd>(A, false).matrixT();
+    const MatrixXd Z = solve_stein_schur(Td, C);
+    EXPECT_LE((Td * Z * Td.transpose() - Z - C).norm(),
+              kResidualTol * (Td.norm() * Td.norm() * Z.norm() + Z.norm() + C.norm()))
+        << "n=" << n;
+  }
+}
+
 TEST(Lyapunov, DiscreteRandomResidualWithComplexBlocks) {
   for (int n : {1, 2, 3, 6, 19, 40}) {
     Rng rng = sample_stream(12, n);
