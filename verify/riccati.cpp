@@ -43,6 +43,9 @@ constexpr double kNewtonMinGain = 4.0;
 // noise. The first step is still always taken above kNewtonTarget, so one step of quadratic convergence is never
 // lost (one step already brings every benchmark case below SciPy's and SLICOT's residuals).
 double newton_floor(Index n) { return static_cast<double>(n) * kEps; }
+// Refinement after a Schur method: within this factor of the floor a further step gains rounding only, and the
+// cheap Schur-form correction (SchurCorrection below) is as good as an exact Newton step there.
+constexpr double kSchurStepFloorFactor = 10.0;
 // Relative tolerance that decides, in the failure diagnosis only, whether a mode lies on the stability boundary:
 // computed eigenvalues of defective boundary modes sit up to about sqrt(eps) away from it.
 constexpr double kDiagnosisBoundaryTol = 1e-6;
@@ -449,7 +452,7 @@ MatrixXd newton_step(const Problem& p, const MatrixXd& X, const Evaluation& e) {
 // flipped transpose P T11' P, which is upper quasi-triangular). The operator stays that of X0 at every step (a
 // simplified Newton iteration): it differs from the current closed loop's by O(eps / rcond(U1) + ||X - X0||),
 // far below the residual being corrected, and a step that does not gain kNewtonMinGain falls back to exact
-// Newton. Saves the n x n Schur form of each exact step (measured: 15-20% of a solve at n = 8-32).
+// Newton. Saves the n x n Schur form of each exact step (callgrind: 11-20% of the instructions of a solve at n = 8-32).
 class SchurCorrection {
  public:
   SchurCorrection(const Problem& p, const Subspace& s, const MatrixXd& U1_lu, const std::vector<lapack_int>& ipiv)
@@ -584,10 +587,10 @@ RiccatiResult finish(const Problem& p, const Subspace& s, const RiccatiOptions& 
     std::optional<Candidate> c;
     if (schur_correction) {
       c = attempt(true);
-      // After a kept step of its own, a Schur-form step that gains less than kNewtonMinGain has met the rounding
-      // floor of the residual evaluation, which an exact step meets as well: it is kept when it lowers the
-      // residual and ends the refinement (below), else the refinement ends. A first step that does not converge
-      // means the operator of X0 does not fit (U1 ill conditioned): exact Newton from here on.
+      // A Schur-form step is tried first, and again only from within kSchurStepFloorFactor of the floor (below),
+      // where what is left is rounding: a step that then fails to lower the residual ends the refinement, as an
+      // exact one would (measured on the benchmark cases: the exact step is then rejected too). A first step
+      // that does not gain kNewtonMinGain means the operator of X0 does not fit: exact Newton from here on.
       if (steps > 0 && !c) break;
       if (steps == 0 &&
           (!c || !(c->e.norms.rel * kNewtonMinGain <= e.norms.rel || c->e.norms.rel <= newton_floor(n)))) {
@@ -602,6 +605,10 @@ RiccatiResult finish(const Problem& p, const Subspace& s, const RiccatiOptions& 
     e = std::move(c->e);
     ++steps;
     if (!converging || e.norms.rel <= newton_floor(n)) break;
+    // Still far above the floor after a Schur-form step: its linear rate (the operator error) would show in the
+    // next steps; exact, quadratic Newton from here on (CAREX 17, rcond(U1) 1e-10: Schur-form steps gain 3e3
+    // each and stop at 1e-15, exact steps reach 1e-16).
+    if (schur_correction && e.norms.rel > kSchurStepFloorFactor * newton_floor(n)) schur_correction.reset();
   }
 
   RiccatiResult r;
