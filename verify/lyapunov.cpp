@@ -78,7 +78,35 @@ std::vector<Eigen::Index> block_starts(const Eigen::MatrixXd& T) {
   return starts;
 }
 
-using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4>;
+// One diagonal block of the Stein back substitution, sizes fixed at compile time (ZI, ZJ in {1, 2}): the
+// (ZI ZJ) x (ZI ZJ) Kronecker system (T_jj kron T_ii - I) vec(Y_ij) = vec(r), r = rhs_ij - T_i,below Z_below. With
+// dynamic sizes the small-matrix setup cost most of the back substitution (callgrind, n = 64: a third in the
+// 4 x 4 LU, two fifths in the dispatch of the short products; fixed sizes: 3-4% fewer instructions in a DARE solve).
+template <int ZI, int ZJ>
+void stein_block(const Eigen::MatrixXd& T, const Eigen::MatrixXd& rhs, Eigen::Index i0, Eigen::Index j0,
+                 double singular_tol, Eigen::MatrixXd* Y, Eigen::MatrixXd* Z) {
+  constexpr int N = ZI * ZJ;
+  const Eigen::Index n = T.rows(), below = n - (i0 + ZI);
+  Eigen::Matrix<double, ZI, ZJ> r = rhs.block<ZI, ZJ>(i0, 0);
+  if (below > 0)
+    r.noalias() -= T.block(i0, i0 + ZI, ZI, below).lazyProduct(Z->block(i0 + ZI, 0, below, ZJ));
+  const Eigen::Matrix<double, ZI, ZI> Tii = T.block<ZI, ZI>(i0, i0);
+  const Eigen::Matrix<double, ZJ, ZJ> Tjj = T.block<ZJ, ZJ>(j0, j0);
+  Eigen::Matrix<double, N, N> K;
+  for (int a = 0; a < ZJ; ++a)
+    for (int b = 0; b < ZJ; ++b) K.template block<ZI, ZI>(a * ZI, b * ZI) = Tjj(a, b) * Tii;
+  K.diagonal().array() -= 1.0;
+  const Eigen::FullPivLU<Eigen::Matrix<double, N, N>> lu(K);
+  const double min_pivot = lu.matrixLU().diagonal().cwiseAbs().minCoeff();
+  if (!(min_pivot > singular_tol))
+    throw NumericalError(
+        "solve_discrete_lyapunov: the equation is singular to working precision (A has eigenvalues with "
+        "lambda_i * lambda_j close to 1)");
+  const Eigen::Matrix<double, N, 1> v = lu.solve(Eigen::Map<const Eigen::Matrix<double, N, 1>>(r.data()));
+  const Eigen::Map<const Eigen::Matrix<double, ZI, ZJ>> Yij(v.data());
+  Y->block<ZI, ZJ>(i0, j0) = Yij;
+  Z->block<ZI, ZJ>(i0, 0).noalias() = Yij * Tjj.transpose();
+}
 
 // Solves T Y T' - Y = F for Y (n x n), T upper quasi-triangular: column blocks from the right, and within each
 // column block row blocks from the bottom, each a (<= 4) x (<= 4) Kronecker system
@@ -95,28 +123,16 @@ Eigen::MatrixXd triangular_stein(const Eigen::MatrixXd& T, const Eigen::MatrixXd
     const Eigen::Index j0 = st[jb], zj = st[jb + 1] - j0, tail = n - (j0 + zj);
     rhs.leftCols(zj) = F.middleCols(j0, zj);
     if (tail > 0) rhs.leftCols(zj).noalias() -= W.rightCols(tail) * T.block(j0, j0 + zj, zj, tail).transpose();
-    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2, 2> Tjj = T.block(j0, j0, zj, zj);
     for (int ib = nb - 1; ib >= 0; --ib) {
-      const Eigen::Index i0 = st[ib], zi = st[ib + 1] - i0, below = n - (i0 + zi);
-      Small r = rhs.block(i0, 0, zi, zj);
-      if (below > 0) r.noalias() -= T.block(i0, i0 + zi, zi, below) * Z.block(i0 + zi, 0, below, zj);
-      Small K(zi * zj, zi * zj);
-      const auto Tii = T.block(i0, i0, zi, zi);
-      for (Eigen::Index a = 0; a < zj; ++a)
-        for (Eigen::Index b = 0; b < zj; ++b) K.block(a * zi, b * zi, zi, zi) = Tjj(a, b) * Tii;
-      K.diagonal().array() -= 1.0;
-      Eigen::FullPivLU<Small> lu(K);
-      const double min_pivot = lu.matrixLU().diagonal().cwiseAbs().minCoeff();
-      if (!(min_pivot > singular_tol))
-        throw NumericalError(
-            "solve_discrete_lyapunov: the equation is singular to working precision (A has eigenvalues with "
-            "lambda_i * lambda_j close to 1)");
-      Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4, 1> v =
-          Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4, 1>>(r.data(), zi * zj);
-      v = lu.solve(v);
-      const Eigen::Map<const Small> Yij(v.data(), zi, zj);
-      Y.block(i0, j0, zi, zj) = Yij;
-      Z.block(i0, 0, zi, zj).noalias() = Yij * Tjj.transpose();
+      const Eigen::Index i0 = st[ib], zi = st[ib + 1] - i0;
+      if (zi == 1 && zj == 1)
+        stein_block<1, 1>(T, rhs, i0, j0, singular_tol, &Y, &Z);
+      else if (zi == 1)
+        stein_block<1, 2>(T, rhs, i0, j0, singular_tol, &Y, &Z);
+      else if (zj == 1)
+        stein_block<2, 1>(T, rhs, i0, j0, singular_tol, &Y, &Z);
+      else
+        stein_block<2, 2>(T, rhs, i0, j0, singular_tol, &Y, &Z);
     }
     // T is upper quasi-triangular: T Y(:, j) uses every row of Y(:, j); a triangular view would skip zeros only.
     W.middleCols(j0, zj).noalias() = T * Y.middleCols(j0, zj);
