@@ -295,7 +295,7 @@ extern "C" lapack_logical select_outside_unit_disc(const double* wr, const doubl
 // unstable invariant subspace (|mu| > 1) is the stable one of the pencil (lambda = 1 / mu), the graph of X. In
 // the inverse form QR leaves the wanted eigenvalues on top, as QZ does for the reversed pencil below; in the
 // forward form they end up at the bottom and dtrsen moves each one (callgrind, DARE n = 32: dtrsen 14% of the
-// instructions in the forward form, < 0.1% in the inverse form). dgees costs 35-50% of dgges on the same order.
+// instructions in the forward form, < 0.1% in the inverse form). dgees costs 35-55% of dgges on the same order.
 Subspace dare_schur(const Problem& p, const Eigen::LLT<MatrixXd>& llt, const MatrixXd& At, const MatrixXd& Qt,
                     const Eigen::PartialPivLU<MatrixXd>& lu, bool balance) {
   const Index n = p.n;
@@ -451,8 +451,9 @@ MatrixXd newton_step(const Problem& p, const MatrixXd& X, const Evaluation& e) {
 // triangular: T11' E + E T11 = -V' Res V (CARE), T11' E T11 - E = T11' (V' Res V) T11 (DARE, solved on the
 // flipped transpose P T11' P, which is upper quasi-triangular). The operator stays that of X0 at every step (a
 // simplified Newton iteration): it differs from the current closed loop's by O(eps / rcond(U1) + ||X - X0||),
-// far below the residual being corrected, and a step that does not gain kNewtonMinGain falls back to exact
-// Newton. Saves the n x n Schur form of each exact step (callgrind: 11-20% of the instructions of a solve at n = 8-32).
+// which makes its convergence linear at that rate. So it serves the first step (exact Newton instead when that
+// step does not gain kNewtonMinGain) and steps within kSchurStepFloorFactor of the floor; other steps are exact.
+// Saves the n x n Schur form of each exact step (callgrind: 11-20% of the instructions of a solve, n = 8-32).
 class SchurCorrection {
  public:
   SchurCorrection(const Problem& p, const Subspace& s, const MatrixXd& U1_lu, const std::vector<lapack_int>& ipiv)
