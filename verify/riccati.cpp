@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "core/error.h"
@@ -25,6 +26,10 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 // B R^{-1} B' (forming it loses about log10(1/rcond) digits); above it Laub's Schur method on the 2n x 2n
 // Hamiltonian matrix is as accurate and about twice as fast as QZ.
 constexpr double kSchurMinRcondR = 1e-6;
+// DARE: the Schur method on the 2n x 2n symplectic matrix forms A~^{-1} (A~ = A - B R^{-1} S'), which costs up to
+// log10(1/rcond) digits in the initial X; from this reciprocal condition on, Hewer's refinement recovers them (the
+// result is checked against the refinement floor, and the extended pencil settles the case otherwise).
+constexpr double kSymplecticMinRcondA = 1e-6;
 // Newton refinement is skipped once the relative residual is at rounding level, and stops after a kept step that
 // gained less than kNewtonMinGain: the iterate has then reached the floor of the residual evaluation (about
 // eps * sqrt(n) for the CARE, lower for the DARE whose denominator holds ||X||), and further Lyapunov solves (each
@@ -38,6 +43,9 @@ constexpr double kNewtonMinGain = 4.0;
 // noise. The first step is still always taken above kNewtonTarget, so one step of quadratic convergence is never
 // lost (one step already brings every benchmark case below SciPy's and SLICOT's residuals).
 double newton_floor(Index n) { return static_cast<double>(n) * kEps; }
+// Refinement after a Schur method: within this factor of the floor a further step gains rounding only, and the
+// cheap Schur-form correction (SchurCorrection below) is as good as an exact Newton step there.
+constexpr double kSchurStepFloorFactor = 10.0;
 // Relative tolerance that decides, in the failure diagnosis only, whether a mode lies on the stability boundary:
 // computed eigenvalues of defective boundary modes sit up to about sqrt(eps) away from it.
 constexpr double kDiagnosisBoundaryTol = 1e-6;
@@ -235,6 +243,8 @@ struct Subspace {
   lapack_int info = 0;
   Eigen::VectorXd ar, ai, beta;  // eigenvalues (ar + i ai) / beta; beta = 1 for the Schur method
   const char* method = "";
+  bool schur = false;  // dgees (real Schur form of a matrix) rather than dgges (QZ): decides the meaning of info
+  MatrixXd T;          // Schur methods: the real Schur form of the scaled matrix (leading n x n block selected)
 };
 
 // Laub's method: ordered real Schur form of H = [A~ -G; -Q~ -A~'] (CARE, R well conditioned).
@@ -254,6 +264,7 @@ Subspace care_schur(const Problem& p, const Eigen::LLT<MatrixXd>& llt, bool bala
   H.bottomRightCorner(n, n) = -At.transpose();
   Subspace s;
   s.method = "Schur method on the Hamiltonian matrix";
+  s.schur = true;
   const Eigen::VectorXd d = symplectic_scaling(H, nullptr, n, balance);
   apply_scaling(d, &H);
   s.scale = d;
@@ -270,6 +281,57 @@ Subspace care_schur(const Problem& p, const Eigen::LLT<MatrixXd>& llt, bool bala
   s.info = LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_lhp, N, H.data(), N, &s.sdim, s.ar.data(),
                               s.ai.data(), s.Z.data(), N, work.data(), static_cast<lapack_int>(work.size()),
                               bwork.data());
+  s.T = std::move(H);
+  return s;
+}
+
+extern "C" lapack_logical select_outside_unit_disc(const double* wr, const double* wi) {
+  return std::hypot(*wr, *wi) > 1;
+}
+
+// Laub's method for the DARE (A~ = A - B R^{-1} S' and R well conditioned): ordered real Schur form of the
+// 2n x 2n symplectic matrix in its inverse form, S^{-1} = [A~^{-1}, A~^{-1} G; Q~ A~^{-1}, A~' + Q~ A~^{-1} G] with
+// G = B R^{-1} B' and Q~ = Q - S R^{-1} S', the inverse of the pencil matrix [I G; 0 A~']^{-1} [A~ 0; -Q~ I]. Its
+// unstable invariant subspace (|mu| > 1) is the stable one of the pencil (lambda = 1 / mu), the graph of X. In
+// the inverse form QR leaves the wanted eigenvalues on top, as QZ does for the reversed pencil below; in the
+// forward form they end up at the bottom and dtrsen moves each one (callgrind, DARE n = 32: dtrsen 14% of the
+// instructions in the forward form, < 0.1% in the inverse form). dgees costs 35-55% of dgges on the same order.
+Subspace dare_schur(const Problem& p, const Eigen::LLT<MatrixXd>& llt, const MatrixXd& At, const MatrixXd& Qt,
+                    const Eigen::PartialPivLU<MatrixXd>& lu, bool balance) {
+  const Index n = p.n;
+  MatrixXd rhs(n, 2 * n);
+  rhs.leftCols(n).setIdentity();
+  rhs.rightCols(n).noalias() = p.B * llt.solve(p.B.transpose());
+  const MatrixXd W = lu.solve(rhs);  // [A~^{-1}, A~^{-1} G]
+  MatrixXd H(2 * n, 2 * n);
+  H.topRows(n) = W;
+  H.bottomRows(n).noalias() = Qt * W;
+  H.bottomRightCorner(n, n) += At.transpose();
+  Subspace s;
+  s.method = "Schur method on the symplectic matrix";
+  s.schur = true;
+  const Eigen::VectorXd d = symplectic_scaling(H, nullptr, n, balance);
+  apply_scaling(d, &H);
+  s.scale = d;
+  const lapack_int N = static_cast<lapack_int>(2 * n);
+  s.Z.resize(N, N);
+  s.ar.resize(N);
+  s.ai.resize(N);
+  s.beta.resize(N);
+  std::vector<lapack_logical> bwork(N);
+  double query = 0;
+  LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_outside_unit_disc, N, H.data(), N, &s.sdim, s.ar.data(),
+                     s.ai.data(), s.Z.data(), N, &query, -1, bwork.data());
+  std::vector<double> work(std::max<lapack_int>(3 * N, static_cast<lapack_int>(query)));
+  s.info = LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_outside_unit_disc, N, H.data(), N, &s.sdim,
+                              s.ar.data(), s.ai.data(), s.Z.data(), N, work.data(),
+                              static_cast<lapack_int>(work.size()), bwork.data());
+  s.T = std::move(H);
+  // Back to lambda = 1 / mu = (ar - i ai) / |mu|^2 in the (ar + i ai) / beta convention.
+  for (Index i = 0; i < N; ++i) {
+    s.beta(i) = s.ar(i) * s.ar(i) + s.ai(i) * s.ai(i);
+    s.ai(i) = -s.ai(i);
+  }
   return s;
 }
 
@@ -382,6 +444,57 @@ MatrixXd newton_step(const Problem& p, const MatrixXd& X, const Evaluation& e) {
   return X + D;
 }
 
+// Newton correction from the Schur form of a Schur method, without a new Schur form of the closed loop. With V =
+// diag(d) U1 the unscaled basis of the selected subspace, the closed loop of X0 = U2 U1^{-1} is similar to the
+// selected block T11: A - BK = V T11 V^{-1} (CARE, Hamiltonian matrix) and (A - BK)^{-1} = V T11 V^{-1} (DARE,
+// inverse symplectic matrix), up to the rounding of the Schur form. In E = V' D V the correction equation becomes
+// triangular: T11' E + E T11 = -V' Res V (CARE), T11' E T11 - E = T11' (V' Res V) T11 (DARE, solved on the
+// flipped transpose P T11' P, which is upper quasi-triangular). The operator stays that of X0 at every step (a
+// simplified Newton iteration): it differs from the current closed loop's by O(eps / rcond(U1) + ||X - X0||),
+// which makes its convergence linear at that rate. So it serves the first step (exact Newton instead when that
+// step does not gain kNewtonMinGain) and steps within kSchurStepFloorFactor of the floor; other steps are exact.
+// Saves the n x n Schur form of each exact step (callgrind: 11-20% of the instructions of a solve, n = 8-32).
+class SchurCorrection {
+ public:
+  SchurCorrection(const Problem& p, const Subspace& s, const MatrixXd& U1_lu, const std::vector<lapack_int>& ipiv)
+      : care_(p.kind == RiccatiKind::kContinuous), lu_(U1_lu), ipiv_(ipiv), d_(s.scale.head(p.n)) {
+    const Index n = p.n;
+    T11_ = s.T.topLeftCorner(n, n);
+    if (!care_) Tflip_ = T11_.transpose().reverse();
+    V_ = d_.asDiagonal() * s.Z.topLeftCorner(n, n);
+  }
+
+  // X + D for the residual of the evaluation e; throws NumericalError when the triangular equation is singular.
+  MatrixXd step(const MatrixXd& X, const Evaluation& e) const {
+    const Index n = X.rows();
+    const lapack_int ni = static_cast<lapack_int>(n);
+    const MatrixXd res = 0.5 * (e.res + e.res.transpose());
+    const MatrixXd F = V_.transpose() * res * V_;
+    MatrixXd E;
+    if (care_) {
+      E = solve_transposed_lyapunov_schur(T11_, -F);
+    } else {
+      const MatrixXd G = T11_.transpose() * F * T11_;
+      E = solve_stein_schur(Tflip_, G.reverse()).reverse();
+    }
+    // D = V^{-T} E V^{-1} = diag(1/d) U1^{-T} E U1^{-1} diag(1/d), by two transposed solves with the LU of U1.
+    LAPACKE_dgetrs_work(LAPACK_COL_MAJOR, 'T', ni, ni, lu_.data(), ni, ipiv_.data(), E.data(), ni);
+    MatrixXd Wt = E.transpose();
+    LAPACKE_dgetrs_work(LAPACK_COL_MAJOR, 'T', ni, ni, lu_.data(), ni, ipiv_.data(), Wt.data(), ni);
+    MatrixXd Xn = X;
+    for (Index j = 0; j < n; ++j)
+      for (Index i = 0; i < n; ++i) Xn(i, j) += Wt(j, i) / (d_(i) * d_(j));
+    return Xn;
+  }
+
+ private:
+  bool care_;
+  const MatrixXd& lu_;
+  const std::vector<lapack_int>& ipiv_;
+  Eigen::VectorXd d_;
+  MatrixXd T11_, Tflip_, V_;
+};
+
 RiccatiResult fail(RiccatiStatus status, const std::string& message) {
   RiccatiResult r;
   r.status = status;
@@ -396,24 +509,16 @@ RiccatiResult no_solution(const Problem& p, const std::string& fallback,
   return why.empty() ? fail(fallback_status, fallback) : fail(RiccatiStatus::kNoStabilizingSolution, why);
 }
 
-RiccatiResult solve(const Problem& p, const RiccatiOptions& o) {
+// X from the stable subspace s, its refinement, and the checks on the result.
+RiccatiResult finish(const Problem& p, const Subspace& s, const RiccatiOptions& o) {
   const Index n = p.n;
   const bool care = p.kind == RiccatiKind::kContinuous;
   const char* pencil = care ? "Hamiltonian" : "symplectic";
   const char* boundary = care ? "the imaginary axis" : "the unit circle";
 
-  Subspace s;
-  bool schur = false;
-  if (care) {
-    Eigen::LLT<MatrixXd> llt(p.R);
-    schur = llt.rcond() >= kSchurMinRcondR;
-    s = schur ? care_schur(p, llt, o.balance) : extended_pencil_qz(p, o.balance);
-  } else {
-    s = extended_pencil_qz(p, o.balance);
-  }
   // dgees: N+1 reordering failed, N+2 rounding moved a selected eigenvalue; dgges: N+2 the same, N+3 dtgsen failed.
   const lapack_int N = static_cast<lapack_int>(2 * n);
-  const bool reorder_failed = schur ? (s.info == N + 1 || s.info == N + 2) : (s.info == N + 2 || s.info == N + 3);
+  const bool reorder_failed = s.schur ? (s.info == N + 1 || s.info == N + 2) : (s.info == N + 2 || s.info == N + 3);
   if (reorder_failed)
     return no_solution(p, std::string("the ") + pencil + " pencil has eigenvalues too close to " + boundary +
                               " to separate the stable subspace (LAPACK reordering info " + std::to_string(s.info) +
@@ -458,22 +563,53 @@ RiccatiResult solve(const Problem& p, const RiccatiOptions& o) {
   X = 0.5 * (X + X.transpose()).eval();
 
   Evaluation e = evaluate(p, X);
-  int steps = 0;
-  for (int k = 0; k < o.max_newton_steps && !(e.norms.rel <= kNewtonTarget); ++k) {
+  std::optional<SchurCorrection> schur_correction;
+  if (s.schur) schur_correction.emplace(p, s, U1, ipiv);
+  // A candidate step from X: the Schur-form correction or an exact one; empty when it fails or does not lower
+  // the residual.
+  struct Candidate {
+    MatrixXd X;
+    Evaluation e;
+  };
+  auto attempt = [&](bool from_schur_form) -> std::optional<Candidate> {
     MatrixXd Xn;
     try {
-      Xn = newton_step(p, X, e);
+      Xn = from_schur_form ? schur_correction->step(X, e) : newton_step(p, X, e);
     } catch (const NumericalError&) {
-      break;  // the closed loop of the current iterate makes the Lyapunov equation singular: keep X
+      return std::nullopt;  // the correction equation is singular for the current closed loop
     }
     Xn = 0.5 * (Xn + Xn.transpose()).eval();
     Evaluation en = evaluate(p, Xn);
-    if (!(en.norms.rel < e.norms.rel)) break;
-    const bool converging = en.norms.rel * kNewtonMinGain <= e.norms.rel;
-    X = std::move(Xn);
-    e = std::move(en);
+    if (!(en.norms.rel < e.norms.rel)) return std::nullopt;
+    return Candidate{std::move(Xn), std::move(en)};
+  };
+  int steps = 0;
+  for (int k = 0; k < o.max_newton_steps && !(e.norms.rel <= kNewtonTarget); ++k) {
+    std::optional<Candidate> c;
+    if (schur_correction) {
+      c = attempt(true);
+      // A Schur-form step is tried first, and again only from within kSchurStepFloorFactor of the floor (below),
+      // where what is left is rounding: a step that then fails to lower the residual ends the refinement, as an
+      // exact one would (measured on the benchmark cases: the exact step is then rejected too). A first step
+      // that does not gain kNewtonMinGain means the operator of X0 does not fit: exact Newton from here on.
+      if (steps > 0 && !c) break;
+      if (steps == 0 &&
+          (!c || !(c->e.norms.rel * kNewtonMinGain <= e.norms.rel || c->e.norms.rel <= newton_floor(n)))) {
+        schur_correction.reset();
+        c.reset();
+      }
+    }
+    if (!c) c = attempt(false);
+    if (!c) break;
+    const bool converging = c->e.norms.rel * kNewtonMinGain <= e.norms.rel;
+    X = std::move(c->X);
+    e = std::move(c->e);
     ++steps;
     if (!converging || e.norms.rel <= newton_floor(n)) break;
+    // Still far above the floor after a Schur-form step: its linear rate (the operator error) would show in the
+    // next steps; exact, quadratic Newton from here on (CAREX 17, rcond(U1) 1e-10: Schur-form steps gain 3e3
+    // each and stop at 1e-15, exact steps reach 1e-16).
+    if (schur_correction && e.norms.rel > kSchurStepFloorFactor * newton_floor(n)) schur_correction.reset();
   }
 
   RiccatiResult r;
@@ -518,6 +654,37 @@ RiccatiResult solve(const Problem& p, const RiccatiOptions& o) {
   r.message = std::string("solved by ") + s.method + ", " + std::to_string(steps) + " Newton step" +
               (steps == 1 ? "" : "s") + " kept";
   return r;
+}
+
+RiccatiResult solve(const Problem& p, const RiccatiOptions& o) {
+  if (p.kind == RiccatiKind::kContinuous) {
+    Eigen::LLT<MatrixXd> llt(p.R);
+    return finish(p, llt.rcond() >= kSchurMinRcondR ? care_schur(p, llt, o.balance) : extended_pencil_qz(p, o.balance),
+                  o);
+  }
+  // DARE: the Schur method on the symplectic matrix needs R and A~ = A - B R^{-1} S' invertible; with both well
+  // conditioned it is tried first, and its result stands when it is solved at the refinement floor. Anything
+  // else (a failure, whose diagnosis belongs to the pencil, or a residual above the floor) is settled by the
+  // extended pencil, which never inverts A or R; of two solved results the one with the lower residual is kept.
+  Eigen::LLT<MatrixXd> llt(p.R);
+  if (llt.info() == Eigen::Success && llt.rcond() >= kSchurMinRcondR) {
+    MatrixXd At = p.A, Qt = p.Q;
+    if (p.has_S) {
+      const MatrixXd RinvSt = llt.solve(p.S.transpose());
+      At.noalias() -= p.B * RinvSt;
+      Qt.noalias() -= p.S * RinvSt;
+    }
+    const Eigen::PartialPivLU<MatrixXd> lu(At);
+    if (lu.rcond() >= kSymplecticMinRcondA) {
+      RiccatiResult fast = finish(p, dare_schur(p, llt, At, Qt, lu, o.balance), o);
+      if (fast.status == RiccatiStatus::kSolved && fast.residual_rel <= newton_floor(p.n)) return fast;
+      RiccatiResult robust = finish(p, extended_pencil_qz(p, o.balance), o);
+      const bool keep_fast = fast.status == RiccatiStatus::kSolved &&
+                             !(robust.status == RiccatiStatus::kSolved && robust.residual_rel < fast.residual_rel);
+      return keep_fast ? fast : robust;
+    }
+  }
+  return finish(p, extended_pencil_qz(p, o.balance), o);
 }
 
 }  // namespace
