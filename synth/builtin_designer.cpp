@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/version.h"
 #include "exec/reference_designs.h"
+#include "verify/lqr.h"
 #include "synth/prompt.h"
 
 namespace mcv::synth {
@@ -70,6 +71,62 @@ BuiltinDesigner::BuiltinDesigner(const exec::TaskSpec& task, std::string prompts
   weights_.r = 1.0;
 }
 
+void BuiltinDesigner::cart_pole_model(Eigen::MatrixXd& A, Eigen::MatrixXd& B) const {
+  const models::CartPoleSpec& cp = task_.scene.cart_pole;
+  const double M = effective_cart_mass_, m = cp.pole_mass, l = cp.pole_length, b = cp.pin_damping, g = 9.81;
+  const double lc = cp.uniform_pole ? l / 2.0 : l;
+  const double Ip = cp.uniform_pole ? m * l * l / 3.0 : m * l * l;
+  const double D = (M + m) * Ip - (m * lc) * (m * lc);
+  A = Eigen::MatrixXd::Zero(4, 4);
+  A(0, 2) = 1.0;
+  A(1, 3) = 1.0;
+  A(2, 1) = m * lc * m * g * lc / D;
+  A(2, 3) = -m * lc * b / D;
+  A(3, 1) = (M + m) * m * g * lc / D;
+  A(3, 3) = -(M + m) * b / D;
+  B = Eigen::MatrixXd::Zero(4, 1);
+  B(2, 0) = Ip / D;
+  B(3, 0) = m * lc / D;
+}
+
+std::string BuiltinDesigner::wrench_converter() const {
+  Eigen::MatrixXd A, B;
+  cart_pole_model(A, B);
+  const Eigen::Vector4d q(weights_.q[0], weights_.q[1], weights_.q[2], weights_.q[3]);
+  const verify::LqrResult lqr =
+      verify::lqr_continuous(A, B, Eigen::MatrixXd(q.asDiagonal()), Eigen::MatrixXd::Constant(1, 1, weights_.r));
+  const std::string pole = task_.balance.pole_joint;
+  std::ostringstream o;
+  o << "import numpy as np\n"
+    << "def target_pose(controller_parameters):\n"
+    << "    return controller_parameters[\"initial_ee_pose\"]\n"
+    << "\n"
+    << "def wrench(measured_ee_pose, measured_ee_twist, measured_joint_states, controller_parameters):\n"
+    << "    # LQR gain computed offline on the cart-pole linearized about the upright pole (M = "
+    << short_num(effective_cart_mass_) << " kg), Q = diag(" << short_num(weights_.q[0]) << ", "
+    << short_num(weights_.q[1]) << ", " << short_num(weights_.q[2]) << ", " << short_num(weights_.q[3])
+    << "), R = " << short_num(weights_.r) << "\n"
+    << "    K = np.array([" << full(lqr.K(0, 0)) << ", " << full(lqr.K(0, 1)) << ", " << full(lqr.K(0, 2)) << ", "
+    << full(lqr.K(0, 3)) << "])\n"
+    << "    pole = measured_joint_states[\"" << pole << "\"]\n"
+    << "    z = np.array([measured_ee_pose[4] - controller_parameters[\"initial_ee_pose\"][4], pole[\"positions\"][0],\n"
+    << "                  measured_ee_twist[4], pole[\"velocities\"][0]])\n"
+    << "    w = np.zeros(6)\n"
+    << "    w[4] = -np.dot(K, z)\n"
+    << "    return w\n";
+  return o.str();
+}
+
+std::string BuiltinDesigner::joint_pd_converter() const {
+  return "import numpy as np\n"
+         "def tau(measured_arm_position, measured_arm_velocity, controller_parameters):\n"
+         "    # joint PD about the start configuration; no gravity compensation is possible without a robot model\n"
+         "    kp = np.array([200.0, 200.0, 200.0, 200.0, 50.0, 50.0, 50.0])\n"
+         "    kd = np.array([20.0, 20.0, 20.0, 20.0, 0.3, 0.3, 0.3])\n"
+         "    q0 = controller_parameters[\"initial_arm_position\"]\n"
+         "    return kp * (q0 - measured_arm_position) - kd * measured_arm_velocity\n";
+}
+
 std::string BuiltinDesigner::describe() const {
   return std::string("builtin: rule-based offline designer of mcverify ") + kVersion + " (no LLM)";
 }
@@ -96,6 +153,13 @@ std::string BuiltinDesigner::strategy_answer() const {
            block("tracking_controller",
                  "tracking_controller = PoseForceController(tracking_model, force_control_axis_mask=[0, 0, 0, 0, 0, 0])\n");
   }
+  if (mode_ == "template")
+    return "Without a task level, the pose/force controller carries the whole design: it applies a force along world "
+           "y that I compute in its wrench converter by an LQR law designed offline on the linearized cart-pole "
+           "(cart plus the arm's inertia along y), and holds the other five axes at the start pose.\n\n" +
+           block("tracking_model", "tracking_model = setup_arm_with_objects_model(arm_type, object_info)\n") +
+           block("tracking_controller",
+                 "tracking_controller = PoseForceController(tracking_model, force_control_axis_mask=[0, 0, 0, 0, 1, 0])\n");
   const models::CartPoleSpec& cp = task_.scene.cart_pole;
   const double m = cp.pole_mass, l = cp.pole_length;
   const double lc = cp.uniform_pole ? l / 2.0 : l;
@@ -135,6 +199,16 @@ std::string BuiltinDesigner::strategy_answer() const {
 }
 
 std::string BuiltinDesigner::data_flow_answer() const {
+  if (mode_ == "api" || mode_ == "hierarchy")
+    return "Without templates there is no robot model in the code: no gravity compensation, no Jacobian to turn a "
+           "cart force into joint torques. I have no rule that balances the pole under these restrictions; the best "
+           "I can write is a joint PD that holds the start configuration (wrist damping kept below the 1 kHz "
+           "sampled-data limit).\n\n" +
+           block("tracking_converter", joint_pd_converter());
+  if (mode_ == "template" && balance_)
+    return "The wrench converter computes the task state from the end-effector pose and twist and the pole joint, "
+           "and applies the LQR law along y; the pose target is the start pose.\n\n" +
+           block("tracking_converter", wrench_converter());
   if (!balance_) {
     return "The pose target is the start pose; no force is commanded.\n\n" +
            block("tracking_converter",
@@ -191,10 +265,10 @@ std::string BuiltinDesigner::parameters_answer(const std::string& evidence) {
     if (std::regex_search(line, m, check_re)) failed.push_back(m.str(1));
   }
   auto has = [&](const std::string& n) { return std::find(failed.begin(), failed.end(), n) != failed.end(); };
-  if (failed.empty() || !balance_) {
+  if (failed.empty() || !balance_ || mode_ == "api" || mode_ == "hierarchy") {
     std::string why = failed.empty() ? "Every success check passed and the verifier raised no finding, so I keep "
                                        "the gains and only name the metrics to watch."
-                                     : "I have no tuning rule for this task; I keep the design.";
+                                     : "I have no tuning rule for this task in this mode; I keep the design.";
     return why + "\n\n" + block("metrics", metrics);
   }
   std::vector<std::string> reasons;
@@ -224,6 +298,7 @@ std::string BuiltinDesigner::parameters_answer(const std::string& evidence) {
   std::string text = "From the evidence: ";
   for (std::size_t i = 0; i < reasons.size(); ++i) text += (i ? "; " : "") + reasons[i];
   text += ".\n\n";
+  if (mode_ == "template") return text + block("metrics", metrics) + block("tracking_converter", wrench_converter());
   return text + block("metrics", metrics) + block("task_controller", controller_block());
 }
 
@@ -254,6 +329,17 @@ std::string BuiltinDesigner::summary_answer(int dialogue) const {
 std::string BuiltinDesigner::complete(const std::vector<Message>& messages) {
   require(messages.size() >= 2, "builtin designer: expected a system message and a user message");
   const std::string& opening = messages[1].content;
+  {
+    const std::string& system = messages[0].content;
+    const std::string key = "Prompt mode: ";
+    const std::size_t at = system.find(key);
+    mode_ = "full";
+    if (at != std::string::npos) {
+      std::size_t end = at + key.size();
+      while (end < system.size() && std::isalpha(static_cast<unsigned char>(system[end]))) ++end;
+      mode_ = system.substr(at + key.size(), end - at - key.size());
+    }
+  }
   int dialogue = 0;
   if (opening.find("Dialogue 1 of 3") != std::string::npos) dialogue = 1;
   if (opening.find("Dialogue 2 of 3") != std::string::npos) dialogue = 2;

@@ -24,7 +24,14 @@
 //               stability or a diverged run -> a heavier force weight R (gentler pushes). Weights change by a
 //               factor 4 per round; when everything holds it keeps the design and names the metrics only.
 // For any other scene it holds the start pose (no skill-specific rule) and says so in its answers.
+//
+// Prompt modes (read from the system message's "Prompt mode: X" line): in `template` mode (no task level) it
+// computes the LQR gain offline on the same model and writes the law u = -K z into the tracking converter's
+// wrench function of the PoseForceController; in `api` and `hierarchy` modes (no templates, no robot model) it
+// has no rule that balances the pole without gravity compensation and writes a joint PD that holds the start
+// configuration, saying so: the verifier then refutes the design, which is what the ablation measures.
 
+#include <Eigen/Dense>
 #include <string>
 #include <vector>
 
@@ -56,6 +63,9 @@ class BuiltinDesigner : public ChatSource {
   std::string parameters_answer(const std::string& evidence);
   std::string summary_answer(int dialogue) const;
   std::string controller_block() const;
+  std::string wrench_converter() const;  // template mode: the LQR law in the converter
+  std::string joint_pd_converter() const;  // api / hierarchy modes
+  void cart_pole_model(Eigen::MatrixXd& A, Eigen::MatrixXd& B) const;
 
   exec::TaskSpec task_;
   std::string prompts_dir_;
@@ -63,6 +73,7 @@ class BuiltinDesigner : public ChatSource {
   double effective_cart_mass_ = 0.0, arm_inertia_ = 0.0;
   Weights weights_;
   int parameter_turns_ = 0;
+  std::string mode_ = "full";
 };
 
 }  // namespace mcv::synth

@@ -335,6 +335,8 @@ CertificationOutcome certify_design(const CompiledDesign& design, const exec::Ta
         check.inputs.push_back(exec::plant_loop_state(q_init));
         for (Eigen::Index i = 0; i < X.cols(); ++i) check.inputs.push_back(X.col(i));
         Obligation ob = verify::check_interface(ports, {check});
+        if (ob.status == ObligationStatus::kCertified)
+          ob.evidence["statistics"] = verify::make_statistics(s.samples, s.samples, s.seed, s.beta).to_json();
         ob.settings = s.to_json();
         ob.settings["box_half_widths"] = "arm joints 0.1 rad, object joints max(0.5, 2 |initial|), rates 0.5";
         out.obligations.push_back(std::move(ob));

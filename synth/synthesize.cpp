@@ -56,18 +56,9 @@ ModePlan plan_of(PromptMode mode) {
       p.parameters = {"metrics", "tracking_controller", "tracking_converter"};
       p.fixed = {{"task_model", "task_model = setup_placeholder_model()\n"}, {"task_controller", "task_controller = None\n"}};
       break;
-    case PromptMode::kHierarchy:
-      // The two levels written as code: the task law and the tracking law in the converter of a joint-level
-      // template-free pass-through.
-      p.strategy = {"tracking_model"};
-      p.data_flow = {"tracking_converter"};
-      p.parameters = {"metrics", "tracking_converter"};
-      p.fixed = {{"task_model", "task_model = setup_placeholder_model()\n"},
-                 {"task_controller", "task_controller = None\n"},
-                 {"tracking_controller", "tracking_controller = IdentityController(tracking_model)\n"}};
-      break;
+    case PromptMode::kHierarchy:  // the same steps as api; the mode text asks for two levels in the code
     case PromptMode::kApi:
-      p.strategy = {};
+      p.strategy = {};  // nothing to choose: the controller is fixed
       p.data_flow = {"tracking_converter"};
       p.parameters = {"metrics", "tracking_converter"};
       p.fixed = {{"task_model", "task_model = setup_placeholder_model()\n"},
@@ -349,7 +340,14 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
   const std::string dir = options.prompts_dir.empty() ? default_prompts_dir() : options.prompts_dir;
   const CompileContext context = make_compile_context(task);
   const ModePlan plan = plan_of(options.mode);
-  const std::string system = render_prompt(load_prompt("system", dir), {});
+  // The system message: the method, then the prompt mode of the ablation study.
+  const std::string system = render_prompt(load_prompt("system", dir), {}) + "\n" +
+                             render_prompt(load_prompt(std::string("mode_") + to_string(options.mode), dir), {});
+  auto steps_text = [](const std::vector<std::string>& steps) {
+    std::string t;
+    for (const std::string& st : steps) t += "<" + st + ">\n";
+    return t;
+  };
   auto render = [&](const std::string& name, const std::map<std::string, std::string>& values) {
     return render_prompt(load_prompt(name, dir), values);
   };
@@ -378,7 +376,8 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
     t.name = "strategy";
     t.opening = render("strategy", {{"task_description", task.description},
                                     {"measurements", measurements},
-                                    {"template_catalogue", catalogue}});
+                                    {"template_catalogue", catalogue},
+                                    {"steps", steps_text(plan.strategy)}});
     t.steps = plan.strategy;
     t.reflection = reflection_of("strategy_reflection");
     t.summary = summary_of("strategy_summary");
@@ -409,7 +408,8 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
                                      {"summary", summary},
                                      {"current_design", design.canonical_text()},
                                      {"measurements", measurements},
-                                     {"template_catalogue", ports}});
+                                     {"template_catalogue", ports},
+                                     {"steps", steps_text(plan.data_flow)}});
     t.steps = plan.data_flow;
     t.reflection = reflection_of("data_flow_reflection");
     t.summary = summary_of("data_flow_summary");
@@ -464,7 +464,8 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
                                       {"summary", summary},
                                       {"current_design", design.canonical_text()},
                                       {"metrics", initial.metrics},
-                                      {"counterexamples", initial.counterexamples}});
+                                      {"counterexamples", initial.counterexamples},
+                                      {"steps", steps_text(plan.parameters)}});
     t.steps = plan.parameters;
     t.require_all_first = false;
     t.reflection = [&](const Feedback& fb, const Design& d) {

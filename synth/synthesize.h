@@ -25,9 +25,10 @@
 //
 // Prompt modes (ablation study): kFull (hierarchy and templates), kTemplate (templates without the hierarchy: no
 // task model or task controller, one tracking controller template fed by converters), kHierarchy (the hierarchy
-// without controller templates for the task level: the task control law is written in the tracking converter),
-// kApi (no hierarchy and no templates: joint torques computed from the measurements in the tracking converter of
-// an IdentityController). Each mode fixes the steps outside its reach and asks only for the others.
+// without templates: both levels written as code in the tracking converter of a fixed IdentityController, no robot
+// model available), kApi (neither: joint torques computed directly from the measurements in that converter). Each
+// mode fixes the steps outside its reach, asks only for the others ({{steps}} of the openings) and appends its
+// prompts/mode_<mode>.md to the system message; hierarchy and api differ only in that text.
 
 #include <memory>
 #include <optional>

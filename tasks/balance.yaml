@@ -39,4 +39,4 @@ obligations:
   interface: {samples: 50}
   plant_stability: {}
   model_fidelity: {samples: 50, confidence: 0.99, horizon: 1.0}
-  region_of_attraction: {samples: 60, confidence: 0.99, horizon: 5}
+  region_of_attraction: {samples: 120, confidence: 0.99, horizon: 5}

@@ -31,7 +31,7 @@ TEST(TaskSpec, BalanceFile) {
   EXPECT_DOUBLE_EQ(t.balance.min_duration, 10.0);
   EXPECT_EQ(t.generalisation.size(), 3u);
   EXPECT_EQ(t.generalisation_trials, 10);
-  EXPECT_EQ(t.obligations.at("region_of_attraction").samples, 60);
+  EXPECT_EQ(t.obligations.at("region_of_attraction").samples, 120);
   EXPECT_DOUBLE_EQ(t.obligations.at("riccati").horizon, 10.0);  // defaults to the duration
 
   // The executor's integrator: explicit Heun at one step per control period.

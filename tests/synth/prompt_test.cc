@@ -25,19 +25,18 @@ struct PromptSpec {
 // The table of prompts/README.md.
 const std::vector<PromptSpec> kPrompts = {
     {"system", {}, {}},
-    {"strategy",
-     {"task_description", "measurements", "template_catalogue"},
-     {"task_model", "tracking_model", "task_controller", "tracking_controller"}},
+    {"mode_full", {}, {}},
+    {"mode_template", {}, {}},
+    {"mode_hierarchy", {}, {}},
+    {"mode_api", {}, {}},
+    // The openings' step lists are the {{steps}} placeholder: the prompt mode decides them (synth/synthesize.cpp).
+    {"strategy", {"task_description", "measurements", "template_catalogue", "steps"}, {}},
     {"strategy_reflection", {"errors", "current_design"}, {}},
     {"strategy_summary", {"current_design"}, {}},
-    {"data_flow",
-     {"task_description", "summary", "current_design", "measurements", "template_catalogue"},
-     {"task_converter", "tracking_converter"}},
+    {"data_flow", {"task_description", "summary", "current_design", "measurements", "template_catalogue", "steps"}, {}},
     {"data_flow_reflection", {"errors", "current_design"}, {}},
     {"data_flow_summary", {"current_design"}, {}},
-    {"parameters",
-     {"task_description", "summary", "current_design", "metrics", "counterexamples"},
-     {"metrics", "task_controller", "tracking_controller"}},
+    {"parameters", {"task_description", "summary", "current_design", "metrics", "counterexamples", "steps"}, {}},
     {"parameters_reflection", {"errors", "counterexamples", "metrics", "current_design"}, {}},
     {"parameters_summary", {"current_design"}, {}},
 };

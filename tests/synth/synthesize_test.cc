@@ -280,5 +280,43 @@ TEST(Synthesize, DesignerThatNeverAnswersInFormatKeepsTheBlankDesignAndTheGateCl
   EXPECT_NE(r.dialogues[0].problems.at(0).find("no block for step \"task_model\""), std::string::npos);
 }
 
+// Prompt modes of the ablation study, with the builtin designer answering within each mode's limits.
+TEST(Synthesize, TemplateModeHasNoTaskLevelAndCertifiesWhatItRuns) {
+  BuiltinDesigner designer(task());
+  SynthesisOptions o = quick_options();
+  o.mode = PromptMode::kTemplate;
+  const SynthesisResult r = synthesize(task(), task_text(), designer, o);
+  EXPECT_EQ(r.exit_code, 0) << r.verdict;
+  ASSERT_TRUE(r.certificate.has_value());
+  std::vector<std::string> names;
+  for (const auto& ob : r.certificate->obligations) names.push_back(ob.name);
+  // No task model or task controller: only what every design and the tracking template bring.
+  EXPECT_EQ(names, (std::vector<std::string>{"interface", "plant_stability"}));
+  EXPECT_NE(r.design_text.find("task_controller = None"), std::string::npos);
+  EXPECT_EQ(r.design_text.find("LQRController"), std::string::npos);
+  EXPECT_EQ(r.dialogues.at(0).accepted_steps, (std::vector<std::string>{"tracking_controller", "tracking_model"}));
+  ASSERT_TRUE(r.success.has_value());
+  EXPECT_EQ(r.success->status, exec::SuccessStatus::kSucceeded);
+}
+
+TEST(Synthesize, ApiModeWithoutModelsIsRefutedAndNeverRuns) {
+  BuiltinDesigner designer(task());
+  SynthesisOptions o = quick_options();
+  o.mode = PromptMode::kApi;
+  o.max_parameter_rounds = 2;
+  const SynthesisResult r = synthesize(task(), task_text(), designer, o);
+  EXPECT_EQ(r.exit_code, 1) << r.verdict;
+  EXPECT_FALSE(r.gate_open);
+  EXPECT_FALSE(r.run.has_value());
+  ASSERT_EQ(r.dialogues.size(), 2u);  // no strategy dialogue: the controller is fixed
+  EXPECT_EQ(r.dialogues[0].name, "data_flow");
+  ASSERT_TRUE(r.certificate.has_value());
+  bool refuted = false;
+  for (const auto& ob : r.certificate->obligations)
+    refuted = refuted || (ob.name == "plant_stability" && ob.status == verify::ObligationStatus::kRefuted);
+  EXPECT_TRUE(refuted);
+  EXPECT_NE(r.design_text.find("IdentityController"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace mcv::synth
