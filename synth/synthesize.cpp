@@ -427,14 +427,26 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
   }
 
   // 3. Parameters: every candidate is compiled, certified and rolled out; the evidence opens and feeds the
-  // dialogue. Evaluations are kept by design text (the final design is not evaluated twice).
+  // dialogue. Evaluations are kept by the design's control text: the canonical text without the metrics step,
+  // which is not part of the control system (a new metric re-evaluates only the metric time series, on the same
+  // rollout), so no design is certified twice.
   std::map<std::string, Evaluation> evaluations;
+  auto evaluation_of = [&](const Design& d, const CompiledDesign& compiled) -> const Evaluation& {
+    Design control = d;
+    control.replace_step("metrics", "");
+    const std::string key = control.canonical_text();
+    auto it = evaluations.find(key);
+    if (it == evaluations.end()) {
+      it = evaluations.emplace(key, evaluate_design(compiled, task, context, options)).first;
+    } else {
+      it->second.metrics_text =
+          evaluation_text(it->second.rollout, it->second.success, compiled, task, options.metric_interval);
+    }
+    return it->second;
+  };
   auto evaluate = [&](const Design& d, Feedback& fb) {
     const CompiledDesign compiled = compile_design(d, context);
-    auto it = evaluations.find(compiled.canonical_text);
-    if (it == evaluations.end())
-      it = evaluations.emplace(compiled.canonical_text, evaluate_design(compiled, task, context, options)).first;
-    const Evaluation& e = it->second;
+    const Evaluation& e = evaluation_of(d, compiled);
     fb.metrics = e.metrics_text;
     const bool certified = !options.certify || e.certification.status() == verify::ObligationStatus::kCertified;
     const bool succeeded = e.success.status == exec::SuccessStatus::kSucceeded;
@@ -507,11 +519,7 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
     result.exit_code = 1;
     return result;
   }
-  auto it = evaluations.find(result.compiled->canonical_text);
-  if (it == evaluations.end())
-    it = evaluations.emplace(result.compiled->canonical_text, evaluate_design(*result.compiled, task, context, options))
-             .first;
-  result.evaluation = it->second;
+  result.evaluation = evaluation_of(design, *result.compiled);
   const CertificationOutcome& cert = result.evaluation->certification;
   Json extra{{"mode", to_string(options.mode)},
              {"task", task.name},
