@@ -8,6 +8,7 @@
 
 #include "controllers/model_templates.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/version.h"
 #include "exec/reference_designs.h"
 #include "verify/lqr.h"
@@ -16,17 +17,8 @@
 namespace mcv::synth {
 namespace {
 
-std::string full(double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
-  return buf;
-}
-
-std::string short_num(double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", x);
-  return buf;
-}
+std::string full(double x) { return format_number(x, 17); }
+std::string short_num(double x) { return format_number(x); }
 
 std::string block(const std::string& step, const std::string& code) {
   return "<" + step + ">\n```python\n" + code + "```\n";

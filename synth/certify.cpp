@@ -9,6 +9,7 @@
 #include "controllers/linear_controllers.h"
 #include "controllers/template.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "exec/plant_closed_loop.h"
 #include "verify/closed_loop.h"
 #include "verify/ensemble.h"
@@ -27,17 +28,8 @@ using verify::ObligationStatus;
 const std::vector<std::string> kObligationOrder = {"interface",      "riccati",        "model_stability",
                                                    "plant_stability", "model_fidelity", "region_of_attraction"};
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
-std::string fmt_vector(const Eigen::VectorXd& x) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < x.size(); ++i) s += (i ? ", " : "") + fmt(x[i]);
-  return s + "]";
-}
+std::string fmt(double v) { return format_number(v); }
+std::string fmt_vector(const Eigen::VectorXd& x) { return format_vector(x); }
 
 class Stopwatch {
  public:
@@ -306,6 +298,13 @@ CertificationOutcome certify_design(const CompiledDesign& design, const exec::Ta
   }
   const auto* lqr = dynamic_cast<const controllers::LqrController*>(design.system->task_controller());
 
+  // Trajectory claims in task space need the executor's map and a linear task loop; otherwise they end
+  // inconclusive with the reason.
+  auto trajectories_possible = [&](const std::string& name) {
+    const std::string why = !discrete ? "no plant closed loop: " + loop_problem : tl.problem;
+    if (!why.empty()) out.obligations.push_back(inconclusive(name, why));
+    return why.empty();
+  };
   for (const std::string& name : required) {
     try {
       if (name == "interface") {
@@ -376,14 +375,7 @@ CertificationOutcome certify_design(const CompiledDesign& design, const exec::Ta
           // the obligation above reports the failure
         }
       } else if (name == "model_fidelity") {
-        if (!discrete) {
-          out.obligations.push_back(inconclusive(name, "no plant closed loop: " + loop_problem));
-          continue;
-        }
-        if (!tl.problem.empty()) {
-          out.obligations.push_back(inconclusive(name, tl.problem));
-          continue;
-        }
+        if (!trajectories_possible(name)) continue;
         const auto model = model_loop(tl, T);
         verify::FidelityOptions fo;
         fo.sampling = sampling_of(task, name, options, 50);
@@ -401,14 +393,7 @@ CertificationOutcome certify_design(const CompiledDesign& design, const exec::Ta
         ob.settings["initial_set"] = "plant states: object joints within their initial deviation, arm at rest";
         out.obligations.push_back(std::move(ob));
       } else if (name == "region_of_attraction") {
-        if (!discrete) {
-          out.obligations.push_back(inconclusive(name, "no plant closed loop: " + loop_problem));
-          continue;
-        }
-        if (!tl.problem.empty()) {
-          out.obligations.push_back(inconclusive(name, tl.problem));
-          continue;
-        }
+        if (!trajectories_possible(name)) continue;
         Stopwatch clock;
         Obligation ob;
         ob.name = name;

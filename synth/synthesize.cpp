@@ -9,6 +9,7 @@
 
 #include "controllers/template.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/hash.h"
 #include "core/version.h"
 #include "synth/extract.h"
@@ -18,17 +19,9 @@
 namespace mcv::synth {
 namespace {
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
-
-std::string fmt_vector(const Eigen::VectorXd& x) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < x.size(); ++i) s += (i ? ", " : "") + fmt(x[i]);
-  return s + "]";
-}
+// Four digits: what a designer reads in prompts.
+std::string fmt(double v) { return format_number(v, 4); }
+std::string fmt_vector(const Eigen::VectorXd& x) { return format_vector(x, 4); }
 
 std::string join(const std::vector<std::string>& v, const std::string& sep = ", ") {
   std::string s;
@@ -141,6 +134,20 @@ reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& syst
   messages.push_back({"user", text.summary(design)});
   rec.summary = source.complete(messages);
   return rec;
+}
+
+// A check for run_dialogue: the answer is accepted when `check` does not throw; its message is the feedback.
+std::function<Feedback(const Design&)> accepted_unless_throws(std::function<void(const Design&)> check) {
+  return [check = std::move(check)](const Design& d) {
+    Feedback fb;
+    try {
+      check(d);
+      fb.accepted = true;
+    } catch (const Error& e) {
+      fb.errors = e.what();
+    }
+    return fb;
+  };
 }
 
 std::string ports_text(const StrategySummary& s) {
@@ -381,16 +388,9 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
     t.steps = plan.strategy;
     t.reflection = reflection_of("strategy_reflection");
     t.summary = summary_of("strategy_summary");
-    result.dialogues.push_back(run_dialogue(source, system, t, answers, design, [&](const Design& d) {
-      Feedback fb;
-      try {
-        check_strategy(d, context);
-        fb.accepted = true;
-      } catch (const Error& e) {
-        fb.errors = e.what();
-      }
-      return fb;
-    }));
+    result.dialogues.push_back(run_dialogue(source, system, t, answers, design, accepted_unless_throws([&](const Design& d) {
+                                              check_strategy(d, context);
+                                            })));
     summary = result.dialogues.back().summary;
   }
 
@@ -413,16 +413,9 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
     t.steps = plan.data_flow;
     t.reflection = reflection_of("data_flow_reflection");
     t.summary = summary_of("data_flow_summary");
-    result.dialogues.push_back(run_dialogue(source, system, t, answers, design, [&](const Design& d) {
-      Feedback fb;
-      try {
-        compile_design(d, context);
-        fb.accepted = true;
-      } catch (const Error& e) {
-        fb.errors = e.what();
-      }
-      return fb;
-    }));
+    result.dialogues.push_back(run_dialogue(source, system, t, answers, design, accepted_unless_throws([&](const Design& d) {
+                                              compile_design(d, context);
+                                            })));
     summary = result.dialogues.back().summary;
   }
 

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "verify/linear_systems.h"
 #include "verify/linearize.h"
 #include "verify/lyapunov.h"
@@ -63,17 +64,8 @@ Obligation finish(Obligation ob, const Stopwatch& clock) {
   return ob;
 }
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
-std::string fmt_state(const Eigen::VectorXd& x) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < x.size(); ++i) s += (i ? ", " : "") + fmt(x[i]);
-  return s + "]";
-}
+std::string fmt(double v) { return format_number(v); }
+std::string fmt_state(const Eigen::VectorXd& x) { return format_vector(x); }
 
 TimeDomain domain_of(RiccatiKind kind) {
   return kind == RiccatiKind::kContinuous ? TimeDomain::kContinuous : TimeDomain::kDiscrete;
