@@ -345,6 +345,7 @@ struct ConverterSet {
   lang::Environment env;
   std::vector<ConverterFunction> functions;
   std::map<std::string, Eigen::VectorXd> controller_parameters;
+  Value parameters_value;  // controller_parameters as a read-only dict, built once: constant over a run
 
   // Evaluates every def; `task` holds the task controller's outputs as task_<port>.
   controllers::PortValues evaluate(const models::Measurements& y, const controllers::PortValues& task) const {
@@ -353,8 +354,12 @@ struct ConverterSet {
       std::vector<std::pair<std::string, Value>> kwargs;
       for (const std::string& p : f.params) {
         auto t = task.find(p);
-        kwargs.emplace_back(p, t != task.end() ? Value::vector(t->second)
-                                               : measurement_value(p, y, controller_parameters));
+        if (t != task.end())
+          kwargs.emplace_back(p, Value::vector(t->second));
+        else if (p == "controller_parameters")
+          kwargs.emplace_back(p, parameters_value);
+        else
+          kwargs.emplace_back(p, measurement_value(p, y, controller_parameters));
       }
       const Value v = lang::call(program, env, f.port, {}, std::move(kwargs));
       out[f.port] = port_vector(f, v);
@@ -428,6 +433,7 @@ std::shared_ptr<const ConverterSet> compile_converters(const std::string& step, 
   set->step = step;
   set->controller = controller ? controller->info().name : "no task controller";
   set->controller_parameters = ctx.controller_parameters;
+  set->parameters_value = measurement_value("controller_parameters", ctx.sample, ctx.controller_parameters);
   lang::CompileOptions options;
   options.globals = globals;
   options.limits = ctx.limits;
