@@ -214,6 +214,51 @@ void Design::replace_functions(const std::string& step, const std::string& text)
   steps_[step] = normalized(join_chunks(current));
 }
 
+Design Design::from_canonical_text(const std::string& text, const std::string& where) {
+  static const std::string prefix = "# --- step: ", suffix = " ---";
+  Design d;
+  for (const std::string& s : step_names()) d.steps_[s] = "";
+  const std::vector<std::string> lines = split_lines(text);
+  const auto& names = step_names();
+  std::size_t next = 0;  // index into names of the header expected next
+  std::string current;
+  std::string body;
+  auto flush = [&] {
+    if (!current.empty()) d.steps_[current] = normalized(body);
+    body.clear();
+  };
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const std::string& line = lines[i];
+    const bool header = line.compare(0, prefix.size(), prefix) == 0 && line.size() > prefix.size() + suffix.size() &&
+                        line.compare(line.size() - suffix.size(), suffix.size(), suffix) == 0;
+    if (!header) {
+      if (current.empty() && !blank_line(line))
+        throw InputError(where + ": line " + std::to_string(i + 1) + ": expected the header \"" + prefix + names[0] +
+                         suffix + "\" before any design text");
+      body += line + "\n";
+      continue;
+    }
+    const std::string step = line.substr(prefix.size(), line.size() - prefix.size() - suffix.size());
+    if (next >= names.size() || step != names[next])
+      throw InputError(where + ": line " + std::to_string(i + 1) + ": expected the header of step \"" +
+                       (next < names.size() ? names[next] : std::string("(none: all steps seen)")) + "\", found \"" +
+                       step + "\" (steps appear once each, in the order " +
+                       [&] {
+                         std::string l;
+                         for (const std::string& n : names) l += (l.empty() ? "" : ", ") + n;
+                         return l;
+                       }() +
+                       ")");
+    flush();
+    current = step;
+    ++next;
+  }
+  flush();
+  if (next != names.size())
+    throw InputError(where + ": the design ends before the header of step \"" + names[next] + "\"");
+  return d;
+}
+
 std::string Design::canonical_text() const {
   std::string out;
   for (const std::string& s : step_names()) {

@@ -47,6 +47,11 @@ class Design {
   // text whatever the order of edits.
   std::string canonical_text() const;
 
+  // The inverse of canonical_text(): a design file (design.py as `mcverify synthesize` writes it). Every step must
+  // appear once, in canonical order, under its header line. Throws InputError naming `where` and the line for a
+  // missing, repeated, unknown or misplaced header, or text before the first header.
+  static Design from_canonical_text(const std::string& text, const std::string& where);
+
  private:
   std::map<std::string, std::string> steps_;  // every step name present (possibly "")
 };

@@ -43,6 +43,28 @@ TEST(SynthesizeCli, BuiltinDesignerCertifiesRunsAndWritesEveryFile) {
   const Json k = Json::parse(again.out);
   EXPECT_EQ(k.at("design_sha256"), j.at("design_sha256"));
   EXPECT_EQ(read_text_file(replay_out + "/design.py"), read_text_file(out + "/design.py"));
+
+  // The gate: `run` executes the design with its certificate, and refuses an altered design.
+  const CliRun ran = run("run --design " + out + "/design.py --certificate " + out + "/certificate.json --task " +
+                         kTask + " --json");
+  EXPECT_EQ(ran.code, 0) << ran.out << ran.err;
+  EXPECT_EQ(Json::parse(ran.out).at("status"), "succeeded");
+  std::string altered = read_text_file(out + "/design.py");
+  const std::size_t at = altered.find("R = np.array([[");
+  ASSERT_NE(at, std::string::npos);
+  altered.insert(at + 15, "1");  // R = 1 becomes R = 11
+  const std::string altered_path = write_case("altered_design.py", altered);
+  const CliRun refused =
+      run("run --design " + altered_path + " --certificate " + out + "/certificate.json --task " + kTask);
+  EXPECT_EQ(refused.code, 1);
+  EXPECT_NE(refused.err.find("the gate refused"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("design_sha256"), std::string::npos) << refused.err;
+
+  // `verify` certifies the design file on its own, with the same design hash.
+  const CliRun verified = run("verify --design " + out + "/design.py --task " + kTask + " --output " + out +
+                              "/reverified.json --json");
+  EXPECT_EQ(verified.code, 0) << verified.out << verified.err;
+  EXPECT_EQ(read_json_file(out + "/reverified.json").at("design_sha256"), j.at("design_sha256"));
 }
 
 TEST(SynthesizeCli, BadInputIsNamedAndExitsTwo) {

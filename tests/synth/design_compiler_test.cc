@@ -13,6 +13,7 @@
 #include "lang/lang_error.h"
 #include "synth/design.h"
 #include "synth/design_compiler.h"
+#include "test_util.h"
 
 namespace mcv::synth {
 namespace {
@@ -295,6 +296,27 @@ TEST(Design, CanonicalTextIsStable) {
             "def tau(measured_arm_position):\n"
             "    return np.zeros(len(measured_arm_position))\n"
             "# --- step: metrics ---\n");
+}
+
+TEST_F(DesignCompiler, CanonicalTextReadsBackToTheSameDesign) {
+  const Design d = balance();
+  const Design back = Design::from_canonical_text(d.canonical_text(), "design.py");
+  EXPECT_EQ(back.canonical_text(), d.canonical_text());
+  for (const std::string& step : Design::step_names()) EXPECT_EQ(back.text(step), d.text(step)) << step;
+}
+
+TEST(Design, MalformedDesignFilesAreNamedWithTheLine) {
+  const std::string text = Design::blank().canonical_text();
+  testing::expect_throw_containing<InputError>([&] { Design::from_canonical_text("x = 1\n" + text, "d.py"); },
+                                               {"d.py: line 1", "before any design text"});
+  std::string swapped = text;
+  swapped.replace(swapped.find("tracking_model ---"), 14, "trackin_model");
+  testing::expect_throw_containing<InputError>([&] { Design::from_canonical_text(swapped, "d.py"); },
+                                               {"d.py: line 3", "expected the header of step \"tracking_model\"",
+                                                "found \"trackin_model\""});
+  const std::string truncated = text.substr(0, text.find("# --- step: metrics ---"));
+  testing::expect_throw_containing<InputError>([&] { Design::from_canonical_text(truncated, "d.py"); },
+                                               {"ends before the header of step \"metrics\""});
 }
 
 }  // namespace

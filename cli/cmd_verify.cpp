@@ -1,0 +1,147 @@
+// mcverify verify --design design.py --task T [--output certificate.json]: discharges every obligation of a design
+// file (synth/certify.h) and writes its certificate, without any designer.
+// mcverify run --design design.py --certificate certificate.json --task T [--out DIR]: the gate, then execution:
+// runs a design on the Simbody plant only when its certificate is certified and checks against the design and the
+// task (verify/certificate.h).
+
+#include <iostream>
+#include <memory>
+
+#include "cli/command.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "exec/executor.h"
+#include "exec/success.h"
+#include "exec/task_spec.h"
+#include "synth/certify.h"
+#include "synth/design.h"
+#include "synth/design_compiler.h"
+#include "verify/certificate.h"
+
+namespace {
+
+using namespace mcv;
+
+struct DesignArgs {
+  std::string design, task, certificate, output, out;
+  int threads = 0;
+  bool json = false;
+};
+
+synth::CompiledDesign compile_file(const std::string& path, const exec::TaskSpec& task, synth::CompileContext& ctx,
+                                   std::string& text) {
+  text = read_text_file(path);
+  const synth::Design d = synth::Design::from_canonical_text(text, path);
+  ctx = synth::make_compile_context(task);
+  try {
+    return synth::compile_design(d, ctx);
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
+
+cli::RunFn setup_verify(CLI::App& sub) {
+  auto a = std::make_shared<DesignArgs>();
+  sub.add_option("--design", a->design, "design file (design.py as synthesize writes it)")->required();
+  sub.add_option("--task", a->task, "task file (tasks/NAME.yaml)")->required();
+  sub.add_option("--output", a->output, "certificate file to write (default: print it)");
+  sub.add_option("--threads", a->threads, "worker threads of sampled obligations (0: all cores)");
+  sub.add_flag("--json", a->json, "print a JSON summary instead of text (with --output)");
+  sub.footer(std::string("Compiles the design, discharges the obligations its templates bring (plus interface and "
+                         "plant_stability) on the real Simbody plant with the task's sample settings, and writes the "
+                         "certificate. Exit 0 when every obligation is certified, 1 when one is refuted, 3 when one "
+                         "is inconclusive.\n") +
+             cli::kExitCodesHelp);
+  return [a]() -> int {
+    if (a->threads < 0) throw InputError("--threads: expected a non-negative number");
+    const exec::TaskSpec task = exec::load_task_spec(a->task);
+    synth::CompileContext ctx;
+    std::string text;
+    const synth::CompiledDesign compiled = compile_file(a->design, task, ctx, text);
+    synth::CertifyOptions o;
+    o.threads = a->threads;
+    const synth::CertificationOutcome outcome = synth::certify_design(compiled, task, ctx, o);
+    const verify::Certificate cert =
+        verify::make_certificate(text, read_text_file(a->task), "design file " + a->design, outcome.obligations,
+                                 Json{{"task", task.name}, {"equilibrium", vector_to_json(outcome.x_eq)}});
+    if (a->output.empty()) {
+      cli::emit_json(cert.to_json(), "");
+    } else {
+      verify::write_certificate(a->output, cert);
+      if (a->json) {
+        Json j = Json::array();
+        for (const auto& ob : cert.obligations) j.push_back({{"name", ob.name}, {"status", verify::to_string(ob.status)}});
+        cli::emit_json(Json{{"status", verify::to_string(cert.status())}, {"obligations", j}}, "");
+      } else {
+        for (const auto& ob : cert.obligations)
+          std::cout << ob.name << ": " << verify::to_string(ob.status) << ": " << ob.message << "\n";
+        std::cout << "certificate: " << verify::to_string(cert.status()) << " -> " << a->output << "\n";
+      }
+    }
+    return verify::exit_code_of(cert.status());
+  };
+}
+
+cli::RunFn setup_run(CLI::App& sub) {
+  auto a = std::make_shared<DesignArgs>();
+  sub.add_option("--design", a->design, "design file (design.py)")->required();
+  sub.add_option("--certificate", a->certificate, "its certificate (certificate.json)")->required();
+  sub.add_option("--task", a->task, "task file (tasks/NAME.yaml)")->required();
+  sub.add_option("--out", a->out, "folder for trajectory.csv (default: nothing written)");
+  sub.add_flag("--json", a->json, "print the success report as JSON");
+  sub.footer(std::string("The gate: the certificate must be certified and must check independently against the "
+                         "design and task files (hashes, residuals, eigenvalues, sample bounds); otherwise nothing "
+                         "runs and the exit is 1. Then the design runs on the Simbody plant for the task's duration "
+                         "at its control rate and the success criterion is evaluated: exit 0 when it is met.\n") +
+             cli::kExitCodesHelp);
+  return [a]() -> int {
+    const exec::TaskSpec task = exec::load_task_spec(a->task);
+    const std::string design_text = read_text_file(a->design);
+    const verify::CertificateCheck check =
+        verify::check_certificate(read_json_file(a->certificate), a->certificate, design_text, read_text_file(a->task));
+    const Json cert = read_json_file(a->certificate);
+    const std::string status = cert.value("status", "");
+    if (!check.ok() || status != "certified") {
+      std::cerr << "mcverify run: the gate refused to run " << a->design << ": ";
+      if (status != "certified") std::cerr << "the certificate's status is \"" << status << "\", not certified";
+      for (const std::string& m : check.mismatches) std::cerr << "\n  mismatch: " << m;
+      std::cerr << "\n";
+      return static_cast<int>(ExitCode::kRefuted);
+    }
+    synth::CompileContext ctx;
+    std::string text;
+    const synth::CompiledDesign compiled = compile_file(a->design, task, ctx, text);
+    models::Plant plant(task.plant_spec());
+    task.apply_initial_state(plant);
+    exec::RunOptions ro;
+    ro.control_period = task.control_period();
+    ro.duration = task.duration;
+    const exec::RunResult r = exec::run(*compiled.system, plant, ro);
+    exec::BalanceCriterion c = task.balance;
+    c.min_duration = task.duration;
+    const exec::SuccessReport success = exec::evaluate_balance(r.trajectory, c);
+    if (!a->out.empty()) {
+      make_directories(a->out);
+      r.trajectory.write_csv(a->out + "/trajectory.csv");
+    }
+    const bool ok = r.status == exec::RunStatus::kCompleted && success.status == exec::SuccessStatus::kSucceeded;
+    if (a->json) {
+      Json j = success.to_json();
+      j["run_status"] = exec::to_string(r.status);
+      cli::emit_json(j, "");
+    } else {
+      std::cout << "gate: certificate checks (" << check.verified.size() << " values recomputed); ran "
+                << task.duration << " s: " << exec::to_string(r.status) << (r.message.empty() ? "" : " (" + r.message + ")")
+                << "\n"
+                << success.summary();
+    }
+    return ok ? 0 : static_cast<int>(ExitCode::kRefuted);
+  };
+}
+
+}  // namespace
+
+MCV_REGISTER_COMMAND("verify", "discharge every proof obligation of a design file and write its certificate",
+                     setup_verify);
+MCV_REGISTER_COMMAND("run", "run a design on the Simbody plant behind the gate: only with a certificate that checks",
+                     setup_run);
