@@ -14,6 +14,7 @@
 #include "exec/task_spec.h"
 #include "reports/synthesis_report.h"
 #include "synth/builtin_designer.h"
+#include "synth/extract.h"
 #include "synth/llm_client.h"
 #include "synth/replay.h"
 #include "synth/synthesize.h"
@@ -278,6 +279,38 @@ TEST(Synthesize, DesignerThatNeverAnswersInFormatKeepsTheBlankDesignAndTheGateCl
   EXPECT_NE(r.exit_code, 0);
   ASSERT_FALSE(r.dialogues.empty());
   EXPECT_NE(r.dialogues[0].problems.at(0).find("no block for step \"task_model\""), std::string::npos);
+}
+
+TEST(BuiltinDesigner, RetunesFromTheFailedChecksAndFindingsItIsShown) {
+  BuiltinDesigner designer(task());
+  const BuiltinDesigner::Weights w0 = designer.weights();
+  // Bryson's rule from the task: a quarter of the 8 cm travel, the 0.1 rad initial tilt.
+  EXPECT_NEAR(w0.q[0], 1.0 / (0.02 * 0.02), 1e-9);
+  EXPECT_NEAR(w0.q[1], 1.0 / (0.1 * 0.1), 1e-9);
+  const std::vector<Message> conversation = {
+      {"system", "... Prompt mode: full ..."},
+      {"user", "# Dialogue 3 of 3: parameters\n...\nSuccess criterion (balance): failed\n"
+               "- ee_y_travel: FAILED (value 0.09, threshold 0.08): max |y - y0|, m\n"
+               "- pole_settled: passed (value 1.2, threshold 3): s\n"
+               "- plant_stability: refuted: the one-period map has spectral radius 1.01\n"}};
+  const std::string answer = designer.complete(conversation);
+  const Extraction ex = extract_blocks(answer, {"metrics", "task_model", "task_controller", "tracking_controller"}, false);
+  ASSERT_TRUE(ex.ok()) << ex.complaint();
+  EXPECT_TRUE(ex.blocks.count("metrics"));
+  ASSERT_TRUE(ex.blocks.count("task_controller"));
+  const BuiltinDesigner::Weights& w = designer.weights();
+  EXPECT_DOUBLE_EQ(w.q[0], 4.0 * w0.q[0]);  // the cart travelled too far
+  EXPECT_DOUBLE_EQ(w.q[1], w0.q[1]);        // the pole settled: unchanged
+  EXPECT_DOUBLE_EQ(w.r, 4.0 * w0.r);        // a refuted plant stability: gentler pushes
+  EXPECT_NE(ex.blocks.at("task_controller").code.find("np.diag([10000, 100,"), std::string::npos)
+      << ex.blocks.at("task_controller").code;
+  // With nothing failing it keeps the gains and names the metrics only.
+  const std::string keep = designer.complete({{"system", "Prompt mode: full"},
+                                              {"user", "# Dialogue 3 of 3: parameters\n- ee_y_travel: passed\n"}});
+  const Extraction kept = extract_blocks(keep, {"metrics", "task_model", "task_controller", "tracking_controller"}, false);
+  ASSERT_TRUE(kept.ok()) << kept.complaint();
+  EXPECT_EQ(kept.blocks.size(), 1u);
+  EXPECT_TRUE(kept.blocks.count("metrics"));
 }
 
 // Prompt modes of the ablation study, with the builtin designer answering within each mode's limits.
