@@ -247,6 +247,31 @@ struct Subspace {
   MatrixXd T;          // Schur methods: the real Schur form of the scaled matrix (leading n x n block selected)
 };
 
+// The ordered real Schur form of the 2n x 2n matrix H after symplectic scaling, the eigenvalues `select` picks
+// first (dgees with a selector; LAPACK's reordering, never a hand-rolled one). beta = 1 (ordinary eigenvalues).
+Subspace ordered_schur(MatrixXd H, Index n, bool balance, LAPACK_D_SELECT2 select, const char* method) {
+  Subspace s;
+  s.method = method;
+  s.schur = true;
+  const Eigen::VectorXd d = symplectic_scaling(H, nullptr, n, balance);
+  apply_scaling(d, &H);
+  s.scale = d;
+  const lapack_int N = static_cast<lapack_int>(2 * n);
+  s.Z.resize(N, N);
+  s.ar.resize(N);
+  s.ai.resize(N);
+  s.beta = Eigen::VectorXd::Ones(N);
+  std::vector<lapack_logical> bwork(N);
+  double query = 0;
+  LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select, N, H.data(), N, &s.sdim, s.ar.data(), s.ai.data(),
+                     s.Z.data(), N, &query, -1, bwork.data());
+  std::vector<double> work(std::max<lapack_int>(3 * N, static_cast<lapack_int>(query)));
+  s.info = LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select, N, H.data(), N, &s.sdim, s.ar.data(), s.ai.data(),
+                              s.Z.data(), N, work.data(), static_cast<lapack_int>(work.size()), bwork.data());
+  s.T = std::move(H);
+  return s;
+}
+
 // Laub's method: ordered real Schur form of H = [A~ -G; -Q~ -A~'] (CARE, R well conditioned).
 Subspace care_schur(const Problem& p, const Eigen::LLT<MatrixXd>& llt, bool balance) {
   const Index n = p.n;
@@ -262,27 +287,7 @@ Subspace care_schur(const Problem& p, const Eigen::LLT<MatrixXd>& llt, bool bala
   H.topRightCorner(n, n).noalias() = -p.B * RinvBt;
   H.bottomLeftCorner(n, n) = -Qt;
   H.bottomRightCorner(n, n) = -At.transpose();
-  Subspace s;
-  s.method = "Schur method on the Hamiltonian matrix";
-  s.schur = true;
-  const Eigen::VectorXd d = symplectic_scaling(H, nullptr, n, balance);
-  apply_scaling(d, &H);
-  s.scale = d;
-  const lapack_int N = static_cast<lapack_int>(2 * n);
-  s.Z.resize(N, N);
-  s.ar.resize(N);
-  s.ai.resize(N);
-  s.beta = Eigen::VectorXd::Ones(N);
-  std::vector<lapack_logical> bwork(N);
-  double query = 0;
-  LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_lhp, N, H.data(), N, &s.sdim, s.ar.data(), s.ai.data(),
-                     s.Z.data(), N, &query, -1, bwork.data());
-  std::vector<double> work(std::max<lapack_int>(3 * N, static_cast<lapack_int>(query)));
-  s.info = LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_lhp, N, H.data(), N, &s.sdim, s.ar.data(),
-                              s.ai.data(), s.Z.data(), N, work.data(), static_cast<lapack_int>(work.size()),
-                              bwork.data());
-  s.T = std::move(H);
-  return s;
+  return ordered_schur(std::move(H), n, balance, select_lhp, "Schur method on the Hamiltonian matrix");
 }
 
 extern "C" lapack_logical select_outside_unit_disc(const double* wr, const double* wi) {
@@ -307,26 +312,9 @@ Subspace dare_schur(const Problem& p, const Eigen::LLT<MatrixXd>& llt, const Mat
   H.topRows(n) = W;
   H.bottomRows(n).noalias() = Qt * W;
   H.bottomRightCorner(n, n) += At.transpose();
-  Subspace s;
-  s.method = "Schur method on the symplectic matrix";
-  s.schur = true;
-  const Eigen::VectorXd d = symplectic_scaling(H, nullptr, n, balance);
-  apply_scaling(d, &H);
-  s.scale = d;
-  const lapack_int N = static_cast<lapack_int>(2 * n);
-  s.Z.resize(N, N);
-  s.ar.resize(N);
-  s.ai.resize(N);
-  s.beta.resize(N);
-  std::vector<lapack_logical> bwork(N);
-  double query = 0;
-  LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_outside_unit_disc, N, H.data(), N, &s.sdim, s.ar.data(),
-                     s.ai.data(), s.Z.data(), N, &query, -1, bwork.data());
-  std::vector<double> work(std::max<lapack_int>(3 * N, static_cast<lapack_int>(query)));
-  s.info = LAPACKE_dgees_work(LAPACK_COL_MAJOR, 'V', 'S', select_outside_unit_disc, N, H.data(), N, &s.sdim,
-                              s.ar.data(), s.ai.data(), s.Z.data(), N, work.data(),
-                              static_cast<lapack_int>(work.size()), bwork.data());
-  s.T = std::move(H);
+  Subspace s =
+      ordered_schur(std::move(H), n, balance, select_outside_unit_disc, "Schur method on the symplectic matrix");
+  const Index N = 2 * n;
   // Back to lambda = 1 / mu = (ar - i ai) / |mu|^2 in the (ar + i ai) / beta convention.
   for (Index i = 0; i < N; ++i) {
     s.beta(i) = s.ar(i) * s.ar(i) + s.ai(i) * s.ai(i);
