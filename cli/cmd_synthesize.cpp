@@ -109,11 +109,15 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
       llm = std::make_unique<synth::LlmClient>(llm_config, &transcript);
       source = llm.get();
     }
-    if (isatty(STDERR_FILENO))
+    if (isatty(STDERR_FILENO)) {
       std::cerr << "mcverify synthesize: " << task.name << " with " << source->describe() << " (mode "
                 << a->mode << (a->certify ? ", certifying" : "") << ")\n";
+      // One progress line, rewritten in place.
+      options.progress = [](const std::string& what) { std::cerr << "\r\033[K  " << what << std::flush; };
+    }
 
     const synth::SynthesisResult result = synth::synthesize(task, task_text, *source, options);
+    if (options.progress) std::cerr << "\r\033[K";
 
     std::vector<std::string> files = {"design.py", "transcript.jsonl"};
     write_file_atomic(out + "/design.py", result.design_text);

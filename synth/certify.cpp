@@ -306,6 +306,7 @@ CertificationOutcome certify_design(const CompiledDesign& design, const exec::Ta
     return why.empty();
   };
   for (const std::string& name : required) {
+    if (options.progress) options.progress("obligation " + name);
     try {
       if (name == "interface") {
         std::vector<verify::PortWiring> ports;

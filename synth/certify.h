@@ -36,6 +36,7 @@
 // sampled claim uses seed 1 and per-sample streams, so the outcome does not depend on the thread count.
 
 #include <Eigen/Dense>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -51,6 +52,8 @@ struct CertifyOptions {
   double fidelity_tolerance = 0.2; // normalized task-state error allowed (verify::FidelityOptions::tolerance)
   double roa_contraction = 1e-2;   // final task-state level relative to the largest initial one
   std::uint64_t seed = 1;
+  // Called before each obligation is discharged with its name (progress lines); may be empty.
+  std::function<void(const std::string&)> progress;
 };
 
 // Task-state trajectories of sampled runs, for reports.

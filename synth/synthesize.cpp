@@ -100,11 +100,13 @@ struct DialogueText {
 // becomes the last accepted design.
 reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& system, const DialogueText& text,
                                      int max_answers, Design& design,
-                                     const std::function<Feedback(const Design&)>& evaluate) {
+                                     const std::function<Feedback(const Design&)>& evaluate,
+                                     const std::function<void(const std::string&)>& progress) {
   reports::DialogueRecord rec;
   rec.name = text.name;
   std::vector<Message> messages = {{"system", system}, {"user", text.opening}};
   for (int round = 1; round <= max_answers; ++round) {
+    if (progress) progress(text.name + ": answer " + std::to_string(round));
     const std::string answer = source.complete(messages);
     messages.push_back({"assistant", answer});
     rec.rounds = round;
@@ -132,6 +134,7 @@ reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& syst
   std::sort(rec.accepted_steps.begin(), rec.accepted_steps.end());
   rec.accepted_steps.erase(std::unique(rec.accepted_steps.begin(), rec.accepted_steps.end()), rec.accepted_steps.end());
   messages.push_back({"user", text.summary(design)});
+  if (progress) progress(text.name + ": summary");
   rec.summary = source.complete(messages);
   return rec;
 }
@@ -197,7 +200,13 @@ exec::SuccessReport success_of(const exec::RunResult& run, const exec::TaskSpec&
 Evaluation evaluate_design(const CompiledDesign& compiled, const exec::TaskSpec& task, const CompileContext& context,
                            const SynthesisOptions& options) {
   Evaluation e;
-  if (options.certify) e.certification = certify_design(compiled, task, context, options.certify_options);
+  if (options.certify) {
+    CertifyOptions co = options.certify_options;
+    if (options.progress && !co.progress)
+      co.progress = [&](const std::string& what) { options.progress("certifying: " + what); };
+    e.certification = certify_design(compiled, task, context, co);
+  }
+  if (options.progress) options.progress("simulation rollout");
   e.rollout = rollout(*compiled.system, task);
   e.success = success_of(e.rollout, task);
   e.metrics_text = evaluation_text(e.rollout, e.success, compiled, task, options.metric_interval);
@@ -390,7 +399,8 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
     t.summary = summary_of("strategy_summary");
     result.dialogues.push_back(run_dialogue(source, system, t, answers, design, accepted_unless_throws([&](const Design& d) {
                                               check_strategy(d, context);
-                                            })));
+                                            }),
+                                            options.progress));
     summary = result.dialogues.back().summary;
   }
 
@@ -415,7 +425,8 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
     t.summary = summary_of("data_flow_summary");
     result.dialogues.push_back(run_dialogue(source, system, t, answers, design, accepted_unless_throws([&](const Design& d) {
                                               compile_design(d, context);
-                                            })));
+                                            }),
+                                            options.progress));
     summary = result.dialogues.back().summary;
   }
 
@@ -494,7 +505,8 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
           }
           last = fb;
           return fb;
-        }));
+        },
+        options.progress));
   }
 
   // 4. The final design: compile, certificate, gate, execution.
@@ -538,6 +550,7 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
     return result;
   }
   // The gate is open: the very control system that was certified runs on a fresh plant.
+  if (options.progress) options.progress("gate open: executing on the Simbody plant");
   result.run = rollout(*result.compiled->system, task);
   result.success = success_of(*result.run, task);
   const bool ok = result.success->status == exec::SuccessStatus::kSucceeded;

@@ -30,6 +30,7 @@
 // mode fixes the steps outside its reach, asks only for the others ({{steps}} of the openings) and appends its
 // prompts/mode_<mode>.md to the system message; hierarchy and api differ only in that text.
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -61,6 +62,8 @@ struct SynthesisOptions {
   CertifyOptions certify_options;
   double metric_interval = 0.25;  // s between metric samples shown to the designer
   std::string designer_description;  // for reports (ChatSource::describe() when empty)
+  // Progress lines ("strategy: answer 1", "certifying: obligation region_of_attraction", ...); may be empty.
+  std::function<void(const std::string&)> progress;
 };
 
 // One evaluation of a candidate design in the parameter dialogue (or of the final design).
