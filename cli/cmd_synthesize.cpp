@@ -146,7 +146,7 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
              {"files", files},
              {"design_sha256", result.certificate ? result.certificate->design_sha256 : ""},
              {"certificate_content_sha256",
-              result.certificate ? synth::certificate_content_sha256(result.certificate->to_json()) : ""}};
+              result.certificate ? verify::certificate_content_sha256(result.certificate->to_json()) : ""}};
       Json obligations = Json::array();
       if (result.certificate)
         for (const auto& o : result.certificate->obligations)

@@ -10,8 +10,7 @@
 #include "cli/command.h"
 #include "core/error.h"
 #include "core/io.h"
-#include "exec/executor.h"
-#include "exec/success.h"
+#include "exec/task_run.h"
 #include "exec/task_spec.h"
 #include "synth/certify.h"
 #include "synth/design.h"
@@ -111,20 +110,13 @@ cli::RunFn setup_run(CLI::App& sub) {
     synth::CompileContext ctx;
     std::string text;
     const synth::CompiledDesign compiled = compile_file(a->design, task, ctx, text);
-    models::Plant plant(task.plant_spec());
-    task.apply_initial_state(plant);
-    exec::RunOptions ro;
-    ro.control_period = task.control_period();
-    ro.duration = task.duration;
-    const exec::RunResult r = exec::run(*compiled.system, plant, ro);
-    exec::BalanceCriterion c = task.balance;
-    c.min_duration = task.duration;
-    const exec::SuccessReport success = exec::evaluate_balance(r.trajectory, c);
+    const exec::RunResult r = exec::run_task(*compiled.system, task);
+    const exec::SuccessReport success = exec::evaluate_task(r, task);
     if (!a->out.empty()) {
       make_directories(a->out);
       r.trajectory.write_csv(a->out + "/trajectory.csv");
     }
-    const bool ok = r.status == exec::RunStatus::kCompleted && success.status == exec::SuccessStatus::kSucceeded;
+    const bool ok = success.status == exec::SuccessStatus::kSucceeded;
     if (a->json) {
       Json j = success.to_json();
       j["run_status"] = exec::to_string(r.status);

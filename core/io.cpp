@@ -62,6 +62,8 @@ void make_directories(const std::string& path) {
   if (ec) throw InputError(path + ": cannot create folder (" + ec.message() + ")");
 }
 
+std::string canonical_json(const Json& j) { return j.dump(-1, ' ', false, Json::error_handler_t::replace); }
+
 void write_file_atomic(const std::string& path, const std::string& text) {
   const std::filesystem::path target(path);
   const std::filesystem::path tmp =

@@ -15,6 +15,10 @@ std::string read_text_file(const std::string& path);
 // Parses a JSON file; throws InputError "<path>: line L, column C: <parser message>" on malformed JSON.
 Json read_json_file(const std::string& path);
 
+// Canonical text of a JSON value: compact, object keys sorted (nlohmann's std::map order), invalid UTF-8 bytes
+// replaced by U+FFFD so that hashing never throws. Equal values give equal text.
+std::string canonical_json(const Json& j);
+
 // Writes `text` to `path` atomically: a temporary file in the same folder, flushed, then renamed over `path`.
 // An interrupted run never leaves a half-written file. Throws InputError when the folder is not writable.
 void write_file_atomic(const std::string& path, const std::string& text);

@@ -10,6 +10,7 @@ add_library(mcv_exec
   plant_closed_loop.cpp
   reference_designs.cpp
   success.cpp
+  task_run.cpp
   task_spec.cpp)
 mcverify_module(mcv_exec)
 target_link_libraries(mcv_exec PUBLIC mcv_controllers mcv_models mcv_core PRIVATE yaml-cpp)

@@ -9,6 +9,7 @@
 #include "controllers/linear_controllers.h"
 #include "controllers/template.h"
 #include "core/error.h"
+#include "core/stopwatch.h"
 #include "core/format.h"
 #include "exec/plant_closed_loop.h"
 #include "verify/closed_loop.h"
@@ -30,14 +31,6 @@ const std::vector<std::string> kObligationOrder = {"interface",      "riccati", 
 
 std::string fmt(double v) { return format_number(v); }
 std::string fmt_vector(const Eigen::VectorXd& x) { return format_vector(x); }
-
-class Stopwatch {
- public:
-  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
-
- private:
-  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
-};
 
 Obligation inconclusive(const std::string& name, const std::string& why) {
   Obligation ob;

@@ -30,8 +30,6 @@ std::vector<Message> messages_from_json(const Json& j, const std::string& where)
   return out;
 }
 
-std::string canonical_json(const Json& j) { return j.dump(-1, ' ', false, Json::error_handler_t::replace); }
-
 std::string messages_hash(const std::vector<Message>& messages) {
   return sha256_hex(canonical_json(messages_to_json(messages)));
 }

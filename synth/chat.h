@@ -26,9 +26,7 @@ Json messages_to_json(const std::vector<Message>& messages);
 // InputError unless `j` is a list of objects with string fields "role" and "content".
 std::vector<Message> messages_from_json(const Json& j, const std::string& where);
 
-// Canonical text of a JSON value: compact, object keys sorted (nlohmann's std::map order), invalid UTF-8 bytes
-// replaced by U+FFFD so that hashing never throws. Equal values give equal text.
-std::string canonical_json(const Json& j);
+// canonical_json (core/io.h) is the text every hash of a JSON value is taken of.
 
 // SHA-256 (hex) of canonical_json(messages_to_json(messages)): identifies a conversation prefix.
 std::string messages_hash(const std::vector<Message>& messages);

@@ -144,6 +144,10 @@ std::string normalized(const std::string& text) {
   return out;
 }
 
+// The header line of a step in canonical_text(): kHeaderPrefix + step + kHeaderSuffix.
+const std::string kHeaderPrefix = "# --- step: ";
+const std::string kHeaderSuffix = " ---";
+
 void require_step(const std::string& step) {
   const auto& names = Design::step_names();
   if (std::find(names.begin(), names.end(), step) != names.end()) return;
@@ -215,7 +219,8 @@ void Design::replace_functions(const std::string& step, const std::string& text)
 }
 
 Design Design::from_canonical_text(const std::string& text, const std::string& where) {
-  static const std::string prefix = "# --- step: ", suffix = " ---";
+  const std::string& prefix = kHeaderPrefix;
+  const std::string& suffix = kHeaderSuffix;
   Design d;
   for (const std::string& s : step_names()) d.steps_[s] = "";
   const std::vector<std::string> lines = split_lines(text);
@@ -262,7 +267,7 @@ Design Design::from_canonical_text(const std::string& text, const std::string& w
 std::string Design::canonical_text() const {
   std::string out;
   for (const std::string& s : step_names()) {
-    out += "# --- step: " + s + " ---\n";
+    out += kHeaderPrefix + s + kHeaderSuffix + "\n";
     out += normalized(text(s));
   }
   return out;

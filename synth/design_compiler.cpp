@@ -337,6 +337,35 @@ struct ConverterFunction {
   Location where;
 };
 
+// The values the parameters of converter and metric defs take: the task controller's outputs (task_<port>),
+// controller_parameters (one read-only dict built at compile time: constant over a run, and copy-on-write keeps
+// it immutable) and the measurements at y.
+struct ParameterValues {
+  std::map<std::string, Eigen::VectorXd> controller_parameters;
+  Value parameters_value;
+
+  void init(const CompileContext& ctx) {
+    controller_parameters = ctx.controller_parameters;
+    parameters_value = measurement_value("controller_parameters", ctx.sample, ctx.controller_parameters);
+  }
+
+  std::vector<std::pair<std::string, Value>> kwargs(const std::vector<std::string>& params,
+                                                    const models::Measurements& y,
+                                                    const controllers::PortValues& task = {}) const {
+    std::vector<std::pair<std::string, Value>> out;
+    for (const std::string& p : params) {
+      auto t = task.find(p);
+      if (t != task.end())
+        out.emplace_back(p, Value::vector(t->second));
+      else if (p == "controller_parameters")
+        out.emplace_back(p, parameters_value);
+      else
+        out.emplace_back(p, measurement_value(p, y, controller_parameters));
+    }
+    return out;
+  }
+};
+
 // A compiled converter step: immutable after construction, shared by every copy of the converter closures.
 struct ConverterSet {
   std::string step;
@@ -344,23 +373,13 @@ struct ConverterSet {
   lang::Program program;
   lang::Environment env;
   std::vector<ConverterFunction> functions;
-  std::map<std::string, Eigen::VectorXd> controller_parameters;
-  Value parameters_value;  // controller_parameters as a read-only dict, built once: constant over a run
+  ParameterValues values;
 
   // Evaluates every def; `task` holds the task controller's outputs as task_<port>.
   controllers::PortValues evaluate(const models::Measurements& y, const controllers::PortValues& task) const {
     controllers::PortValues out;
     for (const ConverterFunction& f : functions) {
-      std::vector<std::pair<std::string, Value>> kwargs;
-      for (const std::string& p : f.params) {
-        auto t = task.find(p);
-        if (t != task.end())
-          kwargs.emplace_back(p, Value::vector(t->second));
-        else if (p == "controller_parameters")
-          kwargs.emplace_back(p, parameters_value);
-        else
-          kwargs.emplace_back(p, measurement_value(p, y, controller_parameters));
-      }
+      std::vector<std::pair<std::string, Value>> kwargs = values.kwargs(f.params, y, task);
       const Value v = lang::call(program, env, f.port, {}, std::move(kwargs));
       out[f.port] = port_vector(f, v);
     }
@@ -401,15 +420,13 @@ struct MetricSet {
   lang::Program program;
   lang::Environment env;
   std::vector<ConverterFunction> functions;  // port = metric name
-  std::map<std::string, Eigen::VectorXd> controller_parameters;
+  ParameterValues values;
 
   std::vector<double> evaluate(const models::Measurements& y) const {
     std::vector<double> out;
     out.reserve(functions.size());
     for (const ConverterFunction& f : functions) {
-      std::vector<std::pair<std::string, Value>> kwargs;
-      for (const std::string& p : f.params) kwargs.emplace_back(p, measurement_value(p, y, controller_parameters));
-      const Value v = lang::call(program, env, f.port, {}, std::move(kwargs));
+      const Value v = lang::call(program, env, f.port, {}, values.kwargs(f.params, y));
       if (v.is_scalar()) {
         out.push_back(v.as_number());
       } else if (v.is_array() && v.size() == 1) {
@@ -432,8 +449,7 @@ std::shared_ptr<const ConverterSet> compile_converters(const std::string& step, 
   auto set = std::make_shared<ConverterSet>();
   set->step = step;
   set->controller = controller ? controller->info().name : "no task controller";
-  set->controller_parameters = ctx.controller_parameters;
-  set->parameters_value = measurement_value("controller_parameters", ctx.sample, ctx.controller_parameters);
+  set->values.init(ctx);
   lang::CompileOptions options;
   options.globals = globals;
   options.limits = ctx.limits;
@@ -650,7 +666,7 @@ CompiledDesign compile_design(const Design& design, const CompileContext& contex
 
   // Metrics: defs of measurements returning numbers, evaluated once on the sample measurements.
   auto metric_set = std::make_shared<MetricSet>();
-  metric_set->controller_parameters = context.controller_parameters;
+  metric_set->values.init(context);
   if (!design.text("metrics").empty()) {
     options.globals = globals;
     metric_set->program = lang::compile(design.text("metrics"), "metrics", builtins, options);

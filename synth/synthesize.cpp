@@ -12,6 +12,7 @@
 #include "core/format.h"
 #include "core/hash.h"
 #include "core/version.h"
+#include "exec/task_run.h"
 #include "synth/extract.h"
 #include "synth/prompt.h"
 #include "synth/transcript.h"
@@ -65,8 +66,8 @@ ModePlan plan_of(PromptMode mode) {
 
 
 // Applies the extracted blocks to a copy of `design`; throws LangError/InputError from replace_functions.
-// A dialogue's first answer replaces whole blocks (the converters written for the blank design's controllers do
-// not fit the chosen ones); fixes in later rounds replace only the functions they name.
+// A dialogue's complete first answer replaces whole blocks (the converters written for the blank design's
+// controllers do not fit the chosen ones); fixes replace only the functions they name.
 Design apply_blocks(const Design& design, const Extraction& ex, bool merge_functions) {
   Design d = design;
   for (const std::string& step : Design::step_names()) {
@@ -91,7 +92,9 @@ struct DialogueText {
   std::string name;
   std::string opening;  // rendered
   std::vector<std::string> steps;
-  bool require_all_first = true;  // the first answer must hold every step (the parameter dialogue: any of them)
+  // The first answer must hold every step and replaces whole blocks (the parameter dialogue: any of the steps,
+  // merged function by function like every later fix).
+  bool require_all_first = true;
   std::function<std::string(const Feedback&, const Design&)> reflection;  // rendered reflection prompt
   std::function<std::string(const Design&)> summary;                      // rendered summary prompt
 };
@@ -116,7 +119,7 @@ reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& syst
       fb.errors = ex.complaint();
     } else {
       try {
-        const Design candidate = apply_blocks(design, ex, round > 1 || text.name == "parameters");
+        const Design candidate = apply_blocks(design, ex, round > 1 || !text.require_all_first);
         fb = evaluate(candidate);
         if (fb.accepted) {
           design = candidate;
@@ -174,29 +177,6 @@ std::string ports_text(const StrategySummary& s) {
   return o.str();
 }
 
-std::string success_kind_text(const exec::TaskSpec& task) { return task.success_kind; }
-
-exec::RunResult rollout(const exec::ControlSystem& system, const exec::TaskSpec& task) {
-  models::Plant plant(task.plant_spec());
-  task.apply_initial_state(plant);
-  exec::RunOptions ro;
-  ro.control_period = task.control_period();
-  ro.duration = task.duration;
-  return exec::run(system, plant, ro);
-}
-
-exec::SuccessReport success_of(const exec::RunResult& run, const exec::TaskSpec& task) {
-  exec::BalanceCriterion c = task.balance;
-  c.min_duration = task.duration;
-  exec::SuccessReport r = exec::evaluate_balance(run.trajectory, c);
-  if (run.status != exec::RunStatus::kCompleted) {
-    r.status = exec::SuccessStatus::kFailed;
-    r.checks.insert(r.checks.begin(), exec::CriterionCheck{"run_completed", false, run.end_time, task.duration,
-                                                           std::string("the run stopped early: ") + run.message});
-  }
-  return r;
-}
-
 Evaluation evaluate_design(const CompiledDesign& compiled, const exec::TaskSpec& task, const CompileContext& context,
                            const SynthesisOptions& options) {
   Evaluation e;
@@ -207,8 +187,8 @@ Evaluation evaluate_design(const CompiledDesign& compiled, const exec::TaskSpec&
     e.certification = certify_design(compiled, task, context, co);
   }
   if (options.progress) options.progress("simulation rollout");
-  e.rollout = rollout(*compiled.system, task);
-  e.success = success_of(e.rollout, task);
+  e.rollout = exec::run_task(*compiled.system, task);
+  e.success = exec::evaluate_task(e.rollout, task);
   e.metrics_text = evaluation_text(e.rollout, e.success, compiled, task, options.metric_interval);
   return e;
 }
@@ -266,7 +246,7 @@ std::string evaluation_text(const exec::RunResult& run, const exec::SuccessRepor
   o << "Simulation rollout from the task's initial state on the simulated plant (" << fmt(task.duration) << " s at "
     << fmt(task.control_rate) << " Hz, zero-order hold): " << exec::to_string(run.status)
     << (run.message.empty() ? "" : " (" + run.message + ")") << ", reached t = " << fmt(run.end_time) << " s\n";
-  o << "Success criterion (" << success_kind_text(task) << "): " << exec::to_string(success.status) << "\n";
+  o << "Success criterion (" << task.success_kind << "): " << exec::to_string(success.status) << "\n";
   for (const exec::CriterionCheck& c : success.checks)
     o << "- " << c.name << ": " << (c.passed ? "passed" : "FAILED") << " (value " << fmt(c.value) << ", threshold "
       << fmt(c.threshold) << "): " << c.detail << "\n";
@@ -338,15 +318,6 @@ std::string evaluation_text(const exec::RunResult& run, const exec::SuccessRepor
     o << "\n";
   }
   return o.str();
-}
-
-std::string certificate_content_sha256(const Json& certificate) {
-  Json c = certificate;
-  c.erase("created");
-  if (c.contains("obligations") && c["obligations"].is_array())
-    for (Json& o : c["obligations"])
-      if (o.is_object()) o.erase("seconds");
-  return sha256_hex(canonical_json(c));
 }
 
 SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_text, ChatSource& source,
@@ -551,8 +522,8 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
   }
   // The gate is open: the very control system that was certified runs on a fresh plant.
   if (options.progress) options.progress("gate open: executing on the Simbody plant");
-  result.run = rollout(*result.compiled->system, task);
-  result.success = success_of(*result.run, task);
+  result.run = exec::run_task(*result.compiled->system, task);
+  result.success = exec::evaluate_task(*result.run, task);
   const bool ok = result.success->status == exec::SuccessStatus::kSucceeded;
   result.verdict = ok ? "certified and succeeded" : "certified, but the execution failed the success criterion";
   result.exit_code = ok ? 0 : 1;

@@ -100,10 +100,6 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
 reports::SynthesisReport make_report(const exec::TaskSpec& task, const SynthesisResult& result,
                                      const SynthesisOptions& options);
 
-// SHA-256 of the certificate JSON without its volatile fields ("created" and every "seconds"): equal for equal
-// designs, tasks, settings and outcomes.
-std::string certificate_content_sha256(const Json& certificate);
-
 // Text shown to designers: measurement names with shapes and sample values; the metric/time-series summary of a
 // run.
 std::string measurements_text(const CompileContext& context);

@@ -81,6 +81,15 @@ Certificate make_certificate(const std::string& design_text, const std::string& 
   return c;
 }
 
+std::string certificate_content_sha256(const Json& certificate) {
+  Json c = certificate;
+  c.erase("created");
+  if (c.contains("obligations") && c["obligations"].is_array())
+    for (Json& o : c["obligations"])
+      if (o.is_object()) o.erase("seconds");
+  return sha256_hex(canonical_json(c));
+}
+
 void write_certificate(const std::string& path, const Certificate& certificate) {
   write_file_atomic(path, certificate.to_json().dump(2) + "\n");
 }

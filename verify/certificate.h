@@ -45,6 +45,10 @@ struct Certificate {
 Certificate make_certificate(const std::string& design_text, const std::string& task_text, const std::string& designer,
                              std::vector<Obligation> obligations, Json extra = Json::object());
 
+// SHA-256 of canonical_json of a certificate without its volatile fields ("created" and every obligation's
+// "seconds"): equal for equal designs, tasks, settings and outcomes (replay determinism is checked on it).
+std::string certificate_content_sha256(const Json& certificate);
+
 // Writes to_json() atomically (core/io.h write_file_atomic).
 void write_certificate(const std::string& path, const Certificate& certificate);
 

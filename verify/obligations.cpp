@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/stopwatch.h"
 #include "core/format.h"
 #include "verify/linear_systems.h"
 #include "verify/linearize.h"
@@ -50,14 +51,6 @@ namespace {
 
 // JSON numbers for doubles that may be non-finite (JSON has no NaN/inf).
 Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
-
-class Stopwatch {
- public:
-  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
-
- private:
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-};
 
 Obligation finish(Obligation ob, const Stopwatch& clock) {
   ob.seconds = clock.seconds();

@@ -130,7 +130,7 @@ TEST(Synthesize, ReplayOfATranscriptGivesTheIdenticalDesignAndCertificate) {
     EXPECT_TRUE(replay.exhausted()) << "replay " << k << " used " << replay.consumed() << " of " << replay.size();
     ASSERT_TRUE(r.certificate.has_value());
     design[k] = r.design_text;
-    hash[k] = certificate_content_sha256(r.certificate->to_json());
+    hash[k] = verify::certificate_content_sha256(r.certificate->to_json());
     EXPECT_EQ(r.exit_code, recorded.exit_code);
     EXPECT_EQ(r.certificate->design_sha256, recorded.certificate->design_sha256);
     // Apart from the designer's name, the obligations are those of the recorded run, evidence included.

@@ -1,0 +1,20 @@
+#pragma once
+// A control system run on a task as the task specifies it: a fresh plant at the task's initial state, the executor
+// at the task's control rate for its duration, and the task's success criterion on the trajectory. The one place
+// that turns a TaskSpec into a run: synthesis (its rollouts and the gated run) and `mcverify run` use it.
+
+#include "exec/control_system.h"
+#include "exec/executor.h"
+#include "exec/success.h"
+#include "exec/task_spec.h"
+
+namespace mcv::exec {
+
+// Throws what Plant, TaskSpec::apply_initial_state and run() throw.
+RunResult run_task(const ControlSystem& system, const TaskSpec& task);
+
+// The task's success criterion (evaluate_balance with task.balance, whose min_duration is the task's duration).
+// A run that stopped early (diverged, integrator failure) fails with a first check "run_completed" saying why.
+SuccessReport evaluate_task(const RunResult& run, const TaskSpec& task);
+
+}  // namespace mcv::exec
