@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <cstdio>
 #include <string>
 
@@ -101,6 +102,23 @@ TEST(Synthesize, BuiltinDesignerBalancesThePoleOffline) {
   EXPECT_NEAR(designer.effective_cart_mass(), reference.effective_cart_mass, 1e-12);
   EXPECT_NE(r.design_text.find("LQRController"), std::string::npos);
   EXPECT_NE(r.design_text.find("PoseForceController"), std::string::npos);
+
+  // The semistability claim is re-verified from the stored matrices: a forged transversal radius or a dropped
+  // neutral mode is caught.
+  auto tampered_check = [&](const std::function<void(Json&)>& edit) {
+    Json cert = r.certificate->to_json();
+    for (Json& o : cert["obligations"])
+      if (o["name"] == "plant_stability") edit(o["evidence"]);
+    std::string all;
+    for (const std::string& m : verify::check_certificate(cert, "tampered", r.design_text, task_text()).mismatches)
+      all += m + "\n";
+    return all;
+  };
+  EXPECT_NE(tampered_check([](Json& ev) { ev["transversal_spectral_radius"] = 0.5; })
+                .find("transversal spectral radius"),
+            std::string::npos);
+  EXPECT_NE(tampered_check([](Json& ev) { ev["neutral_modes"] = Json::array(); }).find("0 neutral modes stored"),
+            std::string::npos);
 
   // The report names the designer, every obligation and the verdict.
   const reports::SynthesisReport report = make_report(task(), r, quick_options());
