@@ -67,25 +67,29 @@ class StateProbe {
   std::mutex mutex_;
 };
 
-verify::SamplingSettings sampling_of(const exec::TaskSpec& task, const std::string& name, const CertifyOptions& o,
-                                     int default_samples) {
-  verify::SamplingSettings s;
-  s.samples = static_cast<std::size_t>(default_samples);
-  s.beta = 0.01;
+// The task's settings of obligation `name`, or the task format's defaults (exec::ObligationSettings) when the task
+// does not list it.
+const exec::ObligationSettings& settings_of(const exec::TaskSpec& task, const std::string& name) {
+  static const exec::ObligationSettings defaults;
   const auto it = task.obligations.find(name);
-  if (it != task.obligations.end()) {
-    s.samples = static_cast<std::size_t>(it->second.samples);
-    s.beta = 1.0 - it->second.confidence;
-  }
+  return it != task.obligations.end() ? it->second : defaults;
+}
+
+verify::SamplingSettings sampling_of(const exec::TaskSpec& task, const std::string& name, const CertifyOptions& o) {
+  const exec::ObligationSettings& t = settings_of(task, name);
+  verify::SamplingSettings s;
+  s.samples = static_cast<std::size_t>(t.samples);
+  s.beta = 1.0 - t.confidence;
   s.seed = o.seed;
   s.threads = o.threads;
   return s;
 }
 
+// The task's horizon of obligation `name`; `fallback` when the task does not list it (a listed obligation without
+// a horizon has the task's duration, exec/task_spec.h).
 double horizon_of(const exec::TaskSpec& task, const std::string& name, double fallback) {
-  const auto it = task.obligations.find(name);
-  if (it != task.obligations.end() && it->second.horizon > 0.0) return it->second.horizon;
-  return fallback;
+  const double h = settings_of(task, name).horizon;
+  return h > 0.0 ? h : fallback;
 }
 
 // The linear task model closed by the task controller's linearization at z_eq (exact for LQRController).
@@ -317,7 +321,7 @@ CertificationOutcome certify_design(const CompiledDesign& design, const exec::Ta
         box.head(n_arm).setConstant(0.1);
         for (int j = n_arm; j < nq; ++j) box[j] = std::max(0.5, 2.0 * std::abs(q_init[j]));
         box.tail(nq).setConstant(0.5);
-        const verify::SamplingSettings s = sampling_of(task, name, options, 50);
+        const verify::SamplingSettings s = sampling_of(task, name, options);
         const auto set = verify::make_box(x_eq - box, x_eq + box);
         const Eigen::MatrixXd X = verify::sample_set(*set, s.samples, s.seed);
         verify::ConverterCheck check;
@@ -372,7 +376,7 @@ CertificationOutcome certify_design(const CompiledDesign& design, const exec::Ta
         if (!trajectories_possible(name)) continue;
         const auto model = model_loop(tl, T);
         verify::FidelityOptions fo;
-        fo.sampling = sampling_of(task, name, options, 50);
+        fo.sampling = sampling_of(task, name, options);
         fo.horizon = horizon_of(task, name, 1.0);
         fo.time_points = std::max(10, static_cast<int>(std::lround(fo.horizon * 50.0)));
         fo.tolerance = options.fidelity_tolerance;
@@ -391,7 +395,7 @@ CertificationOutcome certify_design(const CompiledDesign& design, const exec::Ta
         Stopwatch clock;
         Obligation ob;
         ob.name = name;
-        const verify::SamplingSettings s = sampling_of(task, name, options, 60);
+        const verify::SamplingSettings s = sampling_of(task, name, options);
         const double horizon = horizon_of(task, name, task.duration);
         ob.settings = s.to_json();
         ob.settings["horizon"] = horizon;

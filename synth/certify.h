@@ -32,8 +32,9 @@
 //                 (certification_limits() says so in every report).
 //   initial set   the box around x_eq spanned by the task's initial deviation in the object joints (PolePin in
 //                 [-0.1, 0.1] rad for tasks/balance.yaml), the arm at its initial configuration, at rest.
-// Sample counts, confidence and horizons come from the task's obligations settings (exec/task_spec.h); every
-// sampled claim uses seed 1 and per-sample streams, so the outcome does not depend on the thread count.
+// Sample counts, confidence and horizons come from the task's obligations settings (exec/task_spec.h; for an
+// obligation the task does not list, its defaults: 100 samples at confidence 0.99). Every sampled claim uses seed
+// 1 and per-sample streams, so the outcome does not depend on the thread count.
 
 #include <Eigen/Dense>
 #include <functional>
