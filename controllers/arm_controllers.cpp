@@ -27,6 +27,49 @@ std::string arm_doc_suffix() {
   return " Torques saturate at the effort limits; the controller reports which joints saturated.";
 }
 
+// ---- factories: controllers from template arguments; absent gains keep the defaults of the gains structs ----
+
+const ArmModel& arm_model(const TemplateArguments& a) { return std::get<ArmModel>(a.model("model")); }
+
+Vector6d gain6(const TemplateArguments& a, const std::string& name, const Vector6d& fallback) {
+  const Eigen::VectorXd v = a.vector(name, fallback);
+  // Checked here: the conversion to Vector6d does not check the size in a release build.
+  require(v.size() == 6, a.template_name() + ": argument \"" + name + "\" has " + std::to_string(v.size()) +
+                             " entries, expected 6");
+  return v;
+}
+
+ControllerMaker make_pose_force(const TemplateArguments& a) {
+  const ArmModel m = arm_model(a);
+  PoseForceGains g;
+  g.pose_stiffness = gain6(a, "pose_stiffness", g.pose_stiffness);
+  g.pose_damping = gain6(a, "pose_damping", g.pose_damping);
+  g.nullspace_damping = a.number("nullspace_damping", g.nullspace_damping);
+  const Eigen::VectorXd mask = a.vector("force_control_axis_mask", Eigen::VectorXd::Zero(6));
+  return [=] { return std::make_unique<PoseForceController>(m, mask, g); };
+}
+
+ControllerMaker make_cartesian_stiffness(const TemplateArguments& a) {
+  const ArmModel m = arm_model(a);
+  CartesianStiffnessGains g;
+  g.cartesian_stiffness = gain6(a, "cartesian_stiffness", g.cartesian_stiffness);
+  g.cartesian_damping = gain6(a, "cartesian_damping", g.cartesian_damping);
+  return [=] { return std::make_unique<CartesianStiffnessController>(m, g); };
+}
+
+ControllerMaker make_joint_stiffness(const TemplateArguments& a) {
+  const ArmModel m = arm_model(a);
+  // Empty gains: the inertia-scaled defaults (see the constructor).
+  const JointStiffnessGains g{a.vector("joint_stiffness", Eigen::VectorXd()),
+                              a.vector("joint_damping", Eigen::VectorXd())};
+  return [=] { return std::make_unique<JointStiffnessController>(m, g); };
+}
+
+ControllerMaker make_identity(const TemplateArguments& a) {
+  const ArmModel m = arm_model(a);
+  return [=] { return std::make_unique<IdentityController>(m); };
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -189,6 +232,7 @@ const TemplateInfo& PoseForceController::template_info() {
                     {"pose_damping", "vector", "6", "[80, 80, 80, 40, 40, 40]", "1/s; sampled-data stable if Kd T < 2"},
                     {"nullspace_damping", "float", "", "10", "1/s, inertia-scaled joint damping in the null space"}};
     t.obligations = {"plant_stability", "interface"};
+    t.factory = ControllerFactory(make_pose_force);
     return t;
   }();
   return info;
@@ -267,6 +311,7 @@ const TemplateInfo& CartesianStiffnessController::template_info() {
                     {"cartesian_damping", "vector", "6", "[0.07, 0.07, 0.07, 40, 40, 40]",
                      "N m s/rad, N s/m; rotational damping d needs d T / I < 2 on the wrist (I ~ 2.7e-4 kg m^2)"}};
     t.obligations = {"plant_stability", "interface"};
+    t.factory = ControllerFactory(make_cartesian_stiffness);
     return t;
   }();
   return info;
@@ -333,6 +378,7 @@ const TemplateInfo& JointStiffnessController::template_info() {
                     {"joint_damping", "vector", "n_arm", "40 M_ii(q_ref)",
                      "N m s/rad; sampled-data stable only if D_i T / M_ii < 2 (Gen3 wrist: D_7 < 0.54 at 1 kHz)"}};
     t.obligations = {"plant_stability", "interface"};
+    t.factory = ControllerFactory(make_joint_stiffness);
     return t;
   }();
   return info;
@@ -369,6 +415,7 @@ const TemplateInfo& IdentityController::template_info() {
     t.outputs = {{"tau", "n_arm", "the same torques, saturated"}};
     t.model_kind = "arm | arm_with_objects";
     t.obligations = {"interface"};
+    t.factory = ControllerFactory(make_identity);
     return t;
   }();
   return info;

@@ -24,6 +24,20 @@ void require_shape(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index col
               std::to_string(cols) + " (" + why + ")");
 }
 
+Model make_linear_model(const TemplateArguments& a) {
+  // Empty C and D: the whole state is the output (see setup_linear_model).
+  return setup_linear_model(a.vector("x0"), a.vector("u0"), a.matrix("A"), a.matrix("B"),
+                            a.matrix("C", Eigen::MatrixXd()), a.matrix("D", Eigen::MatrixXd()));
+}
+
+Model make_arm_model(const TemplateArguments& a) { return setup_arm_model(a.string("arm_type")); }
+
+Model make_arm_with_objects_model(const TemplateArguments& a) {
+  return setup_arm_with_objects_model(a.string("arm_type"), a.scene("object_info"));
+}
+
+Model make_placeholder_model(const TemplateArguments&) { return setup_placeholder_model(); }
+
 }  // namespace
 
 std::unique_ptr<models::Plant> ArmModel::make_plant() const {
@@ -109,6 +123,7 @@ std::vector<TemplateInfo> model_template_infos() {
                    {"D", "matrix", "p x m", "zeros", "feedthrough matrix"}};
     t.model_kind = "linear";
     t.obligations = {"model_fidelity"};
+    t.factory = ModelFactory(make_linear_model);
     infos.push_back(t);
   }
   {
@@ -120,6 +135,7 @@ std::vector<TemplateInfo> model_template_infos() {
         "effort limits). The tracking model of arm controllers.";
     t.arguments = {{"arm_type", "string", "", "", "\"kinova_gen3\" or \"franka_panda\""}};
     t.model_kind = "arm";
+    t.factory = ModelFactory(make_arm_model);
     infos.push_back(t);
   }
   {
@@ -132,6 +148,7 @@ std::vector<TemplateInfo> model_template_infos() {
     t.arguments = {{"arm_type", "string", "", "", "\"kinova_gen3\" or \"franka_panda\""},
                    {"object_info", "ObjectInfo", "", "", "the task's scene objects"}};
     t.model_kind = "arm_with_objects";
+    t.factory = ModelFactory(make_arm_with_objects_model);
     infos.push_back(t);
   }
   {
@@ -140,6 +157,7 @@ std::vector<TemplateInfo> model_template_infos() {
     t.category = TemplateCategory::kModel;
     t.description = "No model, for controllers that need none (e.g. PIDController).";
     t.model_kind = "placeholder";
+    t.factory = ModelFactory(make_placeholder_model);
     infos.push_back(t);
   }
   return infos;

@@ -37,7 +37,7 @@ struct ArmModel {
 
 struct PlaceholderModel {};
 
-using Model = std::variant<LinearModel, ArmModel, PlaceholderModel>;
+// Model = std::variant<LinearModel, ArmModel, PlaceholderModel> (declared in controllers/template.h).
 // "linear" | "arm" | "arm_with_objects" | "placeholder"
 std::string model_kind(const Model& m);
 

@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <stdexcept>
+
 #include "controllers/arm_controllers.h"
 #include "controllers/linear_controllers.h"
 #include "controllers/model_templates.h"
@@ -10,6 +12,85 @@
 namespace mcv::controllers {
 
 const char* to_string(TemplateCategory c) { return c == TemplateCategory::kModel ? "model" : "controller"; }
+
+// ---- arguments ----------------------------------------------------------------------------------------------
+
+void TemplateArguments::require_present(const std::string& name) const {
+  require(has(name), template_name() + ": missing required argument \"" + name + "\"");
+}
+
+Eigen::VectorXd TemplateArguments::vector(const std::string& name) const {
+  require_present(name);
+  return vector_arg(name);
+}
+
+Eigen::MatrixXd TemplateArguments::matrix(const std::string& name) const {
+  require_present(name);
+  return matrix_arg(name);
+}
+
+double TemplateArguments::number(const std::string& name) const {
+  require_present(name);
+  return number_arg(name);
+}
+
+const std::string& TemplateArguments::string(const std::string& name) const {
+  require_present(name);
+  return string_arg(name);
+}
+
+const Model& TemplateArguments::model(const std::string& name) const {
+  require_present(name);
+  return model_arg(name);
+}
+
+const models::SceneSpec& TemplateArguments::scene(const std::string& name) const {
+  require_present(name);
+  return scene_arg(name);
+}
+
+Eigen::VectorXd TemplateArguments::vector(const std::string& name, const Eigen::VectorXd& fallback) const {
+  return has(name) ? vector_arg(name) : fallback;
+}
+
+Eigen::MatrixXd TemplateArguments::matrix(const std::string& name, const Eigen::MatrixXd& fallback) const {
+  return has(name) ? matrix_arg(name) : fallback;
+}
+
+double TemplateArguments::number(const std::string& name, double fallback) const {
+  return has(name) ? number_arg(name) : fallback;
+}
+
+// ---- factories ----------------------------------------------------------------------------------------------
+
+namespace {
+
+// The factory of kind F of `t`, whose category must be `category`; a registration bug otherwise.
+template <typename F>
+const F& factory_of(const TemplateInfo& t, TemplateCategory category) {
+  if (t.category != category || !t.has_factory()) {
+    throw std::logic_error("template " + t.name + " (" + to_string(t.category) + ") has no " +
+                           to_string(category) + " factory");
+  }
+  return std::get<F>(t.factory);
+}
+
+}  // namespace
+
+bool TemplateInfo::has_factory() const {
+  const bool set = std::visit([](const auto& f) { return static_cast<bool>(f); }, factory);
+  return set && std::holds_alternative<ModelFactory>(factory) == (category == TemplateCategory::kModel);
+}
+
+Model TemplateInfo::make_model(const TemplateArguments& args) const {
+  return factory_of<ModelFactory>(*this, TemplateCategory::kModel)(args);
+}
+
+ControllerMaker TemplateInfo::make_controller(const TemplateArguments& args) const {
+  return factory_of<ControllerFactory>(*this, TemplateCategory::kController)(args);
+}
+
+// ---- registry -----------------------------------------------------------------------------------------------
 
 const std::vector<TemplateInfo>& template_registry() {
   // Each description is owned by the class that implements the template; this list only orders them.

@@ -4,10 +4,8 @@
 #include <cctype>
 #include <cmath>
 #include <functional>
-#include <limits>
 #include <sstream>
 
-#include "controllers/arm_controllers.h"
 #include "controllers/linear_controllers.h"
 #include "controllers/template.h"
 #include "core/error.h"
@@ -108,8 +106,8 @@ const T* object_as(const Value& v) {
 
 // ---- template arguments -------------------------------------------------------------------------------------
 
-// Arguments of one template call after type and shape checks.
-class BoundArgs {
+// Arguments of one template call after type and shape checks, as the registry's factories read them.
+class BoundArgs final : public controllers::TemplateArguments {
  public:
   BoundArgs(const TemplateInfo& t, int n_arm) : t_(t) { sizes_["n_arm"] = n_arm; }
 
@@ -128,21 +126,22 @@ class BoundArgs {
     }
   }
 
-  bool has(const std::string& name) const { return values_.count(name) > 0; }
-  Eigen::MatrixXd matrix(const std::string& name) const {
-    return has(name) ? values_.at(name).to_matrix(what(name)) : Eigen::MatrixXd();
+  bool has(const std::string& name) const override { return values_.count(name) > 0; }
+  const std::string& template_name() const override { return t_.name; }
+
+ protected:
+  Eigen::VectorXd vector_arg(const std::string& name) const override {
+    return values_.at(name).to_vector(what(name));
   }
-  Eigen::VectorXd vector(const std::string& name) const {
-    return has(name) ? values_.at(name).to_vector(what(name)) : Eigen::VectorXd();
+  Eigen::MatrixXd matrix_arg(const std::string& name) const override {
+    return values_.at(name).to_matrix(what(name));
   }
-  double number(const std::string& name, double fallback) const {
-    return has(name) ? values_.at(name).to_number(what(name)) : fallback;
-  }
-  const std::string& string(const std::string& name) const { return values_.at(name).as_string(); }
-  const controllers::Model& model(const std::string& name) const {
+  double number_arg(const std::string& name) const override { return values_.at(name).to_number(what(name)); }
+  const std::string& string_arg(const std::string& name) const override { return values_.at(name).as_string(); }
+  const controllers::Model& model_arg(const std::string& name) const override {
     return object_as<ModelObject>(values_.at(name))->model;
   }
-  const models::SceneSpec& scene(const std::string& name) const {
+  const models::SceneSpec& scene_arg(const std::string& name) const override {
     return object_as<SceneObject>(values_.at(name))->scene;
   }
 
@@ -223,70 +222,14 @@ class BoundArgs {
 
 Value model_value(controllers::Model m) { return Value::object(std::make_shared<ModelObject>(std::move(m))); }
 
-template <typename F>
-Value controller_value(const std::string& name, F make) {
-  return Value::object(std::make_shared<ControllerObject>(
-      name, std::function<std::unique_ptr<controllers::Controller>()>(std::move(make))));
+Value controller_value(const std::string& name, controllers::ControllerMaker make) {
+  return Value::object(std::make_shared<ControllerObject>(name, std::move(make)));
 }
 
-controllers::Vector6d six(const Eigen::VectorXd& v, const controllers::Vector6d& fallback) {
-  return v.size() == 6 ? controllers::Vector6d(v) : fallback;
-}
-
-// Builds the template `t` from checked arguments.
+// Builds the template `t` from checked arguments with its registry factory.
 Value build(const TemplateInfo& t, const BoundArgs& a) {
-  using namespace controllers;
-  const std::string& n = t.name;
-  if (n == "setup_linear_model")
-    return model_value(setup_linear_model(a.vector("x0"), a.vector("u0"), a.matrix("A"), a.matrix("B"),
-                                          a.matrix("C"), a.matrix("D")));
-  if (n == "setup_arm_model") return model_value(setup_arm_model(a.string("arm_type")));
-  if (n == "setup_arm_with_objects_model")
-    return model_value(setup_arm_with_objects_model(a.string("arm_type"), a.scene("object_info")));
-  if (n == "setup_placeholder_model") return model_value(setup_placeholder_model());
-  if (n == "LQRController") {
-    const LinearModel m = std::get<LinearModel>(a.model("model"));
-    const Eigen::MatrixXd Q = a.matrix("Q"), R = a.matrix("R");
-    const Eigen::VectorXd x0 = a.vector("x0"), u0 = a.vector("u0");
-    const double T = a.number("discrete_period", 0.0);
-    return controller_value(n, [=] { return std::make_unique<LqrController>(m, Q, R, x0, u0, T); });
-  }
-  if (n == "PIDController") {
-    PidGains g;
-    g.kp = a.vector("kp");
-    const Eigen::Index k = g.kp.size();
-    g.ki = a.has("ki") ? a.vector("ki") : Eigen::VectorXd::Zero(k);
-    g.kd = a.has("kd") ? a.vector("kd") : Eigen::VectorXd::Zero(k);
-    g.u_min = a.has("u_min") ? a.vector("u_min")
-                             : Eigen::VectorXd::Constant(k, -std::numeric_limits<double>::infinity());
-    g.u_max = a.has("u_max") ? a.vector("u_max")
-                             : Eigen::VectorXd::Constant(k, std::numeric_limits<double>::infinity());
-    return controller_value(n, [=] { return std::make_unique<PidController>(g); });
-  }
-  if (n == "IdentityController" || n == "PoseForceController" || n == "CartesianStiffnessController" ||
-      n == "JointStiffnessController") {
-    const ArmModel m = std::get<ArmModel>(a.model("model"));
-    if (n == "IdentityController") return controller_value(n, [=] { return std::make_unique<IdentityController>(m); });
-    if (n == "PoseForceController") {
-      PoseForceGains g;
-      g.pose_stiffness = six(a.vector("pose_stiffness"), g.pose_stiffness);
-      g.pose_damping = six(a.vector("pose_damping"), g.pose_damping);
-      g.nullspace_damping = a.number("nullspace_damping", g.nullspace_damping);
-      const Eigen::VectorXd mask = a.has("force_control_axis_mask") ? a.vector("force_control_axis_mask")
-                                                                    : Eigen::VectorXd::Zero(6);
-      return controller_value(n, [=] { return std::make_unique<PoseForceController>(m, mask, g); });
-    }
-    if (n == "CartesianStiffnessController") {
-      CartesianStiffnessGains g;
-      g.cartesian_stiffness = six(a.vector("cartesian_stiffness"), g.cartesian_stiffness);
-      g.cartesian_damping = six(a.vector("cartesian_damping"), g.cartesian_damping);
-      g.nullspace_damping = a.number("nullspace_damping", g.nullspace_damping);
-      return controller_value(n, [=] { return std::make_unique<CartesianStiffnessController>(m, g); });
-    }
-    JointStiffnessGains g{a.vector("joint_stiffness"), a.vector("joint_damping")};
-    return controller_value(n, [=] { return std::make_unique<JointStiffnessController>(m, g); });
-  }
-  throw ArgumentError{"a template the design compiler can build", "\"" + n + "\"", ""};
+  if (t.category == controllers::TemplateCategory::kModel) return model_value(t.make_model(a));
+  return controller_value(t.name, t.make_controller(a));
 }
 
 lang::NativeFunction template_function(const TemplateInfo& t, int n_arm) {
