@@ -5,6 +5,7 @@
 
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "cli/command.h"
 #include "core/error.h"
@@ -16,6 +17,7 @@
 #include "synth/replay.h"
 #include "synth/synthesize.h"
 #include "synth/transcript.h"
+#include "verify/signature.h"
 
 namespace {
 
@@ -24,6 +26,7 @@ struct SynthesizeArgs {
   bool certify = false, json = false;
   int threads = 0, max_reflections = 3, max_parameter_rounds = 4;
   std::string llm_base_url, llm_model, llm_cache;
+  std::string sign_key;
 };
 
 mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
@@ -47,14 +50,16 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
   sub.add_option("--llm-base-url", a->llm_base_url, "LLM endpoint base URL (overrides MCVERIFY_LLM_BASE_URL)");
   sub.add_option("--llm-model", a->llm_model, "LLM model name (overrides MCVERIFY_LLM_MODEL)");
   sub.add_option("--llm-cache", a->llm_cache, "response cache folder of the LLM client (default: none)");
+  sub.add_option("--sign-key", a->sign_key,
+                 "Ed25519 private key file (mcverify keygen): sign certificate.json (with --certify)");
   sub.add_flag("--json", a->json, "print the outcome as JSON");
   sub.footer(std::string("Writes into --out: design.py (the design text), transcript.jsonl (every exchange with the "
-                         "designer; never an API key), certificate.json (with --certify), trajectory.csv (when the "
-                         "gate opened and the design ran), report.md and report.html (obligations, "
-                         "counterexamples, success checks, plots, dialogues, what was not checked). Exit 0 only "
-                         "when the design is certified and its execution meets the task's success criterion; 1 "
-                         "when an obligation is refuted or the execution fails; 3 when an obligation is "
-                         "inconclusive.\n") +
+                         "designer; never an API key), certificate.json (with --certify; signed with --sign-key), "
+                         "trajectory.csv (when the gate opened and the design ran), report.md and report.html "
+                         "(obligations, counterexamples, success checks, plots, dialogues, what was not checked). "
+                         "Exit 0 only when the design is certified and its execution meets the task's success "
+                         "criterion; 1 when an obligation is refuted or the execution fails; 3 when an obligation "
+                         "is inconclusive.\n") +
              mcv::cli::kExitCodesHelp);
   return [a]() -> int {
     using namespace mcv;
@@ -63,6 +68,12 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
       throw InputError("--max-reflections: expected 0 to 20, found " + std::to_string(a->max_reflections));
     if (a->max_parameter_rounds < 1 || a->max_parameter_rounds > 20)
       throw InputError("--max-parameter-rounds: expected 1 to 20, found " + std::to_string(a->max_parameter_rounds));
+    // The key is loaded before any dialogue, so that a bad key file fails now (exit 2) and not after the work.
+    std::optional<verify::SigningKey> key;
+    if (!a->sign_key.empty()) {
+      if (!a->certify) throw InputError("--sign-key: needs --certify (without it no certificate is written)");
+      key = verify::SigningKey::load(a->sign_key);
+    }
     const exec::TaskSpec task = exec::load_task_spec(a->task);
     const std::string task_text = read_text_file(a->task);
     synth::SynthesisOptions options;
@@ -122,7 +133,9 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
     std::vector<std::string> files = {"design.py", "transcript.jsonl"};
     write_file_atomic(out + "/design.py", result.design_text);
     if (result.certificate) {
-      verify::write_certificate(out + "/certificate.json", *result.certificate);
+      Json cert_json = result.certificate->to_json();
+      if (key) verify::sign_certificate(cert_json, *key);
+      write_file_atomic(out + "/certificate.json", cert_json.dump(2) + "\n");  // as verify::write_certificate
       files.push_back("certificate.json");
     }
     if (result.run) {
@@ -146,7 +159,8 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
              {"files", files},
              {"design_sha256", result.certificate ? result.certificate->design_sha256 : ""},
              {"certificate_content_sha256",
-              result.certificate ? verify::certificate_content_sha256(result.certificate->to_json()) : ""}};
+              result.certificate ? verify::certificate_content_sha256(result.certificate->to_json()) : ""},
+             {"signature_key_id", key && result.certificate ? Json(key->key_id()) : Json(nullptr)}};
       Json obligations = Json::array();
       if (result.certificate)
         for (const auto& o : result.certificate->obligations)
@@ -167,6 +181,7 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
       if (result.certificate)
         for (const auto& o : result.certificate->obligations)
           std::cout << "  " << o.name << ": " << verify::to_string(o.status) << ": " << o.message << "\n";
+      if (key && result.certificate) std::cout << "  certificate signed by key " << key->key_id() << "\n";
       if (result.success)
         std::cout << "  execution: " << exec::to_string(result.success->status) << "\n" << result.success->summary();
       std::cout << "verdict: " << result.verdict << "\n"

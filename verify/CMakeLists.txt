@@ -12,6 +12,8 @@ target_link_libraries(mcv_verify
           SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsoldense_shared
           SUNDIALS::sunlinsolklu_shared SUNDIALS::sunmatrixdense_shared SUNDIALS::sunmatrixsparse_shared
           SUNDIALS::sunnonlinsolfixedpoint_shared)
+# signature.cpp: Ed25519 certificate signatures.
+target_link_libraries(mcv_verify PRIVATE OpenSSL::Crypto)
 if(TARGET mcv_lang)
   target_link_libraries(mcv_verify PUBLIC mcv_lang)
 endif()
