@@ -2,6 +2,7 @@ add_library(mcv_lang
   lexer.cpp
   parser.cpp
   expression.cpp
+  interval.cpp
   value.cpp
   builtins_numpy.cpp
   checker.cpp

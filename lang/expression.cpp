@@ -12,21 +12,12 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "lang/expression_ops.h"
 #include "lang/lang_error.h"
 #include "lang/parser.h"
 
 namespace mcv::lang {
 namespace detail {
-
-enum class Op : std::uint8_t {
-  kConst, kVar, kStore,
-  kNeg, kAdd, kSub, kMul, kDiv, kPow,
-  kSin, kCos, kTan, kAsin, kAcos, kAtan, kAtan2, kExp, kLog, kSqrt, kAbs, kTanh, kSinh, kCosh,
-  kMin, kMax, kClip, kSign, kHypot, kFloor,
-  kLt, kLe, kGt, kGe, kEq, kNe, kAnd, kOr, kNot, kSelect,
-  // Code generation only (never in trees): one operand is the immediate imm, or x**2 as x*x.
-  kAddK, kSubK, kKSub, kMulK, kDivK, kKDiv, kPowK, kKPow, kSquare,
-};
 
 struct Node {
   Op op = Op::kConst;

@@ -24,7 +24,8 @@
 //
 // Evaluation runs a flat register program compiled once: common subexpressions shared, registers reused after
 // their last use, a fixed-size array on the C++ stack, no recursion and no heap allocation per call. Expression
-// and ExpressionSet are immutable after construction, so eval is safe from several threads at once.
+// and ExpressionSet are immutable after construction, so eval is safe from several threads at once. The same
+// program evaluated over boxes gives sound interval enclosures (lang/interval.h).
 
 #include <cstddef>
 #include <cstdint>
@@ -95,6 +96,9 @@ class Expression {
 
   // True when the expression is a constant (no variable occurs).
   bool is_constant() const;
+
+  // The compiled register program, for other evaluators of it (lang/interval.h); one output.
+  const detail::Program& program() const { return program_; }
 
  private:
   friend class ExpressionSet;

@@ -3,9 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "core/error.h"
+#include "core/rng.h"
+#include "core/stopwatch.h"
+#include "lang/interval.h"
 
 namespace mcv::verify {
 
@@ -13,6 +17,16 @@ const char* const kConditionInitial = "phi <= 0 on the initial set";
 const char* const kConditionUnsafe = "phi > 0 on the unsafe set";
 const char* const kConditionInvariance = "invariance of {phi <= 0} along trajectories";
 const char* const kConditionReach = "reaching the unsafe set";
+
+static_assert(kDefaultRegionGrowth == 4.0, "kRegionDefaultHalfspace states the growth factor");
+const char* const kRegionGiven = "given: the spec's \"region\"";
+const char* const kRegionDefaultBounded =
+    "default for an unsafe set without half-spaces: the bounding box of the initial set and of the unsafe set's "
+    "sampled region";
+const char* const kRegionDefaultHalfspace =
+    "default for an unsafe set with half-spaces: the initial set's bounding box grown 4 times about its centre c, "
+    "joined with that box centred on each half-space boundary's point nearest c and with the sampled boxes of the "
+    "bounded members";
 
 namespace {
 
@@ -145,12 +159,64 @@ std::vector<std::string> name_list(const Json& v, const std::string& where, cons
   return names;
 }
 
+// An axis-aligned box [lower, upper].
+struct SamplingBox {
+  Eigen::VectorXd lower, upper;
+};
+
+SamplingBox bounding_box_of(const Set& s) {
+  SamplingBox b;
+  s.bounding_box(b.lower, b.upper);
+  return b;
+}
+
+void join(SamplingBox* hull, const SamplingBox& b) {
+  hull->lower = hull->lower.cwiseMin(b.lower);
+  hull->upper = hull->upper.cwiseMax(b.upper);
+}
+
+// {normal . x >= offset}.
+struct Plane {
+  Eigen::VectorXd normal;
+  double offset = 0.0;
+};
+
+Plane parse_plane(const Json& j, int n, const std::string& where, const std::string& path) {
+  Plane p;
+  p.normal = finite_vector(member(j, "normal", where, path), n, where, path + ".normal");
+  if (!(p.normal.norm() > 0.0)) throw InputError(F(where, path + ".normal") + ": must not be the zero vector");
+  p.offset = finite_number(member(j, "offset", where, path), where, path + ".offset");
+  return p;
+}
+
+// A half-space, sampled on its near side within `box` (the region).
+std::unique_ptr<Set> parse_halfspace(const Json& j, int n, const std::string& where, const std::string& path,
+                                     const SamplingBox* box) {
+  if (box == nullptr)
+    throw InputError(F(where, path + ".type") + ": a half-space is allowed only in unsafe_set, outside complements "
+                                                "(its complement is the half-space with the opposite normal)");
+  reject_unknown(j, {"type", "normal", "offset", "band"}, where, path);
+  const Plane p = parse_plane(j, n, where, path);
+  double band = kDefaultHalfspaceBand * (box->upper - box->lower).maxCoeff();
+  if (j.contains("band")) {
+    band = finite_number(j["band"], where, path + ".band");
+    if (!(band > 0.0)) throw InputError(F(where, path + ".band") + ": must be > 0");
+  }
+  try {
+    return make_halfspace(p.normal, p.offset, band, box->lower, box->upper);
+  } catch (const InputError& e) {
+    throw InputError(F(where, path) + ": " + e.what() + " (the region)");
+  }
+}
+
+// `halfspace_box`: where half-spaces are sampled (the region); null where half-spaces are not allowed.
 std::unique_ptr<Set> parse_set(const Json& j, int n, const std::string& where, const std::string& path,
-                               bool allow_complement) {
+                               bool allow_complement, const SamplingBox* halfspace_box = nullptr) {
   require_object(j, where, path);
   const Json& type_j = member(j, "type", where, path);
-  if (!type_j.is_string()) throw InputError(F(where, path + ".type") + ": " + describe(type_j) + ", expected \"box\", \"ball\" or \"union\"");
+  if (!type_j.is_string()) throw InputError(F(where, path + ".type") + ": " + describe(type_j) + ", expected \"box\", \"ball\", \"union\" or \"halfspace\"");
   const std::string type = type_j.get<std::string>();
+  if (type == "halfspace") return parse_halfspace(j, n, where, path, halfspace_box);
   bool complement = false;
   if (j.contains("complement")) {
     if (!j["complement"].is_boolean()) throw InputError(F(where, path + ".complement") + ": expected true or false");
@@ -184,13 +250,14 @@ std::unique_ptr<Set> parse_set(const Json& j, int n, const std::string& where, c
     if (!sets.is_array() || sets.empty()) throw InputError(F(where, path + ".sets") + ": expected a non-empty list of sets");
     std::vector<std::unique_ptr<Set>> parts;
     for (std::size_t i = 0; i < sets.size(); ++i)
-      parts.push_back(parse_set(sets[i], n, where, path + ".sets[" + std::to_string(i) + "]", allow_complement && !complement));
+      parts.push_back(parse_set(sets[i], n, where, path + ".sets[" + std::to_string(i) + "]", allow_complement && !complement,
+                                complement ? nullptr : halfspace_box));
     s = make_union(std::move(parts));
     Eigen::VectorXd lo, hi;
     s->bounding_box(lo, hi);
     default_band = 0.5 * (hi - lo).maxCoeff();
   } else {
-    throw InputError(F(where, path + ".type") + ": unknown set type \"" + type + "\" (expected box, ball or union)");
+    throw InputError(F(where, path + ".type") + ": unknown set type \"" + type + "\" (expected box, ball, union or halfspace)");
   }
   if (j.contains("band") && !complement) throw InputError(F(where, path + ".band") + ": only meaningful with \"complement\": true");
   if (!complement) return s;
@@ -200,6 +267,95 @@ std::unique_ptr<Set> parse_set(const Json& j, int n, const std::string& where, c
     if (!(band > 0.0)) throw InputError(F(where, path + ".band") + ": must be > 0");
   }
   return make_complement(std::move(s), band);
+}
+
+bool is_type(const Json& j, const char* type) {
+  return j.is_object() && j.contains("type") && j["type"].is_string() && j["type"].get<std::string>() == type;
+}
+
+bool is_complement(const Json& j) {
+  return j.contains("complement") && j["complement"].is_boolean() && j["complement"].get<bool>();
+}
+
+bool contains_halfspace(const Json& j) {
+  if (is_type(j, "halfspace")) return true;
+  if (!is_type(j, "union") || !j.contains("sets") || !j["sets"].is_array()) return false;
+  return std::any_of(j["sets"].begin(), j["sets"].end(), [](const Json& m) { return contains_halfspace(m); });
+}
+
+// The half-space boundaries of an unsafe set and the sampled boxes of its bounded members.
+void unbounded_parts(const Json& j, int n, const std::string& where, const std::string& path,
+                     std::vector<Plane>* planes, std::vector<SamplingBox>* boxes) {
+  if (is_type(j, "halfspace")) {
+    planes->push_back(parse_plane(j, n, where, path));
+  } else if (is_type(j, "union") && !is_complement(j) && j.contains("sets") && j["sets"].is_array()) {
+    for (std::size_t i = 0; i < j["sets"].size(); ++i)
+      unbounded_parts(j["sets"][i], n, where, path + ".sets[" + std::to_string(i) + "]", planes, boxes);
+  } else {
+    boxes->push_back(bounding_box_of(*parse_set(j, n, where, path, true)));
+  }
+}
+
+// The default region for an unsafe set with half-spaces (the rule in the header).
+SamplingBox halfspace_default_region(const Set& initial, const std::vector<Plane>& planes,
+                                     const std::vector<SamplingBox>& bounded_parts) {
+  const SamplingBox b0 = bounding_box_of(initial);
+  const Eigen::VectorXd c = 0.5 * (b0.lower + b0.upper);
+  Eigen::VectorXd h = kDefaultRegionGrowth * 0.5 * (b0.upper - b0.lower);
+  const double widest = h.maxCoeff() > 0.0 ? h.maxCoeff() : 1.0;
+  for (Eigen::Index i = 0; i < h.size(); ++i)
+    if (h[i] == 0.0) h[i] = widest;
+  SamplingBox region{c - h, c + h};
+  for (const Plane& p : planes) {
+    const Eigen::VectorXd nearest = c + ((p.offset - p.normal.dot(c)) / p.normal.squaredNorm()) * p.normal;
+    join(&region, SamplingBox{nearest - h, nearest + h});
+  }
+  for (const SamplingBox& b : bounded_parts) join(&region, b);
+  return region;
+}
+
+// Sets initial_set, unsafe_set, region and region_rule.
+void parse_sets(const Json& j, int n, const std::string& where, InvarianceSpec* s) {
+  s->initial_set = parse_set(member(j, "initial_set", where, ""), n, where, "initial_set", false);
+  const Json& unsafe = member(j, "unsafe_set", where, "");
+  if (j.contains("region")) {
+    s->region = parse_set(j["region"], n, where, "region", false);
+    s->region_rule = kRegionGiven;
+  }
+  if (!contains_halfspace(unsafe)) {
+    s->unsafe_set = parse_set(unsafe, n, where, "unsafe_set", true);
+    if (s->region) return;
+    SamplingBox b = bounding_box_of(*s->initial_set);
+    join(&b, bounding_box_of(*s->unsafe_set));
+    s->region = make_box(b.lower, b.upper);
+    s->region_rule = kRegionDefaultBounded;
+    return;
+  }
+  if (!s->region) {
+    std::vector<Plane> planes;
+    std::vector<SamplingBox> parts;
+    unbounded_parts(unsafe, n, where, "unsafe_set", &planes, &parts);
+    const SamplingBox b = halfspace_default_region(*s->initial_set, planes, parts);
+    s->region = make_box(b.lower, b.upper);
+    s->region_rule = kRegionDefaultHalfspace;
+  }
+  const SamplingBox box = bounding_box_of(*s->region);
+  s->unsafe_set = parse_set(unsafe, n, where, "unsafe_set", true, &box);
+}
+
+LevelSetCoverOptions parse_cover_options(const Json& c, const std::string& where) {
+  require_object(c, where, "cover");
+  reject_unknown(c, {"max_boxes", "max_depth"}, where, "cover");
+  LevelSetCoverOptions o;
+  auto positive_integer = [&](const char* key) -> long long {
+    const Json& v = c[key];
+    if (!v.is_number_integer() || v.get<long long>() < 1)
+      throw InputError(F(where, std::string("cover.") + key) + ": " + describe(v) + ", expected an integer >= 1");
+    return v.get<long long>();
+  };
+  if (c.contains("max_boxes")) o.max_boxes = static_cast<std::size_t>(positive_integer("max_boxes"));
+  if (c.contains("max_depth")) o.max_depth = static_cast<int>(std::min<long long>(positive_integer("max_depth"), 10000));
+  return o;
 }
 
 lang::ExpressionSet expressions_for(const Json& obj, const std::vector<std::string>& keys,
@@ -248,6 +404,12 @@ ScalarFunction scalar_function(const lang::Expression& e) {
   f.dimension = static_cast<int>(e.variables().size());
   f.value = [value](const double* x) { return value->eval(x); };
   f.gradient = [grad](const double* x, double* g) { grad->eval(x, g); };
+  f.range = [value](const double* lo, const double* hi) {
+    std::vector<lang::Interval> box(value->variables().size());
+    for (std::size_t i = 0; i < box.size(); ++i) box[i] = lang::Interval{lo[i], hi[i]};
+    const lang::Interval r = lang::eval_interval(*value, box);
+    return Range{r.lo, r.hi};
+  };
   return f;
 }
 
@@ -258,7 +420,7 @@ InvarianceSpec parse_invariance_spec(const Json& j, const std::string& where) {
   reject_unknown(j,
                  {"states", "inputs", "dynamics", "discrete", "period", "controller", "safety_index", "initial_set",
                   "unsafe_set", "horizon", "samples", "confidence", "seed", "region", "delta", "boundary_fraction",
-                  "tolerance", "integrator"},
+                  "tolerance", "integrator", "cover"},
                  where, "");
   InvarianceSpec s;
   s.states = name_list(member(j, "states", where, ""), where, "states", false);
@@ -288,8 +450,7 @@ InvarianceSpec parse_invariance_spec(const Json& j, const std::string& where) {
   const Json& phi = member(j, "safety_index", where, "");
   if (!phi.is_string()) throw InputError(F(where, "safety_index") + ": " + describe(phi) + ", expected an expression string");
   s.safety_index = lang::Expression::parse(phi.get<std::string>(), s.states, F(where, "safety_index"));
-  s.initial_set = parse_set(member(j, "initial_set", where, ""), n, where, "initial_set", false);
-  s.unsafe_set = parse_set(member(j, "unsafe_set", where, ""), n, where, "unsafe_set", true);
+  parse_sets(j, n, where, &s);
   s.horizon = finite_number(member(j, "horizon", where, ""), where, "horizon");
   if (!(s.horizon > 0.0)) throw InputError(F(where, "horizon") + ": must be > 0");
   if (s.discrete && s.horizon < s.period) throw InputError(F(where, "horizon") + ": shorter than one step (period)");
@@ -304,14 +465,7 @@ InvarianceSpec parse_invariance_spec(const Json& j, const std::string& where) {
   if (!seed.is_number_integer() || seed.get<long long>() < 0)
     throw InputError(F(where, "seed") + ": " + describe(seed) + ", expected an integer >= 0");
   s.seed = seed.get<std::uint64_t>();
-  if (j.contains("region")) {
-    s.region = parse_set(j["region"], n, where, "region", false);
-  } else {
-    Eigen::VectorXd lo, hi, l2, h2;
-    s.initial_set->bounding_box(lo, hi);
-    s.unsafe_set->bounding_box(l2, h2);
-    s.region = make_box(lo.cwiseMin(l2), hi.cwiseMax(h2));
-  }
+  if (j.contains("cover")) s.cover = parse_cover_options(j["cover"], where);
   if (j.contains("delta")) {
     s.delta = finite_number(j["delta"], where, "delta");
     if (!(s.delta > 0.0)) throw InputError(F(where, "delta") + ": must be > 0");
@@ -348,6 +502,32 @@ InvarianceSpec parse_invariance_spec(const Json& j, const std::string& where) {
 
 InvarianceSpec load_invariance_spec(const std::string& path) { return parse_invariance_spec(read_json_file(path), path); }
 
+namespace {
+
+// The set a condition's bound is over and, for a claim drawn through a cover, the cover's figures, at the top
+// of the condition's JSON (the full records stay in "evidence").
+void add_sampling_summary(const Json& evidence, Json* c) {
+  if (evidence.contains("sampled_set")) (*c)["sampled_set"] = evidence["sampled_set"];
+  if (evidence.contains("cover")) {
+    const Json& cover = evidence["cover"];
+    (*c)["acceptance_rate"] = cover["acceptance_rate"];
+    (*c)["cover_boxes"] = cover["boxes"];
+    (*c)["cover_fraction"] = cover["cover_fraction"];
+    (*c)["provably_empty"] = cover["provably_empty"];
+  }
+  if (!evidence.contains("boundary_band")) return;
+  const Json& band = evidence["boundary_band"];
+  Json summary{{"status", band["status"]}};
+  add_sampling_summary(band["evidence"], &summary);
+  if (band["evidence"].contains("statistics")) {
+    summary["samples"] = band["evidence"]["statistics"]["samples"];
+    summary["epsilon"] = band["evidence"]["statistics"]["epsilon"];
+  }
+  (*c)["boundary_band"] = summary;
+}
+
+}  // namespace
+
 Json InvarianceReport::to_json() const {
   Json conds = Json::array();
   Json cond_seconds = Json::object();
@@ -360,6 +540,7 @@ Json InvarianceReport::to_json() const {
       c["epsilon"] = st["epsilon"];
       c["bound"] = st["bound"];
     }
+    add_sampling_summary(o.evidence, &c);
     conds.push_back(c);
     cond_seconds[o.name] = o.seconds;
   }
@@ -377,13 +558,83 @@ Json InvarianceReport::to_json() const {
   Json bound{{"samples_per_condition", N}, {"beta", beta}, {"confidence", 1.0 - beta},
              {"epsilon", N > 0 ? Json(sample_bound_epsilon(N, beta)) : Json(nullptr)},
              {"statement", "each certified condition: with confidence 1 - beta, the probability that a fresh sample "
-                           "from its distribution violates it is below epsilon = ln(1/beta)/N"}};
+                           "from its sampled_set violates it is below epsilon = ln(1/beta)/N; the invariance "
+                           "condition's boundary_band is a separate claim over its own sampled_set, with its own N "
+                           "and epsilon"}};
   return Json{{"status", verify::to_string(status)},
               {"counterexample", cex},
               {"conditions", conds},
+              {"region", region},
               {"sample_bound", bound},
               {"timings", Json{{"total_seconds", seconds}, {"threads", threads}, {"conditions", cond_seconds}}}};
 }
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// The band claim draws from its own streams: seed mix_seed(seed, kBandSeedIndex).
+constexpr std::uint64_t kBandSeedIndex = 0xBA4D;
+
+const char* const kSampledInitial = "i.i.d. uniform on the initial set";
+const char* const kSampledUnsafe =
+    "i.i.d. from the unsafe set's sampled region (uniform; its near side for a complement or a half-space)";
+
+// check_safety_invariance from i.i.d. uniform states of the cover's set, or the vacuous claim when the cover
+// proves the set empty. The evidence gets the cover (with the draws made through it).
+Obligation claim_over_cover(const ClosedLoop& loop, const ScalarFunction& phi, const Set& region,
+                            InvarianceOptions io, const std::shared_ptr<const LevelSetCover>& cover) {
+  Obligation ob;
+  if (cover->provably_empty()) {
+    ob.status = ObligationStatus::kCertified;
+    ob.message = "vacuous: {x in region : " + cover->set_description() +
+                 "} is provably empty (interval bounds exclude every box of the region), so no trajectory starts in it";
+    ob.evidence["vacuous"] = true;
+    ob.settings = io.sampling.to_json();
+    ob.settings["horizon"] = io.horizon;
+  } else {
+    io.sampler.cover = cover;
+    ob = check_safety_invariance(loop, phi, region, io);
+  }
+  ob.evidence["sampled_set"] = "i.i.d. uniform on {x in region : " + cover->set_description() + "}";
+  ob.evidence["cover"] = cover->to_json();
+  return ob;
+}
+
+// The band {-delta <= phi <= 0} ∩ region as its own sampled claim, folded into `ob` (status, counterexample
+// when ob has none, message) and recorded whole as ob.evidence["boundary_band"].
+void add_band_claim(const InvarianceSpec& spec, const ClosedLoop& loop, const ScalarFunction& phi,
+                    InvarianceOptions io, std::size_t samples, Obligation* ob) {
+  const auto band = std::make_shared<const LevelSetCover>(phi, *spec.region, -spec.delta, 0.0, spec.cover);
+  io.sampling.samples = samples;
+  io.sampling.seed = mix_seed(spec.seed, kBandSeedIndex);
+  const Obligation b = claim_over_cover(loop, phi, *spec.region, io, band);
+  Json j = b.to_json();
+  j.erase("name");
+  j.erase("seconds");
+  j["settings"].erase("boundary_fraction");  // a fraction of the main claim's samples, stated there
+  ob->evidence["boundary_band"] = j;
+  ob->status = combine(ob->status, b.status);
+  if (b.status == ObligationStatus::kRefuted && !ob->counterexample) ob->counterexample = b.counterexample;
+  ob->message += "; boundary band: " + b.message;
+}
+
+// Condition 3: the uniform claim over {phi <= 0} ∩ region, then the band claim.
+Obligation invariance_condition(const InvarianceSpec& spec, const ClosedLoop& loop, const ScalarFunction& phi,
+                                const InvarianceOptions& io) {
+  Stopwatch clock;
+  const auto safe = std::make_shared<const LevelSetCover>(phi, *spec.region, -kInf, 0.0, spec.cover);
+  Obligation ob = claim_over_cover(loop, phi, *spec.region, io, safe);
+  ob.name = kConditionInvariance;
+  ob.settings["delta"] = spec.delta;
+  ob.settings["boundary_fraction"] = spec.boundary_fraction;
+  const auto band_samples =
+      static_cast<std::size_t>(std::ceil(spec.boundary_fraction * static_cast<double>(spec.samples)));
+  if (band_samples > 0 && !safe->provably_empty()) add_band_claim(spec, loop, phi, io, band_samples, &ob);
+  ob.seconds = clock.seconds();
+  return ob;
+}
+
+}  // namespace
 
 InvarianceReport run_invariance(const InvarianceSpec& spec, int threads) {
   const auto start = std::chrono::steady_clock::now();
@@ -398,18 +649,21 @@ InvarianceReport run_invariance(const InvarianceSpec& spec, int threads) {
   sampling.threads = threads;
   InvarianceOptions io;
   io.sampling = sampling;
-  io.sampler.delta = spec.delta;
-  io.sampler.boundary_fraction = spec.boundary_fraction;
+  io.sampler.delta = spec.delta;       // the evidence's count of boundary samples uses it
+  io.sampler.boundary_fraction = 0.0;  // unused: the states come from covers (invariance_condition)
   io.horizon = spec.horizon;
   io.threshold = spec.tolerance;
   io.integrator = spec.integrator;
 
   rep.conditions.push_back(check_sign_on_set(kConditionInitial, *spec.initial_set, phi, SignCondition::kNonPositive, sampling));
+  rep.conditions.back().evidence["sampled_set"] = kSampledInitial;
   rep.conditions.push_back(check_sign_on_set(kConditionUnsafe, *spec.unsafe_set, phi, SignCondition::kPositive, sampling));
-  rep.conditions.push_back(check_safety_invariance(*loop, phi, *spec.region, io));
-  rep.conditions.back().name = kConditionInvariance;
+  rep.conditions.back().evidence["sampled_set"] = kSampledUnsafe;
+  rep.conditions.push_back(invariance_condition(spec, *loop, phi, io));
   rep.conditions.push_back(check_unsafe_avoidance(*loop, *spec.initial_set, *spec.unsafe_set, io));
   rep.conditions.back().name = kConditionReach;
+  rep.conditions.back().evidence["sampled_set"] = kSampledInitial;
+  rep.region = Json{{"set", spec.region->to_json()}, {"rule", spec.region_rule}};
 
   rep.status = ObligationStatus::kCertified;
   for (const Obligation& o : rep.conditions) {

@@ -11,19 +11,41 @@
 //    "safety_index": "x1**2 + x2**2 - 0.25",                              phi(states); safe set {phi <= 0}
 //    "initial_set": {"type": "box", "lower": [...], "upper": [...]} | {"type": "ball", "center": [...], "radius": r},
 //    "unsafe_set": the same, with "complement": true (and optional "band" > 0: width of the sampled near side),
-//                  or {"type": "union", "sets": [...]},
+//                  or {"type": "halfspace", "normal": [...], "offset": b, "band": w}: {x : normal . x >= offset},
+//                  unbounded, sampled on its near side {0 <= distance to the boundary <= w} within the region
+//                  (default w: kDefaultHalfspaceBand times the region's longest edge),
+//                  or {"type": "union", "sets": [...]} of any of these,
 //    "horizon": 10.0, "samples": 2000, "confidence": 1e-6, "seed": 1,
-//    optional: "region": box for sampling {phi <= 0} (default: bounding box of the initial set and the unsafe
-//              set's sampled region), "delta": 0.05 (boundary band phi in [-delta, 0]), "boundary_fraction": 0.5,
+//    optional: "region": a box or ball bounding the sampled states of {phi <= 0} (default below),
+//              "delta": 0.05 (the boundary band {-delta <= phi <= 0}),
+//              "boundary_fraction": 0.5 (the band claim draws ceil(boundary_fraction * samples) states; 0: none),
 //              "tolerance": 0 (a violation is phi > tolerance),
+//              "cover": {"max_boxes": 20000, "max_depth": 60} (the level-set cover, level_set_cover.h),
 //              "integrator": {"method": "adams"|"bdf_dense"|"bdf_klu", "rtol": 1e-6, "atol": 1e-9, "max_steps": N}}
 // "confidence" is beta: the allowed probability that the sample bound is wrong (1e-6: 99.9999 % confidence).
 // Expressions use lang/expression.h (Python syntax: **, sin, cos, exp, sqrt, abs, min, max, clip, ...).
 //
-// Certified: phi <= 0 on the sampled initial set, phi > 0 on the sampled unsafe set (its near side for a
-// complement), no sampled trajectory from {phi <= 0} (boundary-biased) reaches phi > tolerance and none from
-// the initial set enters the unsafe set within the horizon. Refuted: a sample broke one of these (the
-// counterexample says which). Inconclusive: the engine could not decide (integration failure, step budget).
+// Default region (no "region"; the rule used is stated in the report's "region"):
+//   - unsafe set without half-spaces (bounded sampled region): the bounding box of the initial set and of the
+//     unsafe set's sampled region (its near-side band for a complement);
+//   - unsafe set with half-spaces: the initial set's bounding box grown kDefaultRegionGrowth (4) times about its
+//     centre c (a zero half-width takes the widest grown one, or 1 when the initial set is a point), joined with
+//     that grown box moved to centre on each half-space boundary's point nearest c, and with the sampled boxes
+//     of the union's bounded members. So the region reaches from the initial set to every boundary.
+//
+// Conditions, each a sampled claim over a stated set (its "sampled_set" in the report):
+//   1. phi <= 0 at i.i.d. uniform states of the initial set;
+//   2. phi > 0 at i.i.d. states of the unsafe set's sampled region (uniform; its near side for a complement or a
+//      half-space);
+//   3. invariance: no trajectory from i.i.d. uniform states of S = {x in region : phi(x) <= 0} reaches
+//      phi > tolerance within the horizon. The states are drawn exactly uniformly on S through a provable
+//      interval cover of S (level_set_cover.h), so its bound holds over S itself, however small S is within the
+//      region; an empty cover proves S empty (reported as such: the claim is vacuous). Separately, as its own
+//      sampled claim with its own N and epsilon ("boundary_band" in the evidence), trajectories from i.i.d.
+//      uniform states of the band {x in region : -delta <= phi(x) <= 0}, where violations start;
+//   4. no trajectory from i.i.d. uniform states of the initial set enters the unsafe set within the horizon.
+// Certified: every condition holds on its samples. Refuted: a sample broke one of them (the counterexample says
+// which). Inconclusive: the engine could not decide (integration failure, step budget, sampler budget).
 
 #include <memory>
 #include <optional>
@@ -34,13 +56,24 @@
 #include "lang/expression.h"
 #include "verify/closed_loop.h"
 #include "verify/ensemble.h"
+#include "verify/level_set_cover.h"
 #include "verify/obligations.h"
 #include "verify/sampling.h"
 
 namespace mcv::verify {
 
+// The default-region rule above: growth of the initial set's box, and the default near-side band of a
+// half-space as a fraction of the region's longest edge.
+inline constexpr double kDefaultRegionGrowth = 4.0;
+inline constexpr double kDefaultHalfspaceBand = 0.25;
+// The region rules, as the report states them.
+extern const char* const kRegionGiven;
+extern const char* const kRegionDefaultBounded;
+extern const char* const kRegionDefaultHalfspace;
+
 // A scalar function of the state from an expression over the states (in order), with its symbolic gradient
-// (lang::Expression::derivative); thread-safe like the expression itself.
+// (lang::Expression::derivative) and its interval enclosure over boxes (lang/interval.h); thread-safe like the
+// expression itself.
 ScalarFunction scalar_function(const lang::Expression& e);
 
 struct InvarianceSpec {
@@ -51,6 +84,7 @@ struct InvarianceSpec {
   bool discrete = false;
   double period = 0.0;             // > 0: sampled-data (continuous) or step time (discrete, default 1)
   std::unique_ptr<Set> initial_set, unsafe_set, region;
+  std::string region_rule;         // how the region was chosen (kRegion*)
   double horizon = 10.0;
   std::size_t samples = 1000;
   double beta = 1e-6;
@@ -58,6 +92,7 @@ struct InvarianceSpec {
   double delta = 0.05;
   double boundary_fraction = 0.5;
   double tolerance = 0.0;
+  LevelSetCoverOptions cover;
   IntegratorOptions integrator;
 
   // The closed loop described by the spec (continuous, sampled-data or discrete), with the analytic Jacobian
@@ -78,10 +113,13 @@ struct InvarianceReport {
   std::vector<Obligation> conditions;  // the four conditions, in the order above
   std::optional<Counterexample> counterexample;
   std::string counterexample_condition;
+  Json region = Json::object();        // {"set": the region, "rule": how it was chosen}
   double seconds = 0.0;
   int threads = 1;
-  // {"status", "counterexample" (with "condition") or null, "conditions": [...], "sample_bound", "spec",
-  //  "timings"}. Everything outside "timings" is independent of the thread count and the machine.
+  // {"status", "counterexample" (with "condition") or null, "conditions": [...] (each with "sampled_set", and
+  //  for the invariance condition "acceptance_rate", "cover_boxes", "cover_fraction" and "boundary_band"),
+  //  "region", "sample_bound", "timings"}. Everything outside "timings" is independent of the thread count and
+  //  the machine.
   Json to_json() const;
 };
 

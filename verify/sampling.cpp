@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "verify/level_set_cover.h"
 
 namespace mcv::verify {
 
@@ -218,6 +219,67 @@ class Union final : public Set {
   std::vector<double> cumulative_;
 };
 
+// {normal . x >= offset}, sampled on its near side {0 <= margin <= band} within a box, exactly, through a
+// level-set cover of the margin (linear: its range over a box is exact up to rounding).
+class HalfSpace final : public Set {
+ public:
+  HalfSpace(const Eigen::VectorXd& normal, double offset, double band, Eigen::VectorXd lo, Eigen::VectorXd hi)
+      : normal_(normal), offset_(offset), band_(band), lo_(std::move(lo)), hi_(std::move(hi)) {
+    const double norm = normal_.norm();
+    unit_ = normal_ / norm;
+    unit_offset_ = offset_ / norm;
+    cover_ = std::make_shared<const LevelSetCover>(margin_function(), *make_box(lo_, hi_), 0.0, band_);
+    volume_ = cover_->estimate_set_volume(kVolumeDraws, 0x5EEDu);
+  }
+  int dimension() const override { return static_cast<int>(unit_.size()); }
+  double margin(const double* x) const override {
+    return unit_.dot(Eigen::Map<const Eigen::VectorXd>(x, unit_.size())) - unit_offset_;
+  }
+  void sample(Rng& rng, double* x) const override { cover_->sample(rng, x); }
+  double sampling_volume() const override { return volume_; }
+  bool in_sampling_region(const double* x) const override { return cover_->accepts(x); }
+  void bounding_box(Eigen::VectorXd& lo, Eigen::VectorXd& hi) const override {
+    lo = lo_;
+    hi = hi_;
+  }
+  std::unique_ptr<Set> clone() const override { return std::make_unique<HalfSpace>(*this); }
+  Json to_json() const override {
+    return Json{{"type", "halfspace"}, {"normal", vector_to_json(normal_)}, {"offset", offset_}, {"band", band_},
+                {"sampled_within", Json{{"lower", vector_to_json(lo_)}, {"upper", vector_to_json(hi_)}}}};
+  }
+  bool near_side_meets_box() const { return !cover_->provably_empty(); }
+
+ private:
+  static constexpr std::size_t kVolumeDraws = 20000;  // fixed-seed estimate; it only weights unions
+
+  // The margin with its exact range over a box, widened by a relative 1e-12 for the rounding of the dot product.
+  ScalarFunction margin_function() const {
+    ScalarFunction m;
+    m.dimension = dimension();
+    const Eigen::VectorXd u = unit_;
+    const double c = unit_offset_;
+    m.value = [u, c](const double* x) { return u.dot(Eigen::Map<const Eigen::VectorXd>(x, u.size())) - c; };
+    m.range = [u, c](const double* lo, const double* hi) {
+      double a = -c, b = -c, scale = std::abs(c);
+      for (Eigen::Index i = 0; i < u.size(); ++i) {
+        const double p = u[i] * lo[i], q = u[i] * hi[i];
+        a += std::min(p, q);
+        b += std::max(p, q);
+        scale += std::max(std::abs(p), std::abs(q));
+      }
+      const double slack = 1e-12 * scale + std::numeric_limits<double>::min();
+      return Range{a - slack, b + slack};
+    };
+    return m;
+  }
+
+  Eigen::VectorXd normal_;
+  double offset_, band_;
+  Eigen::VectorXd lo_, hi_, unit_;
+  double unit_offset_ = 0.0, volume_ = 0.0;
+  std::shared_ptr<const LevelSetCover> cover_;  // immutable, shared by clones
+};
+
 }  // namespace
 
 std::unique_ptr<Set> make_box(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) {
@@ -251,6 +313,19 @@ std::unique_ptr<Set> make_union(std::vector<std::unique_ptr<Set>> sets) {
     require(s->dimension() == sets.front()->dimension(), "union: member sets have different dimensions");
   }
   return std::make_unique<Union>(std::move(sets));
+}
+
+std::unique_ptr<Set> make_halfspace(const Eigen::VectorXd& normal, double offset, double band,
+                                    const Eigen::VectorXd& box_lower, const Eigen::VectorXd& box_upper) {
+  require(normal.size() >= 1 && normal.allFinite() && normal.norm() > 0.0,
+          "halfspace: normal must be a non-zero vector of finite numbers");
+  require(std::isfinite(offset), "halfspace: offset must be finite");
+  require(std::isfinite(band) && band > 0.0, "halfspace: band must be finite and > 0 (got " + std::to_string(band) + ")");
+  require(box_lower.size() == normal.size(), "halfspace: the sampling box must have the normal's dimension");
+  make_box(box_lower, box_upper);  // validates the box
+  auto h = std::make_unique<HalfSpace>(normal, offset, band, box_lower, box_upper);
+  require(h->near_side_meets_box(), "halfspace: its near side {0 <= margin <= band} does not meet the sampling box");
+  return h;
 }
 
 void sample_unit_ball(Rng& rng, int n, double* u) {
@@ -288,6 +363,11 @@ void ScalarFunction::grad(const double* x, double* g) const {
 void SafeSetSampler::sample(const ScalarFunction& phi, const Set& region, Rng& rng, double* x) const {
   const int n = region.dimension();
   require(phi.dimension == n, "SafeSetSampler: phi and region have different dimensions");
+  if (cover) {
+    require(cover->dimension() == n, "SafeSetSampler: the cover and the region have different dimensions");
+    cover->sample(rng, x);
+    return;
+  }
   const bool boundary = uniform01(rng) < boundary_fraction;
   const double target = -delta * uniform01(rng);
   const double ftol = tol * std::max(1.0, delta);

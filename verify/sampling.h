@@ -5,9 +5,10 @@
 // m = 0 on the boundary (for boxes and balls it is the signed Euclidean distance to the boundary). Root finding on
 // m detects the time a trajectory enters the set. Each set also has a bounded sampling region from which
 // sample() draws uniformly: the set itself for boxes and balls; for the complement of a bounded set its near side,
-// a band of width w around the set ({0 < -m_inner <= w}, i.e. the set grown by w minus the set); for a union the
-// union of the components' sampling regions (uniform by component choice proportional to volume and acceptance
-// with probability 1 / (number of components whose region holds the point)).
+// a band of width w around the set ({0 < -m_inner <= w}, i.e. the set grown by w minus the set); for a half-space
+// its near side {0 <= m <= w} within a given box; for a union the union of the components' sampling regions
+// (uniform by component choice proportional to volume and acceptance with probability 1 / (number of components
+// whose region holds the point)).
 //
 // The sample bound (scenario / binomial argument): if N i.i.d. samples from a distribution all pass a test, then
 // with confidence at least 1 - beta the probability that a fresh sample fails is below
@@ -57,26 +58,51 @@ std::unique_ptr<Set> make_union(std::vector<std::unique_ptr<Set>> sets);
 // u uniform in the unit ball of R^n: direction from n standard normals, radius U^(1/n).
 void sample_unit_ball(Rng& rng, int n, double* u);
 
-// A scalar function of the state with an optional gradient (central differences when absent). Both must be
-// re-entrant.
+// [lower, upper]; lower > upper is the empty range.
+struct Range {
+  double lower, upper;
+  bool empty() const { return lower > upper; }
+};
+
+// A scalar function of the state with an optional gradient (central differences when absent) and an optional
+// sound enclosure over boxes. All must be re-entrant.
 struct ScalarFunction {
   int dimension = 0;
   std::function<double(const double* x)> value;
   std::function<void(const double* x, double* grad)> gradient;  // may be empty
+  // May be empty. range(lo, hi) contains value(x) for every x with lo <= x <= hi at which value(x) is not NaN
+  // (empty when value is NaN on the whole box); infinite bounds allowed. Interval arithmetic provides it for
+  // expressions (lang/interval.h); level_set_cover.h relies on it being sound.
+  std::function<Range(const double* lo, const double* hi)> range;
   void grad(const double* x, double* g) const;                  // gradient or central differences
 };
 
-// Boundary-biased sampling of {phi <= 0} inside a bounded region: with probability `boundary_fraction` a state
-// with phi in [-delta, 0] (a uniform level t in [-delta, 0], a uniform point of the region projected onto
-// {phi = t} by damped Newton steps along the gradient, accepted when |phi - t| <= tol and it stays in the
-// region), otherwise a uniform state of region ∩ {phi <= 0} (rejection). Throws NumericalError when
-// max_attempts draws give no accepted state (the set is empty or tiny within the region).
+// The half-space {x : normal . x >= offset}, unbounded; margin (normal . x - offset) / |normal|. Its sampling
+// region is its near side within a box: {0 <= margin <= band} ∩ [box_lower, box_upper], sampled exactly
+// through a level-set cover (level_set_cover.h). Throws InputError when the normal is zero or not finite, band
+// is not > 0, the box is invalid, or the near side misses the box.
+std::unique_ptr<Set> make_halfspace(const Eigen::VectorXd& normal, double offset, double band,
+                                    const Eigen::VectorXd& box_lower, const Eigen::VectorXd& box_upper);
+
+class LevelSetCover;  // level_set_cover.h
+
+// States of {phi <= 0} inside a bounded region, in one of two ways.
+// With `cover` set (build it once for this phi and region, level_set_cover.h): i.i.d. uniform states of the
+// cover's set, {phi <= 0} ∩ region or a band {-delta <= phi <= 0} ∩ region, exactly; the draws then ignore
+// delta, boundary_fraction and the Newton settings. This is the distribution a sample bound over "the set" needs.
+// Without: boundary-biased draws: with probability `boundary_fraction` a state with phi in [-delta, 0] (a
+// uniform level t in [-delta, 0], a uniform point of the region projected onto {phi = t} by damped Newton steps
+// along the gradient, accepted when |phi - t| <= tol and it stays in the region), otherwise a uniform state of
+// region ∩ {phi <= 0} (plain rejection). The mixture is not uniform on either set, so a bound from it holds for
+// that mixture only. Throws NumericalError when max_attempts draws give no accepted state (the set is empty or
+// tiny within the region) and, with a cover, what LevelSetCover::sample throws.
 struct SafeSetSampler {
   double delta = 0.05;
   double boundary_fraction = 0.5;
   int max_attempts = 10000;
   int newton_steps = 30;
   double tol = 1e-9;  // on |phi(x) - t|, relative to max(1, delta)
+  std::shared_ptr<const LevelSetCover> cover = nullptr;  // immutable, shared by the options copies holding it
   void sample(const ScalarFunction& phi, const Set& region, Rng& rng, double* x) const;
 };
 

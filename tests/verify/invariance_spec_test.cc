@@ -209,5 +209,67 @@ TEST(InvarianceSpec, ResultsAreBitwiseIdenticalForOneAndTwoThreads) {
   }
 }
 
+// A half-plane unsafe set without a region: the documented default region (the initial box grown 4 times,
+// joined with that box centred on the boundary point nearest the initial set's centre, and with the boxes of
+// bounded union members), the half-space's margin, and the errors that name the field.
+TEST(InvarianceSpec, HalfSpacesAndTheDefaultRegion) {
+  const Json base = read_json_file("tasks/examples/pendulum_lqr_halfplane.spec.json");
+  const InvarianceSpec s = parse_invariance_spec(base, "pendulum");
+  EXPECT_EQ(s.region_rule, kRegionDefaultHalfspace);
+  Eigen::VectorXd lo, hi;
+  s.region->bounding_box(lo, hi);
+  EXPECT_TRUE(lo.isApprox(Eigen::Vector2d(-0.8, -2.6), 1e-15)) << lo.transpose();
+  EXPECT_TRUE(hi.isApprox(Eigen::Vector2d(1.8, 2.6), 1e-15)) << hi.transpose();
+  const double inside[2] = {1.5, 0.0}, outside[2] = {0.9, 3.0};
+  EXPECT_DOUBLE_EQ(s.unsafe_set->margin(inside), 0.5);
+  EXPECT_FALSE(s.unsafe_set->contains(outside));
+
+  Json j = base;
+  j["unsafe_set"] = Json::parse(R"({"type": "union", "sets": [{"type": "halfspace", "normal": [2, 0], "offset": 2},
+      {"type": "box", "lower": [-3, -1], "upper": [-2, 1]}]})");
+  parse_invariance_spec(j, "spec.json").region->bounding_box(lo, hi);
+  EXPECT_DOUBLE_EQ(lo[0], -3.0);  // the bounded member's box joins the region
+  EXPECT_DOUBLE_EQ(hi[0], 1.8);
+
+  j = base;
+  j["initial_set"] = base["unsafe_set"];
+  expect_rejected(j, {"field \"initial_set.type\"", "allowed only in unsafe_set"});
+  j = base;
+  j["unsafe_set"]["normal"] = {0, 0};
+  expect_rejected(j, {"field \"unsafe_set.normal\"", "zero vector"});
+  j = base;
+  j["unsafe_set"]["complement"] = true;
+  expect_rejected(j, {"field \"unsafe_set.complement\"", "unknown field"});
+  j = base;
+  j["unsafe_set"]["band"] = -1;
+  expect_rejected(j, {"field \"unsafe_set.band\"", "must be > 0"});
+  j = base;
+  j["unsafe_set"] = Json{{"type", "union"}, {"complement", true}, {"sets", Json::array({base["unsafe_set"]})}};
+  expect_rejected(j, {"field \"unsafe_set.sets[0].type\"", "outside complements"});
+  j = base;
+  j["region"] = Json::parse(R"({"type": "box", "lower": [-1, -1], "upper": [0.5, 1]})");
+  expect_rejected(j, {"field \"unsafe_set\"", "does not meet"});
+  j = base;
+  j["cover"] = Json{{"max_boxes", 0}};
+  expect_rejected(j, {"field \"cover.max_boxes\"", "integer >= 1"});
+  j = base;
+  j["cover"] = Json{{"max_box", 10}};
+  expect_rejected(j, {"field \"cover.max_box\": unknown field"});
+}
+
+// boundary_fraction sets the band claim's sample count; 0 leaves only the uniform claim over {phi <= 0}.
+TEST(InvarianceSpec, BandClaimHasItsOwnSamplesAndSeed) {
+  Json j = load("di_filter.spec.json");
+  const Json with = run_invariance(parse_invariance_spec(j, "spec"), 2).to_json();
+  const Json& band = with["conditions"][2]["evidence"]["boundary_band"];
+  EXPECT_EQ(band["evidence"]["statistics"]["samples"], 150);  // ceil(0.5 * 300)
+  EXPECT_NE(band["evidence"]["statistics"]["seed"], with["conditions"][2]["evidence"]["statistics"]["seed"]);
+  EXPECT_EQ(band["evidence"]["cover"]["set"], "{x in region : -0.05 <= phi <= 0}");
+  j["boundary_fraction"] = 0.0;
+  const Json without = run_invariance(parse_invariance_spec(j, "spec"), 2).to_json();
+  EXPECT_FALSE(without["conditions"][2]["evidence"].contains("boundary_band"));
+  EXPECT_EQ(without["conditions"][2]["status"], "certified");
+}
+
 }  // namespace
 }  // namespace mcv::verify
