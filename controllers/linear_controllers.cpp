@@ -1,10 +1,35 @@
 #include "controllers/linear_controllers.h"
 
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 
 namespace mcv::controllers {
+namespace {
+
+ControllerMaker make_lqr(const TemplateArguments& a) {
+  const LinearModel m = std::get<LinearModel>(a.model("model"));
+  const Eigen::MatrixXd Q = a.matrix("Q"), R = a.matrix("R");
+  // Empty x0 / u0: the model's operating point (see the constructor).
+  const Eigen::VectorXd x0 = a.vector("x0", Eigen::VectorXd()), u0 = a.vector("u0", Eigen::VectorXd());
+  const double T = a.number("discrete_period", 0.0);
+  return [=] { return std::make_unique<LqrController>(m, Q, R, x0, u0, T); };
+}
+
+ControllerMaker make_pid(const TemplateArguments& a) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  PidGains g;
+  g.kp = a.vector("kp");
+  const Eigen::Index k = g.kp.size();
+  g.ki = a.vector("ki", Eigen::VectorXd::Zero(k));
+  g.kd = a.vector("kd", Eigen::VectorXd::Zero(k));
+  g.u_min = a.vector("u_min", Eigen::VectorXd::Constant(k, -kInf));
+  g.u_max = a.vector("u_max", Eigen::VectorXd::Constant(k, kInf));
+  return [=] { return std::make_unique<PidController>(g); };
+}
+
+}  // namespace
 
 // ---------------------------------------------------------------------------------------------------------------
 // LQRController
@@ -65,8 +90,9 @@ const TemplateInfo& LqrController::template_info() {
     t.outputs = {{"u", "m", "task control"}};
     t.model_kind = "linear";
     t.parameters = {{"Q", "matrix", "n x n", "", "state weight"}, {"R", "matrix", "m x m", "", "input weight"}};
-    t.obligations = {"riccati", "model_stability", "plant_stability", "model_fidelity", "region_of_attraction",
+    t.obligations = {"riccati", "model_stability", "plant_stability", "model_fidelity", "task_convergence",
                      "interface"};
+    t.factory = ControllerFactory(make_lqr);
     return t;
   }();
   return info;
@@ -126,7 +152,8 @@ const TemplateInfo& PidController::template_info() {
     t.parameters = {{"kp", "vector", "n", "", "proportional gains"},
                     {"ki", "vector", "n", "", "integral gains"},
                     {"kd", "vector", "n", "", "derivative gains"}};
-    t.obligations = {"plant_stability", "region_of_attraction", "interface"};
+    t.obligations = {"plant_stability", "task_convergence", "interface"};
+    t.factory = ControllerFactory(make_pid);
     return t;
   }();
   return info;

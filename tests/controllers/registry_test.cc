@@ -30,7 +30,7 @@ TEST(Registry, EveryTemplateOnceWithPortsAndObligations) {
   }
   EXPECT_EQ(seen, expected);
   const TemplateInfo& lqr = find_template("LQRController");
-  for (const char* o : {"riccati", "model_stability", "plant_stability", "model_fidelity", "region_of_attraction",
+  for (const char* o : {"riccati", "model_stability", "plant_stability", "model_fidelity", "task_convergence",
                         "interface"}) {
     EXPECT_NE(std::find(lqr.obligations.begin(), lqr.obligations.end(), o), lqr.obligations.end()) << o;
   }
