@@ -6,6 +6,8 @@
 
 #include <iostream>
 #include <memory>
+#include <cstdint>
+#include <optional>
 
 #include "cli/command.h"
 #include "core/error.h"
@@ -16,6 +18,7 @@
 #include "synth/design.h"
 #include "synth/design_compiler.h"
 #include "verify/certificate.h"
+#include "verify/signature.h"
 
 namespace {
 
@@ -46,13 +49,17 @@ cli::RunFn setup_verify(CLI::App& sub) {
   sub.add_option("--output", a->output, "certificate file to write (default: print it)");
   sub.add_option("--threads", a->threads, "worker threads of sampled obligations (0: all cores)");
   sub.add_flag("--json", a->json, "print a JSON summary instead of text (with --output)");
+  auto sign_key = std::make_shared<std::string>();  // here, not in DesignArgs: only verify signs
+  sub.add_option("--sign-key", *sign_key, "Ed25519 private key file (mcverify keygen): sign the certificate");
   sub.footer(std::string("Compiles the design, discharges the obligations its templates bring (plus interface and "
                          "plant_stability) on the real Simbody plant with the task's sample settings, and writes the "
-                         "certificate. Exit 0 when every obligation is certified, 1 when one is refuted, 3 when one "
-                         "is inconclusive.\n") +
+                         "certificate (signed with --sign-key; a bad key file fails before any work). Exit 0 when "
+                         "every obligation is certified, 1 when one is refuted, 3 when one is inconclusive.\n") +
              cli::kExitCodesHelp);
-  return [a]() -> int {
+  return [a, sign_key]() -> int {
     if (a->threads < 0) throw InputError("--threads: expected a non-negative number");
+    std::optional<verify::SigningKey> key;  // loaded now so that a bad key file fails fast
+    if (!sign_key->empty()) key = verify::SigningKey::load(*sign_key);
     const exec::TaskSpec task = exec::load_task_spec(a->task);
     synth::CompileContext ctx;
     std::string text;
@@ -63,10 +70,10 @@ cli::RunFn setup_verify(CLI::App& sub) {
     const verify::Certificate cert =
         verify::make_certificate(text, read_text_file(a->task), "design file " + a->design, outcome.obligations,
                                  Json{{"task", task.name}, {"equilibrium", vector_to_json(outcome.x_eq)}});
-    if (a->output.empty()) {
-      cli::emit_json(cert.to_json(), "");
-    } else {
-      verify::write_certificate(a->output, cert);
+    Json cert_json = cert.to_json();
+    if (key) verify::sign_certificate(cert_json, *key);
+    cli::emit_json(cert_json, a->output);  // stdout, or atomically to --output
+    if (!a->output.empty()) {
       if (a->json) {
         Json j = Json::array();
         for (const auto& ob : cert.obligations) j.push_back({{"name", ob.name}, {"status", verify::to_string(ob.status)}});
@@ -74,43 +81,67 @@ cli::RunFn setup_verify(CLI::App& sub) {
       } else {
         for (const auto& ob : cert.obligations)
           std::cout << ob.name << ": " << verify::to_string(ob.status) << ": " << ob.message << "\n";
-        std::cout << "certificate: " << verify::to_string(cert.status()) << " -> " << a->output << "\n";
+        std::cout << "certificate: " << verify::to_string(cert.status()) << " -> " << a->output
+                  << (key ? ", signed by key " + key->key_id() : "") << "\n";
       }
     }
     return verify::exit_code_of(cert.status());
   };
 }
 
+struct RunArgs {
+  std::string design, task, certificate, out, trusted_key;
+  int threads = 0;
+  std::uint64_t audit_seed = 0;
+  bool json = false;
+};
+
+// The gate (synth::check_design_certificate); prints why it refused. Returns the design it let through.
+std::optional<synth::CompiledDesign> open_gate(const RunArgs& a, const exec::TaskSpec& task, std::size_t& verified) {
+  synth::GateOptions g;
+  if (!a.trusted_key.empty()) g.trusted_key = a.trusted_key;
+  g.audit.seed = a.audit_seed;
+  g.audit.threads = a.threads;
+  synth::GateReport report = synth::check_design_certificate(read_json_file(a.certificate), a.certificate,
+                                                             read_text_file(a.design), task, read_text_file(a.task), g);
+  if (!report.ok()) {
+    std::cerr << "mcverify run: the gate refused to run " << a.design << " (nothing was executed):";
+    for (const std::string& m : report.check.mismatches) std::cerr << "\n  " << m;
+    std::cerr << "\n";
+    return std::nullopt;
+  }
+  verified = report.check.verified.size();
+  std::cerr << "gate: signature: " << report.signer << "; audit seed " << report.audit_seed << "\n";
+  return std::move(report.compiled);
+}
+
 cli::RunFn setup_run(CLI::App& sub) {
-  auto a = std::make_shared<DesignArgs>();
+  auto a = std::make_shared<RunArgs>();
   sub.add_option("--design", a->design, "design file (design.py)")->required();
   sub.add_option("--certificate", a->certificate, "its certificate (certificate.json)")->required();
   sub.add_option("--task", a->task, "task file (tasks/NAME.yaml)")->required();
   sub.add_option("--out", a->out, "folder for trajectory.csv (default: nothing written)");
+  sub.add_option("--trusted-key", a->trusted_key,
+                 "Ed25519 public key file: only a certificate validly signed by this key opens the gate");
+  sub.add_option("--threads", a->threads, "worker threads of the gate's audit (0: all cores)");
+  sub.add_option("--audit-seed", a->audit_seed,
+                 "seed choosing the sampled claims' samples the gate re-simulates (0: drawn at check time)");
   sub.add_flag("--json", a->json, "print the success report as JSON");
-  sub.footer(std::string("The gate: the certificate must be certified and must check independently against the "
-                         "design and task files (hashes, residuals, eigenvalues, sample bounds); otherwise nothing "
-                         "runs and the exit is 1. Then the design runs on the Simbody plant for the task's duration "
-                         "at its control rate and the success criterion is evaluated: exit 0 when it is met.\n") +
+  sub.footer(std::string("The gate: the certificate is checked by re-deriving it from the design and the task "
+                         "(hashes; the design compiled; every obligation its templates and the task bring present "
+                         "and certified; deterministic evidence recomputed; sample counts, confidence and seeds "
+                         "enforced; a subset of each sampled claim's samples re-simulated). Otherwise nothing runs "
+                         "and the exit is 1. Then the design the gate compiled runs on the Simbody plant for the "
+                         "task's duration at its control rate and the success criterion is evaluated: exit 0 when it "
+                         "is met.\n") +
              cli::kExitCodesHelp);
   return [a]() -> int {
+    if (a->threads < 0) throw InputError("--threads: expected a non-negative number");
     const exec::TaskSpec task = exec::load_task_spec(a->task);
-    const std::string design_text = read_text_file(a->design);
-    const verify::CertificateCheck check =
-        verify::check_certificate(read_json_file(a->certificate), a->certificate, design_text, read_text_file(a->task));
-    const Json cert = read_json_file(a->certificate);
-    const std::string status = cert.value("status", "");
-    if (!check.ok() || status != "certified") {
-      std::cerr << "mcverify run: the gate refused to run " << a->design << ": ";
-      if (status != "certified") std::cerr << "the certificate's status is \"" << status << "\", not certified";
-      for (const std::string& m : check.mismatches) std::cerr << "\n  mismatch: " << m;
-      std::cerr << "\n";
-      return static_cast<int>(ExitCode::kRefuted);
-    }
-    synth::CompileContext ctx;
-    std::string text;
-    const synth::CompiledDesign compiled = compile_file(a->design, task, ctx, text);
-    const exec::RunResult r = exec::run_task(*compiled.system, task);
+    std::size_t verified = 0;
+    const std::optional<synth::CompiledDesign> compiled = open_gate(*a, task, verified);
+    if (!compiled) return static_cast<int>(ExitCode::kRefuted);
+    const exec::RunResult r = exec::run_task(*compiled->system, task);
     const exec::SuccessReport success = exec::evaluate_task(r, task);
     if (!a->out.empty()) {
       make_directories(a->out);
@@ -122,9 +153,8 @@ cli::RunFn setup_run(CLI::App& sub) {
       j["run_status"] = exec::to_string(r.status);
       cli::emit_json(j, "");
     } else {
-      std::cout << "gate: certificate checks (" << check.verified.size() << " values recomputed); ran "
-                << task.duration << " s: " << exec::to_string(r.status) << (r.message.empty() ? "" : " (" + r.message + ")")
-                << "\n"
+      std::cout << "gate: certificate re-derived (" << verified << " checks agree); ran " << task.duration
+                << " s: " << exec::to_string(r.status) << (r.message.empty() ? "" : " (" + r.message + ")") << "\n"
                 << success.summary();
     }
     return ok ? 0 : static_cast<int>(ExitCode::kRefuted);

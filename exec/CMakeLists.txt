@@ -7,8 +7,18 @@ endif()
 add_library(mcv_exec
   control_system.cpp
   executor.cpp
+  obligation.cpp
+  obligations/interface.cpp
+  obligations/model_fidelity.cpp
+  obligations/model_stability.cpp
+  obligations/plant_stability.cpp
+  obligations/registry.cpp
+  obligations/riccati.cpp
+  obligations/task_convergence.cpp
+  obligations/task_success.cpp
   plant_closed_loop.cpp
   reference_designs.cpp
+  sampled_obligation.cpp
   success.cpp
   task_run.cpp
   task_spec.cpp)

@@ -90,4 +90,18 @@ ControlStep ControlSystem::step(const models::Measurements& y, const ControlSyst
   return out;
 }
 
+ControlSystem::ConverterOutputs ControlSystem::converter_outputs(const models::Measurements& y,
+                                                                 const ControlSystemState& state,
+                                                                 Workspace& ws) const {
+  ConverterOutputs out;
+  PortValues task_outputs;
+  if (task_) {
+    out.task_inputs = call_converter("task converter", [&] { return task_converter_(y); });
+    controllers::ControllerOutput task = task_->compute(y, out.task_inputs, state.task, ws.task.get());
+    for (auto& [name, value] : task.outputs) task_outputs["task_" + name] = std::move(value);
+  }
+  out.tracking_inputs = call_converter("tracking converter", [&] { return tracking_converter_(y, task_outputs); });
+  return out;
+}
+
 }  // namespace mcv::exec

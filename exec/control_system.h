@@ -69,6 +69,16 @@ class ControlSystem {
   // throws (its message is prefixed with "task converter: " / "tracking converter: ").
   ControlStep step(const models::Measurements& y, const ControlSystemState& state, Workspace& ws) const;
 
+  // What the converters return at y, before any controller checks their ports (the interface obligation
+  // compares these shapes with the controllers' ports): the task converter's outputs and the tracking
+  // converter's outputs (fed with the task controller's outputs at y). Throws what step() throws for a failing
+  // converter or controller.
+  struct ConverterOutputs {
+    PortValues task_inputs, tracking_inputs;
+  };
+  ConverterOutputs converter_outputs(const models::Measurements& y, const ControlSystemState& state,
+                                     Workspace& ws) const;
+
  private:
   std::unique_ptr<const controllers::Controller> task_;
   TaskConverter task_converter_;

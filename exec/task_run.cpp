@@ -1,14 +1,29 @@
 #include "exec/task_run.h"
 
+#include "core/error.h"
+
 namespace mcv::exec {
 
 RunResult run_task(const ControlSystem& system, const TaskSpec& task) {
   models::Plant plant(task.plant_spec());
   task.apply_initial_state(plant);
+  return run(system, plant, run_options(task));
+}
+
+RunOptions run_options(const TaskSpec& task) {
   RunOptions options;
   options.control_period = task.control_period();
   options.duration = task.duration;
-  return run(system, plant, options);
+  return options;
+}
+
+RunResult run_task_from(const ControlSystem& system, const TaskSpec& task, models::Plant& plant,
+                        const Eigen::VectorXd& x0) {
+  const int nq = plant.nq();
+  require(x0.size() == 2 * nq, "run_task_from: expected a state of " + std::to_string(2 * nq) + " entries");
+  plant.set_time(0.0);
+  plant.set_state(x0.head(nq), x0.tail(nq));
+  return run(system, plant, run_options(task));
 }
 
 SuccessReport evaluate_task(const RunResult& run, const TaskSpec& task) {

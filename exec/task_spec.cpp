@@ -2,9 +2,13 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
+#include "core/io.h"
+#include "exec/obligation.h"
+#include "verify/certificate.h"
 
 namespace mcv::exec {
 namespace {
@@ -173,20 +177,73 @@ void read_generalisation(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   }
 }
 
+// Keys of `node` must be among `known`; the error names the first other key and lists the known ones.
+void require_known_keys(const Reader& r, const YAML::Node& node, const std::string& field,
+                        const std::vector<std::string>& known) {
+  for (const auto& kv : node) {
+    const std::string key = kv.first.Scalar();
+    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+    std::string list;
+    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+    r.fail(kv.first, field.empty() ? key : field + "." + key, "unknown key (known: " + list + ")");
+  }
+}
+
+std::map<std::string, std::pair<double, double>> read_ranges(const Reader& r, const YAML::Node& parent,
+                                                              const std::string& key, const std::string& field) {
+  std::map<std::string, std::pair<double, double>> out;
+  const YAML::Node n = parent[key];
+  if (!n.IsDefined() || n.IsNull()) return out;
+  if (!n.IsMap()) r.fail(n, field, "expected a mapping {JointName: [lower, upper]}, found " + r.found(n));
+  for (const auto& kv : n) {
+    const std::string f = field + "." + kv.first.Scalar();
+    const Eigen::VectorXd v = r.vector(kv.second, f, 2);
+    if (v[0] > v[1]) r.fail(kv.second, f, "expected [lower, upper] with lower <= upper");
+    out[kv.first.Scalar()] = {v[0], v[1]};
+  }
+  return out;
+}
+
+void read_initial_set(const Reader& r, const YAML::Node& root, TaskSpec& t) {
+  const YAML::Node n = root["initial_set"];
+  if (!n.IsDefined() || n.IsNull()) return;
+  if (!n.IsMap()) r.fail(n, "initial_set", "expected a mapping, found " + r.found(n));
+  require_known_keys(r, n, "initial_set", {"arm_position", "arm_velocity", "joints", "joint_velocities"});
+  InitialSetSpec& s = t.initial_set;
+  s.arm_position = r.number_or(n, "arm_position", "initial_set.arm_position", s.arm_position, false, true);
+  s.arm_velocity = r.number_or(n, "arm_velocity", "initial_set.arm_velocity", s.arm_velocity, false, true);
+  s.joints = read_ranges(r, n, "joints", "initial_set.joints");
+  s.joint_velocities = read_ranges(r, n, "joint_velocities", "initial_set.joint_velocities");
+}
+
 void read_obligations(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   const YAML::Node o = root["obligations"];
   if (!o.IsDefined() || o.IsNull()) return;
   if (!o.IsMap()) r.fail(o, "obligations", "expected a mapping, found " + r.found(o));
   for (const auto& kv : o) {
     const std::string name = kv.first.Scalar(), f = "obligations." + name;
+    const ObligationProcedure* procedure = find_obligation(name);
+    if (!procedure) r.fail(kv.first, f, "unknown obligation (registered: " + obligation_names() + ")");
+    if (kv.second.IsNull()) {
+      t.obligations[name] = procedure->defaults(t);
+      continue;
+    }
     if (!kv.second.IsMap()) r.fail(kv.second, f, "expected a mapping, found " + r.found(kv.second));
-    ObligationSettings s;
+    std::vector<std::string> keys = {"samples", "confidence"};
+    if (procedure->has_horizon()) keys.push_back("horizon");
+    if (procedure->has_tolerance()) keys.push_back("tolerance");
+    require_known_keys(r, kv.second, f, keys);
+    ObligationSettings s = procedure->defaults(t);
     const double samples = r.number_or(kv.second, "samples", f + ".samples", s.samples, true);
-    if (samples != std::floor(samples)) r.fail(kv.second["samples"], f + ".samples", "expected a positive integer");
+    if (samples != std::floor(samples) || samples > kMaxObligationSamples)
+      r.fail(kv.second["samples"], f + ".samples",
+             "expected a positive integer of at most " + std::to_string(kMaxObligationSamples));
     s.samples = static_cast<int>(samples);
     s.confidence = r.number_or(kv.second, "confidence", f + ".confidence", s.confidence, true);
     if (!(s.confidence < 1.0)) r.fail(kv.second["confidence"], f + ".confidence", "expected a number in (0, 1)");
-    s.horizon = r.number_or(kv.second, "horizon", f + ".horizon", t.duration, true);
+    s.horizon = r.number_or(kv.second, "horizon", f + ".horizon", s.horizon, true);
+    if (procedure->has_tolerance())
+      s.tolerance = r.number_or(kv.second, "tolerance", f + ".tolerance", s.tolerance, true);
     t.obligations[name] = s;
   }
 }
@@ -224,6 +281,47 @@ void TaskSpec::apply_initial_state(models::Plant& plant) const {
   plant.set_qdot(Eigen::VectorXd::Zero(plant.nq()));
 }
 
+void TaskSpec::initial_box(const models::Plant& plant, Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
+  models::Plant p(plant.spec());
+  apply_initial_state(p);
+  const int nq = p.nq(), n_arm = p.n_arm();
+  const Eigen::VectorXd q0 = p.q();
+  lower.resize(2 * nq);
+  upper.resize(2 * nq);
+  lower.head(n_arm) = q0.head(n_arm).array() - initial_set.arm_position;
+  upper.head(n_arm) = q0.head(n_arm).array() + initial_set.arm_position;
+  lower.segment(nq, n_arm).setConstant(-initial_set.arm_velocity);
+  upper.segment(nq, n_arm).setConstant(initial_set.arm_velocity);
+  for (int j = n_arm; j < nq; ++j) {
+    const double half = q0[j] != 0.0 ? std::abs(q0[j]) : 0.01;
+    lower[j] = -half;
+    upper[j] = half;
+    lower[nq + j] = -0.01;
+    upper[nq + j] = 0.01;
+  }
+  auto object_joint = [&](const std::string& name, const std::string& field) {
+    int j = -1;
+    try {
+      j = p.joint_index(name);
+    } catch (const InputError& e) {
+      throw InputError(source + ": field \"" + field + "\": " + e.what());
+    }
+    if (j < n_arm) throw InputError(source + ": field \"" + field + "\": " + name +
+                                    " is an arm joint (arm ranges are arm_position and arm_velocity)");
+    return j;
+  };
+  for (const auto& [name, range] : initial_set.joints) {
+    const int j = object_joint(name, "initial_set.joints." + name);
+    lower[j] = range.first;
+    upper[j] = range.second;
+  }
+  for (const auto& [name, range] : initial_set.joint_velocities) {
+    const int j = object_joint(name, "initial_set.joint_velocities." + name);
+    lower[nq + j] = range.first;
+    upper[nq + j] = range.second;
+  }
+}
+
 TaskSpec load_task_spec(const std::string& path) {
   YAML::Node root;
   try {
@@ -238,6 +336,7 @@ TaskSpec load_task_spec(const std::string& path) {
   if (!root.IsMap()) r.fail(root, "(top level)", "expected a mapping, found " + r.found(root));
   TaskSpec t;
   t.source = path;
+  t.sha256 = verify::canonical_sha256(read_text_file(path));
   t.name = r.string(root, "name", "name");
   t.description = r.string(root, "description", "description");
   const std::string robot = r.string(root, "robot", "robot");
@@ -252,6 +351,7 @@ TaskSpec load_task_spec(const std::string& path) {
   read_initial_state(r, root, t);
   read_success(r, root, t);
   read_generalisation(r, root, t);
+  read_initial_set(r, root, t);
   read_obligations(r, root, t);
   return t;
 }

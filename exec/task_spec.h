@@ -14,11 +14,23 @@
 //   success: {kind: balance, pole_joint, angle_tolerance, settle_time, ee_xz_tolerance,
 //             ee_orientation_tolerance, ee_y_max_deviation, ee_y_final_tolerance}   (required; defaults per field)
 //   generalisation: {trials: N, ranges: {parameter: [lo, hi]}}   (optional)
-//   obligations: {obligation_name: {samples: N, confidence: 1 - beta, horizon: s}}   (optional)
-// Every error names the file and the field, with the line where yaml-cpp knows it.
+//   initial_set:                           (optional; the set sampled claims draw plant states from)
+//     arm_position: rad                    (half-width about the initial arm configuration, every joint;
+//                                           default 0.0002)
+//     arm_velocity: rad/s                  (half-width about rest, every arm joint; default 0.001)
+//     joints: {JointName: [lo, hi]}        (object joint positions; default [-|q0|, |q0|] with q0 the joint's
+//                                           initial position, or [-0.01, 0.01] when q0 = 0)
+//     joint_velocities: {JointName: [lo, hi]}   (object joint rates; default [-0.01, 0.01])
+//   obligations: {obligation_name: {samples: N, confidence: 1 - beta, horizon: s, tolerance: x}}   (optional)
+//     names must be registered obligations (exec/obligation.h); samples and confidence are the minimum a
+//     certificate must use (the checker enforces them); tolerance only for obligations that have one.
+// Every error names the file and the field, with the line where yaml-cpp knows it. Unknown keys inside
+// initial_set and obligations are errors.
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <map>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -35,11 +47,24 @@ struct GeneralisationRange {
 struct ObligationSettings {
   int samples = 100;         // i.i.d. samples for sampled claims
   double confidence = 0.99;  // 1 - beta
-  double horizon = 0.0;      // s; 0 means the task's duration
+  double horizon = 0.0;      // s; 0 means the obligation's default (for most, the task's duration)
+  double tolerance = NAN;    // NaN means the obligation's default (exec/obligation.h)
+};
+
+// The largest sample count a task may ask for (a documented bound: 10^6 trajectories is days of CPU time).
+inline constexpr int kMaxObligationSamples = 1000000;
+
+// The box of plant states [q; qdot] that sampled claims draw from (see initial_set above).
+struct InitialSetSpec {
+  double arm_position = 0.0002;  // rad, half-width
+  double arm_velocity = 0.001;   // rad/s, half-width
+  std::map<std::string, std::pair<double, double>> joints;            // object joint position ranges
+  std::map<std::string, std::pair<double, double>> joint_velocities;  // object joint rate ranges
 };
 
 struct TaskSpec {
   std::string source;        // path it was loaded from
+  std::string sha256;        // verify::canonical_sha256 of the file's text (the certificate's task_sha256)
   std::string name;
   std::string description;
   models::ArmType robot = models::ArmType::kKinovaGen3;
@@ -54,6 +79,7 @@ struct TaskSpec {
   int generalisation_trials = 10;
   std::vector<GeneralisationRange> generalisation;
   std::map<std::string, ObligationSettings> obligations;
+  InitialSetSpec initial_set;
 
   double control_period() const { return 1.0 / control_rate; }
   // The plant this task runs on: robot, scene, default options except the integrator, which is the explicit
@@ -62,6 +88,10 @@ struct TaskSpec {
   // Sets the plant to the task's initial state (arm configuration, object joints, zero velocity, time 0).
   // Throws mcv::InputError naming the joint when the plant has no joint of that name.
   void apply_initial_state(models::Plant& plant) const;
+  // The initial-state set of sampled claims as a box [lower, upper] of plant states x = [q; qdot] (2 nq), built
+  // from initial_set about the task's initial state. Throws mcv::InputError naming the field when a joint is
+  // not one of the plant's object joints.
+  void initial_box(const models::Plant& plant, Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
 };
 
 // Loads and validates a task file. Throws mcv::InputError "<path>: field \"scene.cart_pole.cart_mass\" (line 9):

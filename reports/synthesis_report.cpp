@@ -362,6 +362,36 @@ void counterexample_block(const std::string& name, const Json& cex, Document& d)
   d.table({"Field", "Value"}, rows);
 }
 
+// The set the sampled claims drew from (settings.initial_set, the same for every sampled claim) and each claim's
+// stream and seed: a sampled bound holds only over exactly that set.
+void sampled_sets_section(const Json& obs, Document& d) {
+  const Json* set = nullptr;
+  std::vector<std::string> streams;
+  for (const Json& ob : obs) {
+    const Json* st = field(ob, "settings");
+    const Json* s = st ? field(*st, "initial_set") : nullptr;
+    if (!s || !s->is_object()) continue;
+    if (!set) set = s;
+    streams.push_back(field_text(ob, "name", kNotAvailable) + ": " + field_text(*st, "samples") + " samples, " +
+                      field_text(*st, "stream", kNotAvailable) + " stream, seed " + field_text(*st, "seed"));
+  }
+  if (!set) return;
+  d.heading(3, "Sampled sets");
+  d.paragraph("Sampled claims draw i.i.d. uniform states of this set (" + field_text(*set, "kind", kNotAvailable) +
+              "); their bounds hold for that distribution over exactly this set, not outside it.");
+  const Json* names = field(*set, "coordinates");
+  const Json* lo = field(*set, "lower");
+  const Json* hi = field(*set, "upper");
+  if (names && lo && hi && names->is_array() && lo->is_array() && hi->is_array() && names->size() == lo->size() &&
+      lo->size() == hi->size()) {
+    std::vector<Row> rows;
+    for (std::size_t i = 0; i < names->size(); ++i)
+      rows.push_back({json_text((*names)[i]), json_text((*lo)[i]), json_text((*hi)[i])});
+    d.table({"Coordinate", "Lower", "Upper"}, rows);
+  }
+  d.bullets(streams);
+}
+
 void obligations_section(const SynthesisReport& r, Document& d) {
   d.heading(2, "Obligations");
   const Json& cert = r.certificate;
@@ -385,6 +415,7 @@ void obligations_section(const SynthesisReport& r, Document& d) {
       for (const Json& ob : *obs)
         if (const Json* cex = field(ob, "counterexample"); cex && !cex->is_null())
           counterexample_block(field_text(ob, "name", kNotAvailable), *cex, d);
+      sampled_sets_section(*obs, d);
     }
     d.heading(3, "Hashes");
     d.table({"Hash", "SHA-256"}, {{"design_sha256", field_text(cert, "design_sha256", kNotAvailable)},

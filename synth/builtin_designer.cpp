@@ -250,11 +250,14 @@ std::string BuiltinDesigner::parameters_answer(const std::string& evidence) {
                  "    return np.linalg.norm(measured_ee_pose[3:6] - controller_parameters[\"initial_ee_pose\"][3:6])\n";
   // What failed: success checks ("- name: FAILED (...)") and findings ("- obligation: refuted: ...").
   std::vector<std::string> failed;
+  // A refuted task_success names the success check its counterexample run failed ("the success check NAME").
   const std::regex check_re(R"(^- ([A-Za-z_]+): (FAILED|refuted|inconclusive))");
+  const std::regex sampled_check_re(R"(the success check ([A-Za-z_]+))");
   std::istringstream in(evidence);
   for (std::string line; std::getline(in, line);) {
     std::smatch m;
     if (std::regex_search(line, m, check_re)) failed.push_back(m.str(1));
+    if (std::regex_search(line, m, sampled_check_re)) failed.push_back(m.str(1));
   }
   auto has = [&](const std::string& n) { return std::find(failed.begin(), failed.end(), n) != failed.end(); };
   if (failed.empty() || !balance_ || mode_ == "api" || mode_ == "hierarchy") {
@@ -275,7 +278,7 @@ std::string BuiltinDesigner::parameters_answer(const std::string& evidence) {
     reasons.push_back("the pole does not settle in time: heavier weight on the angle");
   }
   if (has("ee_x") || has("ee_z") || has("ee_orientation") || has("plant_stability") || has("run_completed") ||
-      has("region_of_attraction")) {
+      has("task_convergence")) {
     weights_.r *= 4.0;
     reasons.push_back("the arm is pushed too hard (pose disturbed, unstable or diverging): a heavier force weight R");
   }

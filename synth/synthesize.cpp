@@ -182,6 +182,7 @@ Evaluation evaluate_design(const CompiledDesign& compiled, const exec::TaskSpec&
   Evaluation e;
   if (options.certify) {
     CertifyOptions co = options.certify_options;
+    co.stream = exec::SampleStream::kDialogue;  // the designer sees these samples: never the certificate's
     if (options.progress && !co.progress)
       co.progress = [&](const std::string& what) { options.progress("certifying: " + what); };
     e.certification = certify_design(compiled, task, context, co);
@@ -495,18 +496,28 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
     result.exit_code = 1;
     return result;
   }
+  // The certificate's samples are fresh (drawn from the design's and the task's hashes after the design was
+  // fixed, never from the dialogue's stream): the final design is certified again, whatever the dialogue saw.
   result.evaluation = evaluation_of(design, *result.compiled);
+  CertifyOptions final_options = options.certify_options;
+  final_options.stream = exec::SampleStream::kCertificate;
+  if (options.progress && !final_options.progress)
+    final_options.progress = [&](const std::string& what) { options.progress("certificate: " + what); };
+  result.evaluation->certification = certify_design(*result.compiled, task, context, final_options);
   const CertificationOutcome& cert = result.evaluation->certification;
   Json extra{{"mode", to_string(options.mode)},
              {"task", task.name},
              {"equilibrium", vector_to_json(cert.x_eq)},
-             {"certify_options",
-              {{"fidelity_tolerance", options.certify_options.fidelity_tolerance},
-               {"roa_contraction", options.certify_options.roa_contraction},
-               {"seed", options.certify_options.seed}}}};
+             {"initial_set", cert.initial_set},
+             {"samples",
+              "fresh: every sampled claim's seed is exec::certificate_seed(design_sha256, task_sha256, name), drawn "
+              "after the design was fixed; the dialogue's evaluations and counterexamples came from other streams"}};
   result.certificate = verify::make_certificate(result.design_text, task_text, result.designer, cert.obligations, extra);
-  result.certificate_check =
-      verify::check_certificate(result.certificate->to_json(), "certificate", result.design_text, task_text);
+  GateOptions gate = options.gate;
+  if (options.progress && !gate.progress) gate.progress = [&](const std::string& what) { options.progress("gate: " + what); };
+  result.gate_report = check_design_certificate(result.certificate->to_json(), "certificate", result.design_text, task,
+                                                task_text, gate);
+  result.certificate_check = result.gate_report->check;
   const verify::ObligationStatus status = result.certificate->status();
   result.gate_open = status == verify::ObligationStatus::kCertified && result.certificate_check->ok();
   if (!result.gate_open) {
@@ -618,7 +629,7 @@ reports::SynthesisReport make_report(const exec::TaskSpec& task, const Synthesis
       const Eigen::Index p = st.states.front().rows();
       for (Eigen::Index k = 0; k < p; ++k) {
         reports::TimeSeriesPlot plot;
-        plot.title = "region_of_attraction samples: task state z[" + std::to_string(k) + "]";
+        plot.title = "task_convergence samples: task state z[" + std::to_string(k) + "]";
         plot.x_label = "time (s)";
         plot.y_label = "z[" + std::to_string(k) + "]";
         for (std::size_t i = 0; i < st.states.size(); ++i) {

@@ -18,8 +18,9 @@
 // A dialogue whose answers are never accepted keeps the last accepted design (the design is always executable:
 // it starts blank), and the next dialogue starts from it.
 //
-// Then the gate: the certificate (verify/certificate.h) of the final design is checked independently
-// (check_certificate with the design and task texts); only a certified design whose certificate checks is
+// Then the final design is certified again on fresh samples (the certificate's stream, exec/obligation.h), and
+// the gate checks that certificate by re-deriving it (check_design_certificate, synth/certify.h); only a
+// certified design whose certificate checks is
 // executed (exec::run on a fresh plant, the task's duration and control rate) and its success criterion
 // evaluated. Without `certify`, nothing is verified and nothing executes.
 //
@@ -59,10 +60,11 @@ struct SynthesisOptions {
   int max_reflections = 3;       // reflection rounds of the strategy and data-flow dialogues
   int max_parameter_rounds = 4;  // evaluated answers of the parameter dialogue (opening + reflections)
   std::string prompts_dir;       // empty: default_prompts_dir()
-  CertifyOptions certify_options;
+  CertifyOptions certify_options;  // stream and seed of the dialogue's evaluations (the certificate's are fresh)
+  GateOptions gate;                // the gate's checker (trusted key, audit)
   double metric_interval = 0.25;  // s between metric samples shown to the designer
   std::string designer_description;  // for reports (ChatSource::describe() when empty)
-  // Progress lines ("strategy: answer 1", "certifying: obligation region_of_attraction", ...); may be empty.
+  // Progress lines ("strategy: answer 1", "certifying: obligation task_convergence", ...); may be empty.
   std::function<void(const std::string&)> progress;
 };
 
@@ -81,6 +83,7 @@ struct SynthesisResult {
   std::optional<Evaluation> evaluation;   // the final design's certification and rollout (with certify)
   std::optional<verify::Certificate> certificate;
   std::optional<verify::CertificateCheck> certificate_check;
+  std::optional<GateReport> gate_report;  // the re-deriving checker's report (audit seed, signer)
   bool gate_open = false;                 // certified and the certificate checks
   std::optional<exec::RunResult> run;     // the gated execution
   std::optional<exec::SuccessReport> success;

@@ -33,10 +33,20 @@ generalisation:
     pole_mass: [0.01, 0.5]            # kg
     cart_mass: [0.05, 0.5]            # kg
     initial_pole_angle: [-0.5, 0.5]   # rad
+# The set sampled claims draw from: every coordinate of the plant state, uniform in a box about the initial state.
+initial_set:
+  arm_position: 0.0002            # rad, every arm joint about its initial angle
+  arm_velocity: 0.001             # rad/s, every arm joint
+  joints:
+    PolePin: [-0.1, 0.1]          # rad
+  joint_velocities:
+    PolePin: [-0.05, 0.05]        # rad/s
+# Minimum sample counts and confidence of the certificate's sampled claims (the checker enforces them).
 obligations:
   riccati: {}
   model_stability: {}
   interface: {samples: 50}
   plant_stability: {}
   model_fidelity: {samples: 50, confidence: 0.99, horizon: 1.0}
-  region_of_attraction: {samples: 120, confidence: 0.99, horizon: 5}
+  task_convergence: {samples: 60, confidence: 0.99, horizon: 4}
+  task_success: {samples: 30, confidence: 0.99}

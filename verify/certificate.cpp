@@ -340,6 +340,26 @@ struct Checker {
 
 }  // namespace
 
+std::vector<Obligation> certificate_obligations(const Json& cert, const std::string& where) {
+  const Json& obs = field(cert, "obligations", where);
+  if (!obs.is_array()) throw InputError(where + ": field \"obligations\" must be a list");
+  std::vector<Obligation> out;
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    const std::string w = where + ": obligations[" + std::to_string(i) + "]";
+    Obligation ob;
+    ob.name = string_field(obs[i], "name", w);
+    ob.status = obligation_status_from_string(string_field(obs[i], "status", w), w + ".status");
+    if (obs[i].contains("message") && obs[i]["message"].is_string()) ob.message = obs[i]["message"].get<std::string>();
+    ob.evidence = field(obs[i], "evidence", w);
+    ob.settings = field(obs[i], "settings", w);
+    if (!ob.evidence.is_object() || !ob.settings.is_object())
+      throw InputError(w + ": evidence and settings must be objects");
+    ob.seconds = number_field(obs[i], "seconds", w);
+    out.push_back(std::move(ob));
+  }
+  return out;
+}
+
 CertificateCheck check_certificate(const Json& cert, const std::string& where,
                                    const std::optional<std::string>& design_text,
                                    const std::optional<std::string>& task_text,

@@ -52,6 +52,10 @@ std::string certificate_content_sha256(const Json& certificate);
 // Writes to_json() atomically (core/io.h write_file_atomic).
 void write_certificate(const std::string& path, const Certificate& certificate);
 
+// The obligations of a certificate JSON (name, status, message, evidence, settings, seconds; counterexamples are
+// not read back). Throws InputError naming the field for a malformed entry.
+std::vector<Obligation> certificate_obligations(const Json& certificate, const std::string& where);
+
 // Named tolerances of the checker.
 struct CertificateCheckTolerances {
   double residual_factor = 10.0;   // stored and recomputed residuals must agree within this factor ...

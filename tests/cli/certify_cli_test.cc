@@ -62,12 +62,15 @@ std::string write_certificate_file(const std::string& name) {
   return path;
 }
 
-TEST(CliCheck, IntactCertificateChecksExit0) {
+TEST(CliCheck, IntactCertificateChecksExit0AndSaysItWasInternalOnly) {
   const std::string cert = write_certificate_file("ok.json");
-  const std::string design = write_case("design.py", "design text\n");
-  const std::string task = write_case("task.yaml", "task text\n");
-  const CliRun r = run("check " + cert + " --design " + design + " --task " + task);
+  const CliRun r = run("check " + cert);
   EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "internal consistency only")) << r.out;
+  // Re-deriving needs both files: one alone is bad input.
+  const CliRun half = run("check " + cert + " --design " + write_case("design.py", "design text\n"));
+  EXPECT_EQ(half.code, 2) << half.out << half.err;
+  EXPECT_TRUE(contains(half.err, "--design and --task go together")) << half.err;
 }
 
 TEST(CliCheck, AlteredSolutionExit1NamesTheMismatch) {
@@ -90,7 +93,7 @@ TEST(CliCheck, AlteredSolutionExit1NamesTheMismatch) {
 TEST(CliCheck, WrongDesignHashExit1) {
   const std::string cert = write_certificate_file("hash.json");
   const std::string design = write_case("other.py", "another design\n");
-  const CliRun r = run("check " + cert + " --design " + design);
+  const CliRun r = run("check " + cert + " --design " + design + " --task tests/synth/data/balance_quick.yaml");
   EXPECT_EQ(r.code, 1) << r.out << r.err;
   EXPECT_TRUE(contains(r.out + r.err, "design")) << r.out << r.err;
 }

@@ -101,7 +101,8 @@ TEST(CliCheck, AlteredSignedCertificateFailsEvenWithoutATrustedKey) {
   EXPECT_EQ(r.code, 1) << r.out << r.err;
   const Json out = Json::parse(r.out);
   EXPECT_EQ(out["ok"], false);
-  EXPECT_TRUE(out["mismatches"].empty());
+  ASSERT_EQ(out["mismatches"].size(), 1u);  // the evidence checks; only the signature fails
+  EXPECT_EQ(out["mismatches"][0].get<std::string>().rfind("signature: invalid", 0), 0u) << out["mismatches"][0];
   EXPECT_EQ(out["signature"]["status"], "invalid");
 }
 

@@ -31,7 +31,10 @@ TEST(TaskSpec, BalanceFile) {
   EXPECT_DOUBLE_EQ(t.balance.min_duration, 10.0);
   EXPECT_EQ(t.generalisation.size(), 3u);
   EXPECT_EQ(t.generalisation_trials, 10);
-  EXPECT_EQ(t.obligations.at("region_of_attraction").samples, 120);
+  EXPECT_EQ(t.obligations.at("task_convergence").samples, 60);
+  EXPECT_EQ(t.obligations.at("task_success").samples, 30);
+  EXPECT_DOUBLE_EQ(t.initial_set.arm_position, 0.0002);
+  EXPECT_DOUBLE_EQ(t.initial_set.joint_velocities.at("PolePin").second, 0.05);
   EXPECT_DOUBLE_EQ(t.obligations.at("riccati").horizon, 10.0);  // defaults to the duration
 
   // The executor's integrator: explicit Heun at one step per control period.
@@ -87,6 +90,45 @@ TEST_F(BadTaskFile, ErrorsNameFileAndField) {
   expect_error(std::string(kMinimal) + "obligations: {riccati: {confidence: 1.5}}\n",
                "field \"obligations.riccati.confidence\"");
   expect_error("name: [unclosed\n", "line");
+}
+
+TEST_F(BadTaskFile, ObligationsAndInitialSetAreStrict) {
+  expect_error(std::string(kMinimal) + "obligations: {region_of_atraction: {samples: 5}}\n",
+               "field \"obligations.region_of_atraction\" (line 5): unknown obligation (registered: interface,");
+  expect_error(std::string(kMinimal) + "obligations: {task_success: {samples: 5, confidnce: 0.9}}\n",
+               "field \"obligations.task_success.confidnce\"");
+  expect_error(std::string(kMinimal) + "obligations: {task_success: {horizon: 3}}\n",
+               "field \"obligations.task_success.horizon\"");  // task_success runs the task's duration
+  expect_error(std::string(kMinimal) + "obligations: {riccati: {tolerance: 3}}\n",
+               "field \"obligations.riccati.tolerance\"");      // riccati has no tolerance setting
+  expect_error(std::string(kMinimal) + "obligations: {task_success: {samples: 3000000000}}\n",
+               "expected a positive integer of at most 1000000");
+  expect_error(std::string(kMinimal) + "initial_set: {arm_positon: 0.1}\n", "field \"initial_set.arm_positon\"");
+  expect_error(std::string(kMinimal) + "initial_set: {joints: {PolePin: [0.2, -0.2]}}\n",
+               "field \"initial_set.joints.PolePin\"");
+}
+
+TEST_F(BadTaskFile, InitialSetCoversTheFullState) {
+  const TaskSpec t = load_task_spec(write(std::string(kMinimal) + "scene: {cart_pole: {}}\n" +
+                                          "initial_state: {joints: {PolePin: 0.1}}\n" +
+                                          "initial_set: {arm_position: 0.01, joint_velocities: {PolePin: [-1, 2]}}\n"));
+  models::Plant plant(t.plant_spec());
+  Eigen::VectorXd lo, hi;
+  t.initial_box(plant, lo, hi);
+  const int nq = plant.nq(), pole = plant.joint_index("PolePin");
+  ASSERT_EQ(lo.size(), 2 * nq);
+  const Eigen::VectorXd home = models::home_configuration(t.robot);
+  for (int j = 0; j < plant.n_arm(); ++j) {
+    EXPECT_NEAR(hi[j] - home[j], 0.01, 1e-14);  // one rounding of home[j] +- 0.01
+    EXPECT_NEAR(home[j] - lo[j], 0.01, 1e-14);
+    EXPECT_DOUBLE_EQ(hi[nq + j], 0.001);  // the arm_velocity default
+  }
+  EXPECT_DOUBLE_EQ(lo[pole], -0.1);  // default: [-|q0|, |q0|]
+  EXPECT_DOUBLE_EQ(hi[pole], 0.1);
+  EXPECT_DOUBLE_EQ(lo[nq + pole], -1.0);
+  EXPECT_DOUBLE_EQ(hi[nq + pole], 2.0);
+  const TaskSpec bad = load_task_spec(write(std::string(kMinimal) + "initial_set: {joints: {Actuator1: [0, 1]}}\n"));
+  EXPECT_THROW(bad.initial_box(plant, lo, hi), InputError);
 }
 
 TEST_F(BadTaskFile, UnknownInitialJointNamesTheField) {

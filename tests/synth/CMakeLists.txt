@@ -18,3 +18,7 @@ target_link_libraries(synth_design_compiler_test PRIVATE mcv_synth mcv_exec mcv_
 # on real Simbody with real CVODE.
 mcverify_test(synth synth_synthesize_test synthesize_test.cc test_servers.cc)
 target_link_libraries(synth_synthesize_test PRIVATE mcv_synth mcv_exec PkgConfig::HTTPLIB Threads::Threads fmt::fmt)
+
+# The gate's re-deriving checker against forged certificates, on real Simbody and CVODE.
+mcverify_test(synth synth_gate_test gate_test.cc)
+target_link_libraries(synth_gate_test PRIVATE mcv_synth mcv_exec fmt::fmt)

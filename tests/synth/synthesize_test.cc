@@ -74,17 +74,19 @@ void expect_certified_and_successful(const SynthesisResult& r) {
   }
   // Every obligation LQRController + linear model + PoseForceController bring, plus the baseline ones.
   EXPECT_EQ(names, (std::vector<std::string>{"interface", "riccati", "model_stability", "plant_stability",
-                                             "model_fidelity", "region_of_attraction"}));
+                                             "model_fidelity", "task_convergence", "task_success"}));
   ASSERT_TRUE(r.run.has_value());
   EXPECT_EQ(r.run->status, exec::RunStatus::kCompleted);
   ASSERT_TRUE(r.success.has_value());
   EXPECT_EQ(r.success->status, exec::SuccessStatus::kSucceeded) << r.success->summary();
   // The pole is held upright from 0.1 rad: within the task's tolerance at the end of the 10 s run.
   EXPECT_LT(std::abs(final_pole_angle(*r.run)), task().balance.angle_tolerance);
-  // The certificate checks independently from its JSON and the texts it hashes.
+  // The certificate checks independently from its JSON and the texts it hashes, and the gate re-derives it.
   const verify::CertificateCheck again =
       verify::check_certificate(r.certificate->to_json(), "certificate", r.design_text, task_text());
   EXPECT_TRUE(again.ok());
+  ASSERT_TRUE(r.gate_report.has_value());
+  EXPECT_TRUE(r.gate_report->ok());
 }
 
 TEST(Synthesize, BuiltinDesignerBalancesThePoleOffline) {
@@ -124,7 +126,7 @@ TEST(Synthesize, BuiltinDesignerBalancesThePoleOffline) {
   const reports::SynthesisReport report = make_report(task(), r, quick_options());
   const std::string md = reports::render_markdown(report);
   EXPECT_NE(md.find("builtin"), std::string::npos);
-  EXPECT_NE(md.find("region_of_attraction"), std::string::npos);
+  EXPECT_NE(md.find("task_convergence"), std::string::npos);
   EXPECT_NE(md.find("certified and succeeded"), std::string::npos);
   EXPECT_FALSE(report.eigenvalues.empty());
   EXPECT_FALSE(report.sampled.empty());
@@ -341,8 +343,8 @@ TEST(Synthesize, TemplateModeHasNoTaskLevelAndCertifiesWhatItRuns) {
   ASSERT_TRUE(r.certificate.has_value());
   std::vector<std::string> names;
   for (const auto& ob : r.certificate->obligations) names.push_back(ob.name);
-  // No task model or task controller: only what every design and the tracking template bring.
-  EXPECT_EQ(names, (std::vector<std::string>{"interface", "plant_stability"}));
+  // No task model or task controller: only what every task and the tracking template bring.
+  EXPECT_EQ(names, (std::vector<std::string>{"interface", "plant_stability", "task_success"}));
   EXPECT_NE(r.design_text.find("task_controller = None"), std::string::npos);
   EXPECT_EQ(r.design_text.find("LQRController"), std::string::npos);
   EXPECT_EQ(r.dialogues.at(0).accepted_steps, (std::vector<std::string>{"tracking_controller", "tracking_model"}));

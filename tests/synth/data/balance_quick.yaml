@@ -40,4 +40,5 @@ obligations:
   interface: {samples: 20}
   plant_stability: {}
   model_fidelity: {samples: 6, confidence: 0.9, horizon: 0.5}
-  region_of_attraction: {samples: 6, confidence: 0.9, horizon: 3}
+  task_convergence: {samples: 6, confidence: 0.9, horizon: 3}
+  task_success: {samples: 4, confidence: 0.9}
