@@ -69,7 +69,7 @@ cli::RunFn setup_verify(CLI::App& sub) {
     const synth::CertificationOutcome outcome = synth::certify_design(compiled, task, ctx, o);
     const verify::Certificate cert =
         verify::make_certificate(text, read_text_file(a->task), "design file " + a->design, outcome.obligations,
-                                 Json{{"task", task.name}, {"equilibrium", vector_to_json(outcome.x_eq)}});
+                                 synth::certificate_extra(outcome, task));
     Json cert_json = cert.to_json();
     if (key) verify::sign_certificate(cert_json, *key);
     cli::emit_json(cert_json, a->output);  // stdout, or atomically to --output

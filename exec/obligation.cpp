@@ -144,7 +144,7 @@ verify::SamplingSettings CertificationContext::sampling_of(const ObligationProce
   verify::SamplingSettings s;
   s.samples = static_cast<std::size_t>(t.samples);
   if (settings.stream == SampleStream::kDialogue && settings.dialogue_sample_fraction < 1.0)
-    s.samples = std::min(s.samples, std::max<std::size_t>(8, static_cast<std::size_t>(std::ceil(
+    s.samples = std::min(s.samples, std::max<std::size_t>(kMinDialogueSamples, static_cast<std::size_t>(std::ceil(
                                                                  settings.dialogue_sample_fraction * s.samples))));
   s.beta = 1.0 - t.confidence;
   s.threads = settings.threads;

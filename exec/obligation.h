@@ -59,12 +59,15 @@ std::uint64_t certificate_seed(const std::string& design_sha256, const std::stri
 // seed, which needs a SHA-256 preimage).
 std::uint64_t dialogue_seed(std::uint64_t seed, const std::string& name);
 
+inline constexpr std::size_t kMinDialogueSamples = 2;
+
 struct CertificationSettings {
   int threads = 0;  // workers for sampled claims (0: hardware concurrency); never changes results
   SampleStream stream = SampleStream::kCertificate;
   std::uint64_t dialogue_seed = 1;           // kDialogue only
-  // kDialogue only: the fraction of the task's sample counts a dialogue evaluation draws (at least 8, at most
-  // all): dialogue evaluations guide the designer; only the certificate's full counts support its bounds.
+  // kDialogue only: the fraction of the task's sample counts a dialogue evaluation draws (at least
+  // kMinDialogueSamples, at most all): dialogue evaluations guide the designer; only the certificate's full counts
+  // support its bounds.
   double dialogue_sample_fraction = 1.0;
   std::string design_sha256, task_sha256;    // kCertificate: the seeds' source
   std::function<void(const std::string&)> progress;  // before each obligation; may be empty

@@ -33,6 +33,18 @@ std::string CertificationOutcome::findings() const {
   return s.empty() ? "none: every obligation is certified\n" : s;
 }
 
+Json certificate_extra(const CertificationOutcome& outcome, const exec::TaskSpec& task) {
+  const std::string samples =
+      outcome.stream == exec::SampleStream::kCertificate
+          ? "fresh: every sampled claim's seed is exec::certificate_seed(design_sha256, task_sha256, name), drawn "
+            "after the design was fixed; no dialogue used these streams"
+          : "dialogue stream: these samples were shown to the designer; no bound of this certificate holds for them";
+  return Json{{"task", task.name},
+              {"equilibrium", vector_to_json(outcome.x_eq)},
+              {"initial_set", outcome.initial_set},
+              {"samples", samples}};
+}
+
 std::vector<std::string> certification_limits() {
   std::vector<std::string> out;
   for (const exec::ObligationProcedure* p : exec::obligation_registry())

@@ -37,7 +37,9 @@ struct CertifyOptions {
   // fresh samples (seeds from the design's and the task's SHA-256, exec::certificate_seed).
   exec::SampleStream stream = exec::SampleStream::kCertificate;
   std::uint64_t dialogue_seed = 1;
-  double dialogue_sample_fraction = 0.25;  // kDialogue: fraction of the task's sample counts (at least 8)
+  // kDialogue: fraction of the task's sample counts (at least exec::kMinDialogueSamples). The dialogue's samples
+  // only guide the designer (counterexamples); the certificate draws the task's full counts afresh.
+  double dialogue_sample_fraction = 0.1;
   // Called before each obligation is discharged with its name (progress lines); may be empty.
   std::function<void(const std::string&)> progress;
 };
@@ -62,6 +64,10 @@ exec::DesignUnderTest design_under_test(const CompiledDesign& design, const Comp
 // arguments; every problem of the design itself is an obligation outcome.
 CertificationOutcome certify_design(const CompiledDesign& design, const exec::TaskSpec& task,
                                     const CompileContext& context, const CertifyOptions& options = {});
+
+// The certificate's "extra" member for an outcome: the task's name, the equilibrium, the initial-state set and how
+// the samples were drawn (the stream, in words).
+Json certificate_extra(const CertificationOutcome& outcome, const exec::TaskSpec& task);
 
 // What certification does not check, in words, for the "What was not checked" section of reports.
 std::vector<std::string> certification_limits();

@@ -505,13 +505,8 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
     final_options.progress = [&](const std::string& what) { options.progress("certificate: " + what); };
   result.evaluation->certification = certify_design(*result.compiled, task, context, final_options);
   const CertificationOutcome& cert = result.evaluation->certification;
-  Json extra{{"mode", to_string(options.mode)},
-             {"task", task.name},
-             {"equilibrium", vector_to_json(cert.x_eq)},
-             {"initial_set", cert.initial_set},
-             {"samples",
-              "fresh: every sampled claim's seed is exec::certificate_seed(design_sha256, task_sha256, name), drawn "
-              "after the design was fixed; the dialogue's evaluations and counterexamples came from other streams"}};
+  Json extra = certificate_extra(cert, task);
+  extra["mode"] = to_string(options.mode);
   result.certificate = verify::make_certificate(result.design_text, task_text, result.designer, cert.obligations, extra);
   GateOptions gate = options.gate;
   if (options.progress && !gate.progress) gate.progress = [&](const std::string& what) { options.progress("gate: " + what); };

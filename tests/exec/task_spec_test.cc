@@ -31,8 +31,8 @@ TEST(TaskSpec, BalanceFile) {
   EXPECT_DOUBLE_EQ(t.balance.min_duration, 10.0);
   EXPECT_EQ(t.generalisation.size(), 3u);
   EXPECT_EQ(t.generalisation_trials, 10);
-  EXPECT_EQ(t.obligations.at("task_convergence").samples, 60);
-  EXPECT_EQ(t.obligations.at("task_success").samples, 30);
+  EXPECT_EQ(t.obligations.at("task_convergence").samples, 30);
+  EXPECT_EQ(t.obligations.at("task_success").samples, 20);
   EXPECT_DOUBLE_EQ(t.initial_set.arm_position, 0.0002);
   EXPECT_DOUBLE_EQ(t.initial_set.joint_velocities.at("PolePin").second, 0.05);
   EXPECT_DOUBLE_EQ(t.obligations.at("riccati").horizon, 10.0);  // defaults to the duration
