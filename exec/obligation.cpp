@@ -119,7 +119,8 @@ CertificationContext::CertificationContext(const DesignUnderTest& d, const TaskS
   q_ref.tail(nq - n_arm).setZero();
   x_eq = plant_loop_state(q_ref);
   if (sampled) {
-    const verify::EquilibriumResult r = verify::find_equilibrium(*sampled, x_eq, verify::EquilibriumOptions{1e-9, 50, 30});
+    const verify::EquilibriumResult r =
+        verify::find_equilibrium(*sampled, x_eq, verify::EquilibriumOptions{1e-9, 50, 30});
     if (r.status == verify::EquilibriumStatus::kConverged) {
       x_eq = r.x;
     } else {
@@ -131,7 +132,8 @@ CertificationContext::CertificationContext(const DesignUnderTest& d, const TaskS
   } catch (const Error& e) {
     task_loop.problem = std::string("the control system fails at the equilibrium: ") + e.what();
   }
-  if (task_loop.problem.empty()) model_eigenvalues = (task_loop.model.A + task_loop.model.B * task_loop.K).eigenvalues();
+  if (task_loop.problem.empty())
+    model_eigenvalues = (task_loop.model.A + task_loop.model.B * task_loop.K).eigenvalues();
 }
 
 ObligationSettings CertificationContext::settings_of(const ObligationProcedure& procedure) const {
@@ -255,7 +257,9 @@ std::string obligation_names() {
 
 std::vector<std::string> required_obligations(const DesignUnderTest& design, const TaskSpec&) {
   std::vector<std::string> names = {"interface", "plant_stability", "task_success"};
-  auto add = [&](const controllers::TemplateInfo& t) { names.insert(names.end(), t.obligations.begin(), t.obligations.end()); };
+  auto add = [&](const controllers::TemplateInfo& t) {
+    names.insert(names.end(), t.obligations.begin(), t.obligations.end());
+  };
   auto add_template = [&](const std::string& template_name) {
     if (!template_name.empty()) add(controllers::find_template(template_name));
   };

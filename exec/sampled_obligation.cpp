@@ -206,8 +206,8 @@ Recheck SampledObligation::recheck(CertificationContext& context, const verify::
   const Json stat = ev.value("statistics", Json::object());
   if (stat.value("samples", Json()) != Json(s.samples) || stat.value("passed", Json()) != Json(s.samples) ||
       !stat.value("epsilon", Json()).is_number() || !values_agree(stat["epsilon"].get<double>(), epsilon))
-    fail("statistics do not state N = " + std::to_string(s.samples) + " passing samples with epsilon = ln(1/beta)/N = " +
-         format_number(epsilon));
+    fail("statistics do not state N = " + std::to_string(s.samples) +
+         " passing samples with epsilon = ln(1/beta)/N = " + format_number(epsilon));
   if (!r.mismatches.empty()) return r;
 
   const std::vector<std::size_t> idx = audit_indices(s.samples, audit);
@@ -222,10 +222,11 @@ Recheck SampledObligation::recheck(CertificationContext& context, const verify::
   if (r.mismatches.empty()) {
     std::string list;
     for (std::size_t i : idx) list += (list.empty() ? "" : ",") + std::to_string(i);
-    r.verified.push_back(n + ": " + std::to_string(s.samples) + " samples of the task's initial-state set from the "
-                         "certificate seed, all passing (epsilon " + format_number(epsilon) + " recomputed, confidence " +
-                         format_number(1.0 - s.beta) + "); audit re-simulated " + std::to_string(idx.size()) +
-                         " samples chosen with audit seed " + std::to_string(audit.seed) + " [" + list + "]: agree");
+    r.verified.push_back(n + ": " + std::to_string(s.samples) +
+                         " samples of the task's initial-state set from the certificate seed, all passing (epsilon " +
+                         format_number(epsilon) + " recomputed, confidence " + format_number(1.0 - s.beta) +
+                         "); audit re-simulated " + std::to_string(idx.size()) + " samples chosen with audit seed " +
+                         std::to_string(audit.seed) + " [" + list + "]: agree");
   }
   return r;
 }

@@ -127,7 +127,8 @@ GateReport check_design_certificate(const Json& certificate, const std::string& 
   std::vector<std::string>& bad = report.check.mismatches;
   if (!sig.ok()) bad.push_back("signature: " + sig.message);
   if (certificate.value("status", Json()) != Json("certified"))
-    bad.push_back("status: the certificate's status is " + certificate.value("status", Json()).dump() + ", not \"certified\"");
+    bad.push_back("status: the certificate's status is " + certificate.value("status", Json()).dump() +
+                  ", not \"certified\"");
   const std::vector<Obligation> stored = verify::certificate_obligations(certificate, where);
   // A certificate of another design or task, an unsigned or untrusted one, or one that does not claim
   // certification is refused as it is; otherwise everything is re-derived, so that every disagreement is listed.

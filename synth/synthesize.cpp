@@ -507,9 +507,11 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
   const CertificationOutcome& cert = result.evaluation->certification;
   Json extra = certificate_extra(cert, task);
   extra["mode"] = to_string(options.mode);
-  result.certificate = verify::make_certificate(result.design_text, task_text, result.designer, cert.obligations, extra);
+  result.certificate =
+      verify::make_certificate(result.design_text, task_text, result.designer, cert.obligations, extra);
   GateOptions gate = options.gate;
-  if (options.progress && !gate.progress) gate.progress = [&](const std::string& what) { options.progress("gate: " + what); };
+  if (options.progress && !gate.progress)
+    gate.progress = [&](const std::string& what) { options.progress("gate: " + what); };
   result.gate_report = check_design_certificate(result.certificate->to_json(), "certificate", result.design_text, task,
                                                 task_text, gate);
   result.certificate_check = result.gate_report->check;

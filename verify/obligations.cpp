@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/stopwatch.h"
 #include "core/format.h"
+#include "verify/level_set_cover.h"
 #include "verify/linear_systems.h"
 #include "verify/linearize.h"
 #include "verify/lyapunov.h"
@@ -890,6 +891,13 @@ Obligation check_safety_feasibility(const ControlAffineModel& model, const Scala
   ob.settings["delta"] = options.sampler.delta;
   ob.settings["u_lower"] = vector_to_json(u_lower);
   ob.settings["u_upper"] = vector_to_json(u_upper);
+  // The bound holds over the set the states were drawn from: uniform on the band through an exact cover, or, without
+  // one, the sampler's boundary-biased draws (no uniform distribution on a stated set).
+  ob.settings["sampled_set"] =
+      options.sampler.cover ? Json{{"kind", "uniform on {-delta <= phi <= 0} within the region (exact cover)"},
+                                   {"cover", options.sampler.cover->to_json()}}
+                            : Json{{"kind", "boundary-biased draws near {phi = 0} (level projection): not i.i.d. "
+                                            "uniform on a stated set"}};
   try {
     const std::size_t N = options.sampling.samples;
     Eigen::MatrixXd X(n, static_cast<Eigen::Index>(N));

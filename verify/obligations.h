@@ -195,7 +195,9 @@ struct FeasibilityOptions {
   double eta = 0.0;
 };
 // At sampled states with phi in [-delta, 0] inside `region`, {u in [lo, hi] : L u <= S} is non-empty
-// (safety_index.h). Counterexample: the state and the slack S - min L u (< 0).
+// (safety_index.h). The states are i.i.d. uniform on that band when sampler.cover is set (an exact cover of the
+// band, verify/level_set_cover.h), boundary-biased draws otherwise; settings.sampled_set says which, and the bound
+// epsilon is over that distribution only. Counterexample: the state and the slack S - min L u (< 0).
 Obligation check_safety_feasibility(const ControlAffineModel& model, const ScalarFunction& phi, const Set& region,
                                     const Eigen::Ref<const Eigen::VectorXd>& u_lower,
                                     const Eigen::Ref<const Eigen::VectorXd>& u_upper, const FeasibilityOptions& options);

@@ -86,12 +86,15 @@ class InterfaceObligation final : public ObligationProcedure {
   }
 
  private:
+  static const controllers::Controller* controller(const CertificationContext& c, bool task) {
+    return task ? c.design.system->task_controller() : &c.design.system->tracking_controller();
+  }
   // Ports with the shapes the converters return at x (size 1 x 1 ports are vectors of size 1).
   static std::vector<verify::PortWiring> measured_ports(ShapeProbe& probe, const CertificationContext& c,
                                                         const Eigen::VectorXd& x) {
     std::vector<verify::PortWiring> ports;
     for (bool task : {true, false}) {
-      const controllers::Controller* ctl = task ? c.design.system->task_controller() : &c.design.system->tracking_controller();
+      const controllers::Controller* ctl = controller(c, task);
       if (!ctl) continue;
       std::vector<std::pair<controllers::ResolvedPort, Eigen::Index>> shapes;
       try {
@@ -116,14 +119,15 @@ class InterfaceObligation final : public ObligationProcedure {
   // Throws InputError naming the port when a converter's output at x does not have the declared size.
   static void require_same_shapes(ShapeProbe& probe, const CertificationContext& c, const Eigen::VectorXd& x) {
     for (bool task : {true, false}) {
-      const controllers::Controller* ctl = task ? c.design.system->task_controller() : &c.design.system->tracking_controller();
+      const controllers::Controller* ctl = controller(c, task);
       if (!ctl) continue;
       for (const auto& [port, size] : probe.shapes(x.data(), c.nq, task)) {
         const Eigen::Index expected = declared_size(*ctl, port.name);
         if (size >= 0 && size != expected)
           throw InputError("port " + ctl->info().name + "." + port.name + " receives " + std::to_string(size) +
                            " values, expected " + std::to_string(expected));
-        if (size < 0 && !port.optional) throw InputError("port " + ctl->info().name + "." + port.name + " is not wired");
+        if (size < 0 && !port.optional)
+          throw InputError("port " + ctl->info().name + "." + port.name + " is not wired");
       }
     }
   }
