@@ -48,7 +48,7 @@ Json certificate_extra(const CertificationOutcome& outcome, const exec::TaskSpec
 std::vector<std::string> certification_limits() {
   std::vector<std::string> out;
   for (const exec::ObligationProcedure* p : exec::obligation_registry())
-    out.push_back(std::string(p->name()) + ": " + p->summary() + ".");
+    out.push_back(std::string(p->name()) + " claims no more than this: " + p->summary() + ".");
   out.push_back("Sampled claims hold with the stated confidence for i.i.d. uniform states of the stated initial-state "
                 "set (a box of plant states about the task's initial state), not for every state of it, and not "
                 "outside it.");
