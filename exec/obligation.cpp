@@ -33,11 +33,20 @@ std::uint64_t dialogue_seed(std::uint64_t seed, const std::string& name) {
 StateProbe::StateProbe(std::shared_ptr<const ControlSystem> system, const models::PlantSpec& spec)
     : system_(std::move(system)), plant_(spec), ws_(system_->make_workspace()), state_(system_->initial_state()) {}
 
-ControlStep StateProbe::step_at(const double* x) {
+void StateProbe::measure_at(const double* x) {
   const int nq = plant_.nq();
   plant_.set_state(Eigen::Map<const Eigen::VectorXd>(x, nq), Eigen::Map<const Eigen::VectorXd>(x + nq, nq));
   plant_.measurements(y_);
+}
+
+ControlStep StateProbe::step_at(const double* x) {
+  measure_at(x);
   return system_->step(y_, state_, ws_);
+}
+
+ControlSystem::ConverterOutputs StateProbe::converter_outputs_at(const double* x) {
+  measure_at(x);
+  return system_->converter_outputs(y_, state_, ws_);
 }
 
 // ---- CertificationContext ---------------------------------------------------------------------------------------

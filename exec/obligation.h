@@ -94,9 +94,12 @@ class StateProbe {
  public:
   StateProbe(std::shared_ptr<const ControlSystem> system, const models::PlantSpec& spec);
   ControlStep step_at(const double* x);
+  // What the converters return at x (ControlSystem::converter_outputs), before any port check.
+  ControlSystem::ConverterOutputs converter_outputs_at(const double* x);
   const models::Plant& plant() const { return plant_; }
 
  private:
+  void measure_at(const double* x);
   std::shared_ptr<const ControlSystem> system_;
   models::Plant plant_;
   ControlSystem::Workspace ws_;

@@ -14,40 +14,22 @@
 namespace mcv::exec {
 namespace {
 
-// The shapes the converters return at plant state x, checked against the controllers' declared ports.
-class ShapeProbe {
- public:
-  explicit ShapeProbe(const CertificationContext& c)
-      : system_(*c.design.system), plant_(c.spec), ws_(system_.make_workspace()), state_(system_.initial_state()) {}
-
-  // Sizes returned for every port of `controller` (-1: not returned).
-  std::vector<std::pair<controllers::ResolvedPort, Eigen::Index>> shapes(const double* x, int nq, bool task) {
-    plant_.set_state(Eigen::Map<const Eigen::VectorXd>(x, nq), Eigen::Map<const Eigen::VectorXd>(x + nq, nq));
-    plant_.measurements(y_);
-    const ControlSystem::ConverterOutputs o = system_.converter_outputs(y_, state_, ws_);
-    const controllers::Controller* c = task ? system_.task_controller() : &system_.tracking_controller();
-    const PortValues& v = task ? o.task_inputs : o.tracking_inputs;
-    std::vector<std::pair<controllers::ResolvedPort, Eigen::Index>> out;
-    if (!c) return out;
-    for (const controllers::ResolvedPort& p : c->input_ports()) {
-      const auto it = v.find(p.name);
-      out.push_back({p, it == v.end() ? -1 : it->second.size()});
-    }
-    return out;
+// The sizes the converters return at plant state x for every input port of the task (or tracking) controller
+// (-1: not returned), before any controller checks them.
+std::vector<std::pair<controllers::ResolvedPort, Eigen::Index>> returned_shapes(StateProbe& probe,
+                                                                                const ControlSystem& system,
+                                                                                const double* x, bool task) {
+  std::vector<std::pair<controllers::ResolvedPort, Eigen::Index>> out;
+  const controllers::Controller* c = task ? system.task_controller() : &system.tracking_controller();
+  if (!c) return out;
+  const ControlSystem::ConverterOutputs o = probe.converter_outputs_at(x);
+  const PortValues& v = task ? o.task_inputs : o.tracking_inputs;
+  for (const controllers::ResolvedPort& p : c->input_ports()) {
+    const auto it = v.find(p.name);
+    out.push_back({p, it == v.end() ? -1 : it->second.size()});
   }
-  Eigen::VectorXd torques(const double* x, int nq) {
-    plant_.set_state(Eigen::Map<const Eigen::VectorXd>(x, nq), Eigen::Map<const Eigen::VectorXd>(x + nq, nq));
-    plant_.measurements(y_);
-    return system_.step(y_, state_, ws_).tau;
-  }
-
- private:
-  const ControlSystem& system_;
-  models::Plant plant_;
-  ControlSystem::Workspace ws_;
-  ControlSystemState state_;
-  models::Measurements y_;
-};
+  return out;
+}
 
 class InterfaceObligation final : public ObligationProcedure {
  public:
@@ -68,7 +50,7 @@ class InterfaceObligation final : public ObligationProcedure {
     const Eigen::MatrixXd X = verify::sample_set(*c.initial_set, s.samples, s.seed);
     std::vector<Eigen::VectorXd> inputs = {c.x_eq, c.x_init};
     for (Eigen::Index i = 0; i < X.cols(); ++i) inputs.push_back(X.col(i));
-    ShapeProbe probe(c);
+    StateProbe probe(c.design.system, c.spec);
     const std::vector<verify::PortWiring> ports = measured_ports(probe, c, inputs.front());
     verify::ConverterCheck converters;
     converters.name = "task and tracking converters, ControlSystem::step";
@@ -76,7 +58,7 @@ class InterfaceObligation final : public ObligationProcedure {
     converters.inputs = inputs;
     converters.evaluate = [&probe, &c](const Eigen::VectorXd& x) -> Eigen::MatrixXd {
       require_same_shapes(probe, c, x);
-      return probe.torques(x.data(), c.nq);
+      return probe.step_at(x.data()).tau;
     };
     verify::Obligation ob = verify::check_interface(ports, {converters});
     ob.settings = s.to_json();
@@ -90,7 +72,7 @@ class InterfaceObligation final : public ObligationProcedure {
     return task ? c.design.system->task_controller() : &c.design.system->tracking_controller();
   }
   // Ports with the shapes the converters return at x (size 1 x 1 ports are vectors of size 1).
-  static std::vector<verify::PortWiring> measured_ports(ShapeProbe& probe, const CertificationContext& c,
+  static std::vector<verify::PortWiring> measured_ports(StateProbe& probe, const CertificationContext& c,
                                                         const Eigen::VectorXd& x) {
     std::vector<verify::PortWiring> ports;
     for (bool task : {true, false}) {
@@ -98,7 +80,7 @@ class InterfaceObligation final : public ObligationProcedure {
       if (!ctl) continue;
       std::vector<std::pair<controllers::ResolvedPort, Eigen::Index>> shapes;
       try {
-        shapes = probe.shapes(x.data(), c.nq, task);
+        shapes = returned_shapes(probe, *c.design.system, x.data(), task);
       } catch (const Error&) {
         continue;  // the converter check below reports the failure with its state
       }
@@ -117,11 +99,11 @@ class InterfaceObligation final : public ObligationProcedure {
     return 0;
   }
   // Throws InputError naming the port when a converter's output at x does not have the declared size.
-  static void require_same_shapes(ShapeProbe& probe, const CertificationContext& c, const Eigen::VectorXd& x) {
+  static void require_same_shapes(StateProbe& probe, const CertificationContext& c, const Eigen::VectorXd& x) {
     for (bool task : {true, false}) {
       const controllers::Controller* ctl = controller(c, task);
       if (!ctl) continue;
-      for (const auto& [port, size] : probe.shapes(x.data(), c.nq, task)) {
+      for (const auto& [port, size] : returned_shapes(probe, *c.design.system, x.data(), task)) {
         const Eigen::Index expected = declared_size(*ctl, port.name);
         if (size >= 0 && size != expected)
           throw InputError("port " + ctl->info().name + "." + port.name + " receives " + std::to_string(size) +
