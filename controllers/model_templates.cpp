@@ -24,10 +24,33 @@ void require_shape(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index col
               std::to_string(cols) + " (" + why + ")");
 }
 
+// "y (m), theta (rad)" -> {"y (m)", "theta (rad)"}; empty for an absent or blank argument; exactly `count`
+// names otherwise.
+std::vector<std::string> component_names(const TemplateArguments& a, const std::string& name, int count,
+                                         const std::string& of) {
+  if (!a.has(name)) return {};
+  const std::string& text = a.string(name);
+  if (text.find_first_not_of(" \t") == std::string::npos) return {};
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string part; std::getline(in, part, ',');) {
+    const auto b = part.find_first_not_of(" \t"), e = part.find_last_not_of(" \t");
+    require(b != std::string::npos, "setup_linear_model: " + name + " has an empty name (\"" + text + "\")");
+    out.push_back(part.substr(b, e - b + 1));
+  }
+  require(static_cast<int>(out.size()) == count,
+          "setup_linear_model: " + name + " names " + std::to_string(out.size()) + " components, expected " +
+              std::to_string(count) + " (" + of + ")");
+  return out;
+}
+
 Model make_linear_model(const TemplateArguments& a) {
   // Empty C and D: the whole state is the output (see setup_linear_model).
-  return setup_linear_model(a.vector("x0"), a.vector("u0"), a.matrix("A"), a.matrix("B"),
-                            a.matrix("C", Eigen::MatrixXd()), a.matrix("D", Eigen::MatrixXd()));
+  LinearModel m = setup_linear_model(a.vector("x0"), a.vector("u0"), a.matrix("A"), a.matrix("B"),
+                                     a.matrix("C", Eigen::MatrixXd()), a.matrix("D", Eigen::MatrixXd()));
+  m.state_names = component_names(a, "state_names", m.n_states(), "the rows of A");
+  m.input_names = component_names(a, "input_names", m.n_inputs(), "the columns of B");
+  return m;
 }
 
 Model make_arm_model(const TemplateArguments& a) { return setup_arm_model(a.string("arm_type")); }
@@ -120,7 +143,12 @@ std::vector<TemplateInfo> model_template_infos() {
                    {"A", "matrix", "n x n", "", "state matrix"},
                    {"B", "matrix", "n x m", "", "input matrix"},
                    {"C", "matrix", "p x n", "identity", "output matrix (the whole state when omitted)"},
-                   {"D", "matrix", "p x m", "zeros", "feedthrough matrix"}};
+                   {"D", "matrix", "p x m", "zeros", "feedthrough matrix"},
+                   {"state_names", "string", "", "\"\"",
+                    "comma-separated names with units of the n state components, e.g. \"y (m), theta (rad), "
+                    "y' (m/s), theta' (rad/s)\"; labels for reports and plots only"},
+                   {"input_names", "string", "", "\"\"",
+                    "comma-separated names with units of the m inputs, e.g. \"F (N)\"; labels only"}};
     t.model_kind = "linear";
     t.obligations = {"model_fidelity"};
     t.factory = ModelFactory(make_linear_model);

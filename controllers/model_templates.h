@@ -22,6 +22,9 @@ namespace mcv::controllers {
 struct LinearModel {
   Eigen::VectorXd x0, u0;
   Eigen::MatrixXd A, B, C, D;
+  // Names with units of the state and input components as the design declares them (labels for reports and
+  // plots only; empty when not declared).
+  std::vector<std::string> state_names, input_names;
   int n_states() const { return static_cast<int>(A.rows()); }
   int n_inputs() const { return static_cast<int>(B.cols()); }
   int n_outputs() const { return static_cast<int>(C.rows()); }

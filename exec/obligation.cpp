@@ -264,20 +264,56 @@ std::string obligation_names() {
   return s;
 }
 
-std::vector<std::string> required_obligations(const DesignUnderTest& design, const TaskSpec&) {
-  std::vector<std::string> names = {"interface", "plant_stability", "task_success"};
-  auto add = [&](const controllers::TemplateInfo& t) {
-    names.insert(names.end(), t.obligations.begin(), t.obligations.end());
-  };
-  auto add_template = [&](const std::string& template_name) {
-    if (!template_name.empty()) add(controllers::find_template(template_name));
-  };
+std::vector<std::string> design_templates(const DesignUnderTest& design) {
+  std::vector<std::string> out;
   // The task model's template is the model template producing its kind.
   const std::string kind = controllers::model_kind(design.task_model);
   for (const controllers::TemplateInfo& t : controllers::template_registry())
-    if (t.category == controllers::TemplateCategory::kModel && t.model_kind == kind) add(t);
-  add_template(design.task_controller_template);
-  add_template(design.tracking_controller_template);
+    if (t.category == controllers::TemplateCategory::kModel && t.model_kind == kind) out.push_back(t.name);
+  if (!design.task_controller_template.empty()) out.push_back(design.task_controller_template);
+  if (!design.tracking_controller_template.empty()) out.push_back(design.tracking_controller_template);
+  return out;
+}
+
+namespace {
+
+std::string join_names(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+std::vector<std::string> templates_bringing(const std::string& name) {
+  std::vector<std::string> out;
+  for (const controllers::TemplateInfo& t : controllers::template_registry())
+    if (std::find(t.obligations.begin(), t.obligations.end(), name) != t.obligations.end()) out.push_back(t.name);
+  return out;
+}
+
+}  // namespace
+
+std::vector<NotRequired> not_required_obligations(const DesignUnderTest& design, const TaskSpec& task) {
+  const std::vector<std::string> required = required_obligations(design, task), used = design_templates(design);
+  std::vector<NotRequired> out;
+  for (const ObligationProcedure* p : obligation_registry()) {
+    const std::string name = p->name();
+    if (std::find(required.begin(), required.end(), name) != required.end()) continue;
+    const std::vector<std::string> bringers = templates_bringing(name);
+    std::string why = bringers.empty() ? "no template brings it"
+                                       : "brought only by " + join_names(bringers) + ", which this design does not use";
+    why += " (the design's templates: " + (used.empty() ? std::string("none") : join_names(used)) + ")";
+    if (task.obligations.count(name)) why += "; the task file's settings for it were not used";
+    out.push_back({name, why});
+  }
+  return out;
+}
+
+std::vector<std::string> required_obligations(const DesignUnderTest& design, const TaskSpec&) {
+  std::vector<std::string> names(kTaskObligations.begin(), kTaskObligations.end());
+  for (const std::string& name : design_templates(design)) {
+    const controllers::TemplateInfo& t = controllers::find_template(name);
+    names.insert(names.end(), t.obligations.begin(), t.obligations.end());
+  }
   std::vector<std::string> out;
   for (const ObligationProcedure* p : obligation_registry())
     if (std::find(names.begin(), names.end(), p->name()) != names.end()) out.push_back(p->name());

@@ -20,6 +20,7 @@
 // other seed.
 
 #include <Eigen/Dense>
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -200,6 +201,20 @@ std::vector<std::string> evidence_differences(const Json& stored, const Json& re
 const std::vector<const ObligationProcedure*>& obligation_registry();
 const ObligationProcedure* find_obligation(const std::string& name);
 std::string obligation_names();  // "interface, riccati, ..." for messages
+
+// The obligations every task brings, whatever the design.
+inline constexpr std::array<const char*, 3> kTaskObligations = {"interface", "plant_stability", "task_success"};
+
+// The registry names of the templates `design` is built from: its task model's template (the model template of its
+// model kind), its task controller's (when it has one) and its tracking controller's.
+std::vector<std::string> design_templates(const DesignUnderTest& design);
+
+// A registered obligation that `design` need not discharge on `task`, and why in words (which templates would
+// bring it, which the design uses, whether the task file sets it anyway).
+struct NotRequired {
+  std::string name, reason;
+};
+std::vector<NotRequired> not_required_obligations(const DesignUnderTest& design, const TaskSpec& task);
 
 // The obligations `design` must discharge on `task` (see above), in registry order. An obligation a template
 // names that is not registered is kept (certify() reports it inconclusive: no procedure).

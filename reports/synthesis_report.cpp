@@ -81,6 +81,13 @@ std::string field_text(const Json& j, const char* key, const std::string& missin
   return f ? json_text(*f) : missing;
 }
 
+// As field_text, with a floating-point value rounded for a table cell (table_number).
+std::string field_rounded(const Json& j, const char* key, const std::string& missing = kNone) {
+  const Json* f = field(j, key);
+  if (f && f->is_number_float()) return table_number(f->get<double>());
+  return f ? json_text(*f) : missing;
+}
+
 // --- the document model both renderings share ------------------------------------------------------------------
 
 enum class Tone { kPlain, kGood, kBad, kUnsure };
@@ -336,7 +343,7 @@ SampleCells sample_cells(const Json& obligation) {
     passed.push_back(prefix + field_text(*s, "passed"));
     beta.push_back(prefix + field_text(*s, "beta"));
     const Json* eps = field(*s, "epsilon");
-    epsilon.push_back(prefix + (eps == nullptr ? kNone : eps->is_null() ? "no bound" : json_text(*eps)));
+    epsilon.push_back(prefix + (eps == nullptr ? kNone : eps->is_null() ? "no bound" : field_rounded(*s, "epsilon")));
   }
   c.samples = join(samples, "\n");
   c.passed = join(passed, "\n");
@@ -362,34 +369,64 @@ void counterexample_block(const std::string& name, const Json& cex, Document& d)
   d.table({"Field", "Value"}, rows);
 }
 
-// The set the sampled claims drew from (settings.initial_set, the same for every sampled claim) and each claim's
-// stream and seed: a sampled bound holds only over exactly that set.
-void sampled_sets_section(const Json& obs, Document& d) {
-  const Json* set = nullptr;
-  std::vector<std::string> streams;
-  for (const Json& ob : obs) {
-    const Json* st = field(ob, "settings");
-    const Json* s = st ? field(*st, "initial_set") : nullptr;
-    if (!s || !s->is_object()) continue;
-    if (!set) set = s;
-    streams.push_back(field_text(ob, "name", kNotAvailable) + ": " + field_text(*st, "samples") + " samples, " +
-                      field_text(*st, "stream", kNotAvailable) + " stream, seed " + field_text(*st, "seed"));
-  }
-  if (!set) return;
-  d.heading(3, "Sampled sets");
-  d.paragraph("Sampled claims draw i.i.d. uniform states of this set (" + field_text(*set, "kind", kNotAvailable) +
-              "); their bounds hold for that distribution over exactly this set, not outside it.");
-  const Json* names = field(*set, "coordinates");
-  const Json* lo = field(*set, "lower");
-  const Json* hi = field(*set, "upper");
+void set_table(const Json& set, Document& d) {
+  const Json* names = field(set, "coordinates");
+  const Json* lo = field(set, "lower");
+  const Json* hi = field(set, "upper");
   if (names && lo && hi && names->is_array() && lo->is_array() && hi->is_array() && names->size() == lo->size() &&
       lo->size() == hi->size()) {
     std::vector<Row> rows;
     for (std::size_t i = 0; i < names->size(); ++i)
       rows.push_back({json_text((*names)[i]), json_text((*lo)[i]), json_text((*hi)[i])});
     d.table({"Coordinate", "Lower", "Upper"}, rows);
+  } else {
+    d.paragraph("The set's ranges are not stated in the certificate: " + json_text(set));
   }
-  d.bullets(streams);
+}
+
+// The sets the sampled claims drew from (settings.initial_set), each with its ranges per coordinate and the claims
+// that drew from it (stream and seed): a sampled bound holds only over exactly that set.
+void sampled_sets_section(const Json& obs, Document& d) {
+  std::vector<std::pair<const Json*, std::vector<std::string>>> sets;
+  for (const Json& ob : obs) {
+    const Json* st = field(ob, "settings");
+    const Json* s = st ? field(*st, "initial_set") : nullptr;
+    if (!s || !s->is_object()) continue;
+    auto it = std::find_if(sets.begin(), sets.end(), [&](const auto& e) { return *e.first == *s; });
+    if (it == sets.end()) it = sets.insert(sets.end(), {s, {}});
+    const Json* stream = field(*st, "stream");
+    it->second.push_back(field_text(ob, "name", kNotAvailable) + ": " + field_text(*st, "samples") + " samples, " +
+                         (stream ? json_text(*stream) + " stream, " : std::string()) + "seed " + field_text(*st, "seed"));
+  }
+  if (sets.empty()) return;
+  d.heading(3, "Sampled sets");
+  for (std::size_t k = 0; k < sets.size(); ++k) {
+    const Json& set = *sets[k].first;
+    d.paragraph((sets.size() > 1 ? "Set " + std::to_string(k + 1) + ": " : std::string()) +
+                std::string(sets.size() > 1 ? "sampled" : "Sampled") + " claims draw i.i.d. uniform states of this set (" + field_text(set, "kind", kNotAvailable) +
+                "); their bounds hold for that distribution over exactly this set, not outside it.");
+    set_table(set, d);
+    d.bullets(sets[k].second);
+  }
+}
+
+void not_run_section(const SynthesisReport& r, Document& d) {
+  if (r.obligations_not_run.empty()) return;
+  d.heading(3, "Obligations that did not run");
+  std::vector<Row> rows;
+  for (const ObligationNotRun& o : r.obligations_not_run) rows.push_back({o.name, o.reason});
+  d.table({"Obligation", "Why it did not run"}, rows);
+}
+
+void generalisation_section(const SynthesisReport& r, Document& d) {
+  if (r.generalisation.empty() && r.generalisation_note.empty()) return;
+  d.heading(3, "Generalisation ranges");
+  if (!r.generalisation_note.empty()) d.paragraph(r.generalisation_note);
+  std::vector<Row> rows;
+  for (const GeneralisationRange& g : r.generalisation)
+    rows.push_back({g.name, table_number(g.lower), table_number(g.upper),
+                    g.exercised ? Cell("yes", Tone::kGood) : Cell("no", Tone::kUnsure)});
+  if (!rows.empty()) d.table({"Range", "Lower", "Upper", "Exercised"}, rows);
 }
 
 void obligations_section(const SynthesisReport& r, Document& d) {
@@ -397,6 +434,8 @@ void obligations_section(const SynthesisReport& r, Document& d) {
   const Json& cert = r.certificate;
   if (!cert.is_object()) {
     d.paragraph("Certificate: not available.");
+    not_run_section(r, d);
+    generalisation_section(r, d);
   } else {
     const Json* obs = field(cert, "obligations");
     const std::size_t n = obs && obs->is_array() ? obs->size() : 0;
@@ -409,7 +448,7 @@ void obligations_section(const SynthesisReport& r, Document& d) {
         const SampleCells s = sample_cells(ob);
         rows.push_back({field_text(ob, "name", kNotAvailable), Cell(status, status_tone(status)),
                         field_text(ob, "message", ""), s.samples, s.passed, s.beta, s.epsilon,
-                        field_text(ob, "seconds")});
+                        field_rounded(ob, "seconds")});
       }
       d.table({"Obligation", "Status", "Message", "Samples", "Passed", "Beta", "Epsilon", "Seconds"}, rows);
       for (const Json& ob : *obs)
@@ -417,6 +456,8 @@ void obligations_section(const SynthesisReport& r, Document& d) {
           counterexample_block(field_text(ob, "name", kNotAvailable), *cex, d);
       sampled_sets_section(*obs, d);
     }
+    not_run_section(r, d);
+    generalisation_section(r, d);
     d.heading(3, "Hashes");
     d.table({"Hash", "SHA-256"}, {{"design_sha256", field_text(cert, "design_sha256", kNotAvailable)},
                                   {"task_sha256", field_text(cert, "task_sha256", kNotAvailable)}});
@@ -471,7 +512,7 @@ void execution_section(const SynthesisReport& r, Document& d) {
     const Json* passed = field(c, "passed");
     Cell p(kNotAvailable);
     if (passed && passed->is_boolean()) p = passed->get<bool>() ? Cell("yes", Tone::kGood) : Cell("no", Tone::kBad);
-    rows.push_back({field_text(c, "name", kNotAvailable), p, field_text(c, "value"), field_text(c, "threshold"),
+    rows.push_back({field_text(c, "name", kNotAvailable), p, field_rounded(c, "value"), field_rounded(c, "threshold"),
                     field_text(c, "detail", "")});
   }
   d.table({"Check", "Passed", "Value", "Threshold", "Detail"}, rows);
@@ -489,8 +530,11 @@ Figure time_series_figure(const TimeSeriesPlot& p) {
   o.title = p.title;
   o.x_label = p.x_label;
   o.y_label = p.y_label;
-  std::copy_if(p.reference_lines.begin(), p.reference_lines.end(), std::back_inserter(o.reference_lines),
-               [](double v) { return std::isfinite(v); });
+  o.log_y = p.log_y;
+  o.legend_note = p.legend_note;
+  const auto finite_line = [](const ReferenceLine& l) { return std::isfinite(l.value); };
+  std::copy_if(p.reference_lines.begin(), p.reference_lines.end(), std::back_inserter(o.reference_lines), finite_line);
+  std::copy_if(p.vertical_lines.begin(), p.vertical_lines.end(), std::back_inserter(o.vertical_lines), finite_line);
   try {
     return {p.title, line_plot(p.series, o), ""};
   } catch (const InputError& e) {
@@ -527,6 +571,14 @@ void eigenvalue_figures(const std::vector<EigenvalueSet>& sets, std::vector<Figu
     o.height = 360;
     figures->push_back({o.title, eigenvalue_plot(group, discrete, o), ""});
   }
+  for (const EigenvalueSet& s : sets) {
+    if (!s.discrete || s.values.size() == 0) continue;
+    PlotOptions o;
+    o.title = "Zoom near z = 1: " + s.label + ", distance to the unit circle per mode";
+    o.x_label = "mode (sorted by |z|, largest first)";
+    o.y_label = "1 - |z| (log scale)";
+    figures->push_back({o.title, unit_circle_margin_plot(s.values, s.neutral, o), ""});
+  }
 }
 
 std::string eigenvalue_line(const EigenvalueSet& s) {
@@ -540,8 +592,14 @@ std::string eigenvalue_line(const EigenvalueSet& s) {
     worst = std::isnan(v) || std::isnan(worst) ? NAN : std::max(worst, v);
     parts.push_back(complex_text(z));
   }
-  return line + (s.discrete ? "spectral radius " : "spectral abscissa ") + format_number(worst) + "; eigenvalues " +
-         join(parts, ", ");
+  line += (s.discrete ? "spectral radius " : "spectral abscissa ") + format_number(worst) + "; eigenvalues " +
+          join(parts, ", ");
+  if (!s.neutral.empty()) {
+    std::vector<std::string> n;
+    for (const auto& z : s.neutral) n.push_back(complex_text(z));
+    line += "; neutral modes allowed by semistability (|z| = 1 along a manifold of equilibria): " + join(n, ", ");
+  }
+  return line;
 }
 
 void plots_section(const SynthesisReport& r, Document& d) {
@@ -624,6 +682,11 @@ std::string format_number(double v) {
   if (std::isnan(v)) return "nan";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   return fmt::format("{:.6g}", v);
+}
+
+std::string table_number(double v) {
+  if (!std::isfinite(v)) return format_number(v);
+  return fmt::format("{:.4g}", v);
 }
 
 std::string render_markdown(const SynthesisReport& r) {

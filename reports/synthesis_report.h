@@ -4,8 +4,9 @@
 //
 // Both renderings carry the same sections in the same order: title, header table (task file, designer, mode,
 // toolkit version, created, verdict, exit code), the task description, Obligations (one row per certificate
-// obligation with its sampled statistics, every counterexample in full, the certificate's hashes and the
-// independent check), Execution (the execution line and the success checks), Plots, Design, Dialogues, What was
+// obligation with its sampled statistics, every counterexample in full, the sampled sets with their ranges per
+// coordinate, the registered obligations that did not run and why, the task's generalisation ranges and whether
+// they were exercised, the certificate's hashes and the independent check), Execution (the execution line and the success checks), Plots, Design, Dialogues, What was
 // not checked, Files.
 //
 // Every text from outside (task, design, designer answers, messages) is escaped: in HTML with xml_escape, so an
@@ -15,6 +16,7 @@
 // nan / inf, empty plots are skipped and a plot whose series are malformed is replaced by a note saying why.
 
 #include <Eigen/Dense>
+#include <complex>
 #include <string>
 #include <vector>
 
@@ -27,7 +29,10 @@ namespace mcv::reports {
 struct TimeSeriesPlot {
   std::string title, x_label, y_label;
   std::vector<Series> series;
-  std::vector<double> reference_lines;  // dashed horizontal lines (thresholds); non-finite ones are dropped
+  std::vector<ReferenceLine> reference_lines;  // labelled dashed horizontal lines; non-finite ones are dropped
+  std::vector<ReferenceLine> vertical_lines = {};  // labelled dashed vertical lines (e.g. the settle time)
+  bool log_y = false;
+  std::string legend_note = {};                // e.g. "20 of 30 samples drawn"
 };
 
 // Eigenvalues of one matrix: continuous (stable: Re < 0) or discrete (stable: |z| < 1).
@@ -35,6 +40,22 @@ struct EigenvalueSet {
   std::string label;
   Eigen::VectorXcd values;
   bool discrete = false;
+  // Discrete only: the eigenvalues on the unit circle that semistability allows (the neutral modes along a
+  // manifold of equilibria, from the plant_stability evidence); marked in the zoom near z = 1.
+  std::vector<std::complex<double>> neutral = {};
+};
+
+// A registered obligation that did not run for this design, and why (not brought by the templates or the task,
+// not requested, a mode that fixes the step, ...).
+struct ObligationNotRun {
+  std::string name, reason;
+};
+
+// One generalisation range of the task and whether this run exercised it.
+struct GeneralisationRange {
+  std::string name;
+  double lower = 0.0, upper = 0.0;
+  bool exercised = false;
 };
 
 // One designer dialogue.
@@ -67,6 +88,9 @@ struct SynthesisReport {
   std::vector<EigenvalueSet> eigenvalues;  // model closed loop (continuous), plant one-period map (discrete)
   std::vector<TimeSeriesPlot> sampled;     // sampled verification trajectories
   std::vector<DialogueRecord> dialogues;
+  std::vector<ObligationNotRun> obligations_not_run;
+  std::vector<GeneralisationRange> generalisation;  // the task's ranges; `generalisation_note` says how they were used
+  std::string generalisation_note;
   std::vector<std::string> checks_not_run;  // what was not checked, and why
   std::vector<std::string> files;           // files written next to the report (relative names)
 };
@@ -86,5 +110,8 @@ void write_synthesis_report(const std::string& dir, const SynthesisReport& r);
 
 // Compact number text: "%.6g" for finite values, "nan", "inf", "-inf" otherwise.
 std::string format_number(double v);
+
+// A number rounded for a table cell: 4 significant digits ("%.4g"); non-finite as format_number.
+std::string table_number(double v);
 
 }  // namespace mcv::reports

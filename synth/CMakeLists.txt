@@ -13,6 +13,7 @@ add_library(mcv_synth
   design_compiler.cpp
   certify.cpp
   synthesize.cpp
+  report_facts.cpp
   builtin_designer.cpp)
 mcverify_module(mcv_synth)
 target_link_libraries(mcv_synth PUBLIC mcv_core mcv_lang mcv_controllers mcv_exec mcv_verify mcv_reports nlohmann_json::nlohmann_json PRIVATE CURL::libcurl fmt::fmt)

@@ -174,7 +174,9 @@ std::string BuiltinDesigner::strategy_answer() const {
      << "              [0, m * lc * m * g * lc / D, 0, -m * lc * b / D],\n"
      << "              [0, (M + m) * m * g * lc / D, 0, -(M + m) * b / D]])\n"
      << "B = np.array([[0], [0], [Ip / D], [m * lc / D]])\n"
-     << "task_model = setup_linear_model(np.zeros(4), np.zeros(1), A, B)\n";
+     << "task_model = setup_linear_model(np.zeros(4), np.zeros(1), A, B,\n"
+     << "                                state_names=\"y (m), theta (rad), y' (m/s), theta' (rad/s)\",\n"
+     << "                                input_names=\"F (N)\")\n";
   return "The pole on the cart is an inverted pendulum: its task state is the cart position and the pole angle with "
          "their rates, and the one task control is the force pushing the cart along world y. The cart is welded to "
          "the end effector, so the force also accelerates the arm: the task model's cart mass is the cart's own "

@@ -39,10 +39,14 @@ Json certificate_extra(const CertificationOutcome& outcome, const exec::TaskSpec
           ? "fresh: every sampled claim's seed is exec::certificate_seed(design_sha256, task_sha256, name), drawn "
             "after the design was fixed; no dialogue used these streams"
           : "dialogue stream: these samples were shown to the designer; no bound of this certificate holds for them";
+  Json not_required = Json::array();
+  for (const exec::NotRequired& n : outcome.not_required)
+    not_required.push_back(Json{{"name", n.name}, {"reason", n.reason}});
   return Json{{"task", task.name},
               {"equilibrium", vector_to_json(outcome.x_eq)},
               {"initial_set", outcome.initial_set},
-              {"samples", samples}};
+              {"samples", samples},
+              {"obligations_not_required", not_required}};
 }
 
 std::vector<std::string> certification_limits() {
@@ -92,6 +96,7 @@ CertificationOutcome certify_design(const CompiledDesign& design, const exec::Ta
   out.plant_eigenvalues = c.plant_eigenvalues;
   out.sampled = c.sampled_trajectories;
   out.initial_set = c.initial_set_json();
+  out.not_required = exec::not_required_obligations(u, task);
   return out;
 }
 

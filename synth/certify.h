@@ -52,6 +52,7 @@ struct CertificationOutcome {
   Eigen::VectorXcd plant_eigenvalues;    // eig(Phi) of the plant's one-period map at x_eq, empty when unavailable
   SampledTaskTrajectories sampled;       // from the task_convergence samples (at most 20)
   Json initial_set;                      // the initial-state set sampled claims drew from
+  std::vector<exec::NotRequired> not_required;  // registered obligations this design need not discharge, and why
   verify::ObligationStatus status() const;  // combine() over the obligations (inconclusive when empty)
   // The refuted and inconclusive obligations with their counterexamples, in words, for the designer.
   std::string findings() const;

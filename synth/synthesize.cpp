@@ -15,6 +15,7 @@
 #include "exec/task_run.h"
 #include "synth/extract.h"
 #include "synth/prompt.h"
+#include "synth/report_facts.h"
 #include "synth/transcript.h"
 
 namespace mcv::synth {
@@ -538,6 +539,120 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
   return result;
 }
 
+namespace {
+
+// One series per component of a recorded vector, labelled `labels[k]`.
+template <typename Get>
+std::vector<reports::Series> component_series(const exec::Trajectory& tr, Get get, const std::vector<std::string>& labels) {
+  std::vector<double> t;
+  for (const auto& s : tr.samples) t.push_back(s.time);
+  std::vector<reports::Series> out;
+  for (std::size_t k = 0; k < labels.size(); ++k) {
+    reports::Series s{labels[k], t, {}};
+    for (const auto& smp : tr.samples) {
+      const Eigen::VectorXd& v = get(smp);
+      s.y.push_back(v.size() > static_cast<Eigen::Index>(k) ? v[static_cast<Eigen::Index>(k)] : NAN);
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+reports::TimeSeriesPlot time_plot(std::string title, std::string y_label, std::vector<reports::Series> series) {
+  reports::TimeSeriesPlot p;
+  p.title = std::move(title);
+  p.x_label = "time (s)";
+  p.y_label = std::move(y_label);
+  p.series = std::move(series);
+  return p;
+}
+
+void add_pole_plot(const exec::TaskSpec& task, const exec::Trajectory& tr, const std::string& prefix,
+                   reports::SynthesisReport& r) {
+  const auto& names = tr.joint_names;
+  const auto pit = std::find(names.begin(), names.end(), task.balance.pole_joint);
+  if (pit == names.end()) return;
+  const Eigen::Index j = pit - names.begin();
+  const auto pole = component_series(tr, [j](const exec::TrajectorySample& s) -> Eigen::VectorXd {
+    return Eigen::VectorXd::Constant(1, s.q[j]);
+  }, {task.balance.pole_joint + " angle (rad)"});
+  const double tol = task.balance.angle_tolerance;
+  const std::string band = "success band +-" + fmt(tol) + " rad";
+  reports::TimeSeriesPlot p = time_plot(prefix + "pole angle", "angle (rad)", pole);
+  p.reference_lines = {{tol, band}, {-tol, band}};
+  p.vertical_lines.push_back({task.balance.settle_time, "settle time " + fmt(task.balance.settle_time) + " s"});
+  r.plots.push_back(std::move(p));
+}
+
+void add_run_plots(const exec::TaskSpec& task, const exec::RunResult& run, const controllers::LinearModel* lin,
+                   const std::string& prefix, reports::SynthesisReport& r) {
+  const exec::Trajectory& tr = run.trajectory;
+  const auto& first = tr.samples.front();
+  const std::vector<std::string> none;
+  if (first.task_state.size() > 0)
+    r.plots.push_back(time_plot(
+        prefix + "task state (labels and units as the design declares them)", "task state",
+        component_series(tr, [](const exec::TrajectorySample& s) -> const Eigen::VectorXd& { return s.task_state; },
+                         component_labels(lin ? lin->state_names : none, "z", first.task_state.size()))));
+  if (first.task_control.size() > 0)
+    r.plots.push_back(time_plot(
+        prefix + "task control (labels and units as the design declares them)", "task control",
+        component_series(tr, [](const exec::TrajectorySample& s) -> const Eigen::VectorXd& { return s.task_control; },
+                         component_labels(lin ? lin->input_names : none, "v", first.task_control.size()))));
+  std::vector<std::string> joints;
+  for (Eigen::Index k = 0; k < first.tau.size(); ++k)
+    joints.push_back((static_cast<std::size_t>(k) < tr.joint_names.size() ? tr.joint_names[static_cast<std::size_t>(k)]
+                                                                           : "tau[" + std::to_string(k) + "]") + " (N m)");
+  r.plots.push_back(time_plot(
+      prefix + "joint torques", "torque (N m)",
+      component_series(tr, [](const exec::TrajectorySample& s) -> const Eigen::VectorXd& { return s.tau; }, joints)));
+  if (task.success_kind == "balance") add_pole_plot(task, tr, prefix, r);
+}
+
+// "all 20 of 20 samples drawn" / "20 of 30 samples drawn", from the certificate's task_convergence sample count.
+std::string drawn_note(const reports::SynthesisReport& r, std::size_t drawn) {
+  long total = -1;
+  if (r.certificate.is_object() && r.certificate.contains("obligations"))
+    for (const Json& ob : r.certificate["obligations"])
+      if (ob.value("name", std::string()) == "task_convergence" && ob.contains("settings") &&
+          ob["settings"].contains("samples") && ob["settings"]["samples"].is_number_integer())
+        total = ob["settings"]["samples"].get<long>();
+  if (total < 0) return std::to_string(drawn) + " sampled trajectories drawn";
+  return (static_cast<long>(drawn) == total ? "all " : "") + std::to_string(drawn) + " of " + std::to_string(total) +
+         " samples drawn";
+}
+
+void add_certification_plots(const SynthesisResult& result, const controllers::LinearModel* lin,
+                             reports::SynthesisReport& r) {
+  const CertificationOutcome& c = result.evaluation->certification;
+  if (c.model_eigenvalues.size() > 0)
+    r.eigenvalues.push_back({"task model closed loop eig(A - B K)", c.model_eigenvalues, false, {}});
+  if (c.plant_eigenvalues.size() > 0)
+    r.eigenvalues.push_back({"plant one-period map eig(Phi) at the equilibrium", c.plant_eigenvalues, true,
+                             neutral_eigenvalues(r.certificate)});
+  const exec::SampledTaskTrajectories& st = c.sampled;
+  if (st.states.empty()) return;
+  const std::string note = drawn_note(r, st.states.size());
+  const std::vector<std::string> none;
+  const std::vector<std::string> labels = component_labels(lin ? lin->state_names : none, "z", st.states.front().rows());
+  for (Eigen::Index k = 0; k < st.states.front().rows(); ++k) {
+    reports::TimeSeriesPlot plot;
+    plot.title = "task_convergence samples: " + labels[static_cast<std::size_t>(k)];
+    plot.x_label = "time (s)";
+    plot.y_label = labels[static_cast<std::size_t>(k)];
+    plot.legend_note = note;
+    for (std::size_t i = 0; i < st.states.size(); ++i) {
+      reports::Series s{st.labels[i], st.times, {}};
+      for (Eigen::Index j = 0; j < st.states[i].cols(); ++j) s.y.push_back(st.states[i](k, j));
+      plot.series.push_back(std::move(s));
+    }
+    r.sampled.push_back(std::move(plot));
+  }
+  for (auto& p : convergence_ratio_plots(r.certificate, st, note)) r.sampled.push_back(std::move(p));
+}
+
+}  // namespace
+
 reports::SynthesisReport make_report(const exec::TaskSpec& task, const SynthesisResult& result,
                                      const SynthesisOptions& options) {
   reports::SynthesisReport r;
@@ -570,78 +685,16 @@ reports::SynthesisReport make_report(const exec::TaskSpec& task, const Synthesis
   } else {
     r.execution = "not executed: " + result.verdict;
   }
-  if (run && !run->trajectory.samples.empty()) {
-    const exec::Trajectory& tr = run->trajectory;
-    std::vector<double> t;
-    for (const auto& s : tr.samples) t.push_back(s.time);
-    auto component_series = [&](auto get, Eigen::Index size, const std::string& label) {
-      std::vector<reports::Series> out;
-      for (Eigen::Index k = 0; k < size; ++k) {
-        reports::Series s;
-        s.label = label + "[" + std::to_string(k) + "]";
-        s.x = t;
-        for (const auto& smp : tr.samples) {
-          const Eigen::VectorXd& v = get(smp);
-          s.y.push_back(v.size() > k ? v[k] : NAN);
-        }
-        out.push_back(std::move(s));
-      }
-      return out;
-    };
-    const auto& first = tr.samples.front();
-    if (first.task_state.size() > 0)
-      r.plots.push_back({prefix + "task state", "time (s)", "task state",
-                         component_series([](const exec::TrajectorySample& s) -> const Eigen::VectorXd& { return s.task_state; },
-                                          first.task_state.size(), "z"),
-                         {}});
-    if (first.task_control.size() > 0)
-      r.plots.push_back({prefix + "task control", "time (s)", "task control",
-                         component_series([](const exec::TrajectorySample& s) -> const Eigen::VectorXd& { return s.task_control; },
-                                          first.task_control.size(), "v"),
-                         {}});
-    auto torque = component_series([](const exec::TrajectorySample& s) -> const Eigen::VectorXd& { return s.tau; },
-                                   first.tau.size(), "tau");
-    for (std::size_t j = 0; j < torque.size() && j < tr.joint_names.size(); ++j) torque[j].label = tr.joint_names[j];
-    r.plots.push_back({prefix + "joint torques", "time (s)", "torque (N m)", torque, {}});
-    if (task.success_kind == "balance") {
-      const auto& names = tr.joint_names;
-      const auto pit = std::find(names.begin(), names.end(), task.balance.pole_joint);
-      if (pit != names.end()) {
-        const std::size_t j = static_cast<std::size_t>(pit - names.begin());
-        reports::Series s{task.balance.pole_joint, t, {}};
-        for (const auto& smp : tr.samples) s.y.push_back(smp.q[static_cast<Eigen::Index>(j)]);
-        r.plots.push_back({prefix + "pole angle", "time (s)", "angle (rad)", {s},
-                           {task.balance.angle_tolerance, -task.balance.angle_tolerance}});
-      }
-    }
-  }
-  if (result.evaluation) {
-    const CertificationOutcome& c = result.evaluation->certification;
-    if (c.model_eigenvalues.size() > 0)
-      r.eigenvalues.push_back({"task model closed loop eig(A - B K)", c.model_eigenvalues, false});
-    if (c.plant_eigenvalues.size() > 0)
-      r.eigenvalues.push_back({"plant one-period map eig(Phi) at the equilibrium", c.plant_eigenvalues, true});
-    const SampledTaskTrajectories& st = c.sampled;
-    if (!st.states.empty()) {
-      const Eigen::Index p = st.states.front().rows();
-      for (Eigen::Index k = 0; k < p; ++k) {
-        reports::TimeSeriesPlot plot;
-        plot.title = "task_convergence samples: task state z[" + std::to_string(k) + "]";
-        plot.x_label = "time (s)";
-        plot.y_label = "z[" + std::to_string(k) + "]";
-        for (std::size_t i = 0; i < st.states.size(); ++i) {
-          reports::Series s{st.labels[i], st.times, {}};
-          for (Eigen::Index j = 0; j < st.states[i].cols(); ++j) s.y.push_back(st.states[i](k, j));
-          plot.series.push_back(std::move(s));
-        }
-        r.sampled.push_back(std::move(plot));
-      }
-    }
-  }
+  const controllers::LinearModel* lin =
+      result.compiled ? std::get_if<controllers::LinearModel>(&result.compiled->task_model) : nullptr;
+  if (run && !run->trajectory.samples.empty()) add_run_plots(task, *run, lin, prefix, r);
+  if (result.evaluation) add_certification_plots(result, lin, r);
+  r.obligations_not_run = obligations_not_run(r.certificate, options.certify,
+                                              result.compiled ? &*result.compiled : nullptr, task, r.mode);
+  r.generalisation = generalisation_ranges(task);
+  r.generalisation_note = generalisation_note(task);
   if (!options.certify) r.checks_not_run.push_back("No obligation was checked: --certify was not given.");
   for (const std::string& s : certification_limits()) r.checks_not_run.push_back(s);
-  r.checks_not_run.push_back("Obligations of the catalogue not brought by the chosen templates (e.g. "
-                             "safety_invariance, safety_feasibility) were not checked.");
   return r;
 }
 

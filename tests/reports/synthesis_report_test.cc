@@ -145,7 +145,7 @@ SynthesisReport sample_report() {
                      {{"name", "cart_bounded"}, {"passed", true}, {"value", 0.12}, {"threshold", 0.5},
                       {"detail", "max |x| = 0.12 m"}}}}};
   r.execution = "executed 10 s at 1000 Hz on Simbody: completed";
-  r.plots = {TimeSeriesPlot{"Task state", "t (s)", "state", {Series{"angle <rad>", {0, 1, 2}, {0.1, 0.05, 0.0}}}, {0.05}},
+  r.plots = {TimeSeriesPlot{"Task state", "t (s)", "state", {Series{"angle <rad>", {0, 1, 2}, {0.1, 0.05, 0.0}}}, {{0.05, "band"}}},
              TimeSeriesPlot{"Torques", "t (s)", "N m", {Series{"tau_1", {0, 1, 2}, {1, -2, 0.5}}}, {}}};
   Eigen::VectorXcd cl(2), phi(2);
   cl << std::complex<double>(-1, 2), std::complex<double>(-1, -2);
@@ -213,14 +213,14 @@ TEST(SynthesisReport, SampledStatisticsUseTheVerifierKeys) {
   const SynthesisReport r = sample_report();
   const std::string md = render_markdown(r);
   const std::string row = line_with(md, "| safety_invariance |");
-  EXPECT_TRUE(contains(row, "| 500 | 500 | 1e-06 | " + format_number(kEpsilon500) + " |")) << row;
+  EXPECT_TRUE(contains(row, "| 500 | 500 | 1e-06 | " + table_number(kEpsilon500) + " |")) << row;
   // Two statistics objects: one line each, named by their kind; a failed sample set has no bound.
   const std::string roa = line_with(md, "| region_of_attraction |");
   EXPECT_TRUE(contains(roa, "level: 64<br>trajectory: 200")) << roa;
   EXPECT_TRUE(contains(roa, "trajectory: 197")) << roa;
   EXPECT_TRUE(contains(roa, "trajectory: no bound")) << roa;
   const std::string html = render_html(r);
-  EXPECT_TRUE(contains(html, format_number(kEpsilon500)));
+  EXPECT_TRUE(contains(html, table_number(kEpsilon500)));
   EXPECT_TRUE(contains(html, "level: 64<br>trajectory: 200"));
 }
 
@@ -241,9 +241,10 @@ TEST(SynthesisReport, HtmlIsSelfContainedAndInjectedTextStaysInert) {
     EXPECT_FALSE(contains(tag, "href=")) << tag;
     EXPECT_NE(tag.rfind("<link", 0), 0u) << tag;
   }
-  // Two time series, one continuous and one discrete eigenvalue plot, one sampled plot: five inline SVGs.
-  EXPECT_EQ(count(html, "<svg"), 5);
-  EXPECT_EQ(count(html, "</svg>"), 5);
+  // Two time series, one continuous and one discrete eigenvalue plot, the discrete one's zoom near z = 1, one
+  // sampled plot: six inline SVGs.
+  EXPECT_EQ(count(html, "<svg"), 6);
+  EXPECT_EQ(count(html, "</svg>"), 6);
   for (const char* tag : {"table", "tr", "ul", "li", "pre", "details", "figure", "p", "h2", "h3"})
     EXPECT_EQ(count(html, std::string("<") + tag + ">") + count(html, std::string("<") + tag + " "),
               count(html, std::string("</") + tag + ">"))
@@ -347,7 +348,7 @@ TEST(SynthesisReport, EmptyPlotsAreSkippedAndMalformedOnesExplained) {
   r.plots = {TimeSeriesPlot{"No series at all", "t", "y", {}, {}},
              TimeSeriesPlot{"Only NaN", "t", "y", {Series{"s", {0, 1}, {nan, nan}}}, {}},
              TimeSeriesPlot{"Mismatched", "t", "y", {Series{"s", {0, 1}, {0}}, Series{"ok", {0}, {1}}}, {}},
-             TimeSeriesPlot{"Threshold not finite", "t", "y", {Series{"s", {0, 1}, {0, 1}}}, {nan, 0.5}}};
+             TimeSeriesPlot{"Threshold not finite", "t", "y", {Series{"s", {0, 1}, {0, 1}}}, {{nan, "bad"}, {0.5, "half"}}}};
   r.eigenvalues.clear();
   r.sampled.clear();
   const std::string md = render_markdown(r), html = render_html(r);
@@ -360,7 +361,9 @@ TEST(SynthesisReport, EmptyPlotsAreSkippedAndMalformedOnesExplained) {
   EXPECT_EQ(count(html, "<svg"), 1);  // only "Threshold not finite" is drawn, without its non-finite reference line
   const std::size_t svg = html.find("<svg");
   EXPECT_FALSE(contains(html.substr(svg, html.find("</svg>") - svg), "nan"));
-  EXPECT_EQ(count(html, "stroke-dasharray"), 1);  // the finite reference line 0.5
+  EXPECT_EQ(count(html, "stroke-dasharray"), 2);  // the finite reference line 0.5 and its legend entry
+  EXPECT_TRUE(contains(html, ">half</text>"));
+  EXPECT_FALSE(contains(html, ">bad</text>"));
 }
 
 TEST(SynthesisReport, LongProblemsAreFoldedInHtmlAndTruncatedInMarkdown) {
@@ -428,6 +431,42 @@ TEST_F(WriteSynthesisReport, UnwritableFolderThrowsInputErrorNamingThePath) {
     EXPECT_TRUE(contains(e.what(), dir)) << e.what();
   }
   EXPECT_EQ(std::distance(fs::directory_iterator(root_), fs::directory_iterator()), 1);  // only the blocker
+}
+
+}  // namespace
+}  // namespace mcv::reports
+
+namespace mcv::reports {
+namespace {
+
+TEST(SynthesisReport, StatesObligationsThatDidNotRunAndTheGeneralisationRanges) {
+  SynthesisReport r = sample_report();
+  r.obligations_not_run = {{"model_fidelity", "brought only by setup_linear_model, which this design does not use"}};
+  r.generalisation = {{"pole_mass", 0.005, 0.05, false}};
+  r.generalisation_note = "none of its generalisation ranges was exercised";
+  for (const std::string& out : {render_markdown(r), render_html(r)}) {
+    EXPECT_TRUE(contains(out, "Obligations that did not run"));
+    EXPECT_TRUE(contains(out, "brought only by setup_linear_model"));
+    EXPECT_TRUE(contains(out, "Generalisation ranges"));
+    EXPECT_TRUE(contains(out, "pole_mass"));
+    EXPECT_TRUE(contains(out, "none of its generalisation ranges was exercised"));
+  }
+}
+
+TEST(SynthesisReport, TableNumbersAreRoundedAndNeutralModesNamed) {
+  EXPECT_EQ(table_number(3.0123456), "3.012");
+  EXPECT_EQ(table_number(0.000123456), "0.0001235");
+  EXPECT_EQ(table_number(std::numeric_limits<double>::infinity()), "inf");
+  SynthesisReport r = sample_report();
+  r.certificate["obligations"][0]["seconds"] = 0.123456789;
+  Eigen::VectorXcd phi(2);
+  phi << std::complex<double>(1.0, 0), std::complex<double>(0.5, 0);
+  r.eigenvalues = {{"one-period map (plant)", phi, true, {std::complex<double>(1.0, 0)}}};
+  const std::string md = render_markdown(r), html = render_html(r);
+  EXPECT_TRUE(contains(md, "| 0.1235 |"));
+  EXPECT_FALSE(contains(md, "0.123457"));
+  EXPECT_TRUE(contains(md, "neutral modes allowed by semistability"));
+  EXPECT_TRUE(contains(html, "Zoom near z = 1"));
 }
 
 }  // namespace

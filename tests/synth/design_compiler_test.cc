@@ -178,6 +178,18 @@ TEST_F(DesignCompiler, InventedTemplateArgumentIsRejected) {
             "R, x0, u0, discrete_period), found \"gain_scale=\"");
 }
 
+TEST_F(DesignCompiler, StateNamesMustNameEveryComponent) {
+  Design d = balance();
+  std::string tm = d.text("task_model");
+  const std::string call = "setup_linear_model(np.zeros(4), np.zeros(1), A, B)";
+  const auto at = tm.find(call);
+  ASSERT_NE(at, std::string::npos);
+  tm.replace(at, call.size(), "setup_linear_model(np.zeros(4), np.zeros(1), A, B, state_names=\"y (m), theta (rad)\")");
+  d.replace_step("task_model", tm);
+  EXPECT_NE(error_of(d).find("state_names names 2 components, expected 4 (the rows of A)"), std::string::npos)
+      << error_of(d);
+}
+
 TEST_F(DesignCompiler, ShapeErrorNamesTemplateArgumentAndShapes) {
   Design d = balance();
   d.replace_step("task_controller", "task_controller = LQRController(task_model, np.eye(3), np.eye(1))\n");

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <functional>
 #include <cstdio>
@@ -131,6 +133,29 @@ TEST(Synthesize, BuiltinDesignerBalancesThePoleOffline) {
   EXPECT_FALSE(report.eigenvalues.empty());
   EXPECT_FALSE(report.sampled.empty());
   EXPECT_FALSE(report.checks_not_run.empty());
+  // Plots carry the design's declared names with units, the pole band and settle time, the sample count drawn and
+  // task_convergence's own quantity; the plant spectrum's neutral mode is marked; every generalisation range is
+  // stated as not exercised; every registered obligation ran, so none is listed as not run.
+  auto plot_titled = [&](const std::vector<reports::TimeSeriesPlot>& plots, const std::string& part) {
+    return std::find_if(plots.begin(), plots.end(), [&](const auto& p) { return p.title.find(part) != std::string::npos; });
+  };
+  const auto state = plot_titled(report.plots, "task state");
+  ASSERT_NE(state, report.plots.end());
+  EXPECT_EQ(state->series.at(1).label, "theta (rad)");
+  const auto pole = plot_titled(report.plots, "pole angle");
+  ASSERT_NE(pole, report.plots.end());
+  ASSERT_EQ(pole->reference_lines.size(), 2u);
+  EXPECT_EQ(pole->vertical_lines.size(), 1u);
+  const auto ratio = plot_titled(report.sampled, "V(z(t)) / V(z(0))");
+  ASSERT_NE(ratio, report.sampled.end());
+  EXPECT_TRUE(ratio->log_y);
+  EXPECT_NE(ratio->legend_note.find(" samples drawn"), std::string::npos);
+  ASSERT_EQ(report.eigenvalues.size(), 2u);
+  EXPECT_EQ(report.eigenvalues[1].neutral.size(), 1u);  // the arm's manifold of equilibria (semistable)
+  EXPECT_EQ(report.generalisation.size(), task().generalisation.size());
+  for (const auto& g : report.generalisation) EXPECT_FALSE(g.exercised) << g.name;
+  EXPECT_TRUE(report.obligations_not_run.empty());
+  EXPECT_TRUE(r.certificate->to_json()["extra"]["obligations_not_required"].is_array());
 }
 
 TEST(Synthesize, ReplayOfATranscriptGivesTheIdenticalDesignAndCertificate) {

@@ -15,7 +15,9 @@ A = np.array([[0, 0, 1, 0],
               [0, m * lc * m * g * lc / D, 0, -m * lc * b / D],
               [0, (M + m) * m * g * lc / D, 0, -(M + m) * b / D]])
 B = np.array([[0], [0], [Ip / D], [m * lc / D]])
-task_model = setup_linear_model(np.zeros(4), np.zeros(1), A, B)
+task_model = setup_linear_model(np.zeros(4), np.zeros(1), A, B,
+                                state_names="y (m), theta (rad), y' (m/s), theta' (rad/s)",
+                                input_names="F (N)")
 # --- step: tracking_model ---
 tracking_model = setup_arm_with_objects_model(arm_type, object_info)
 # --- step: task_controller ---
