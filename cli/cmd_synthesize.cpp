@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "cli/command.h"
+#include "cli/llm_options.h"
 #include "core/error.h"
 #include "core/io.h"
 #include "exec/task_spec.h"
@@ -25,7 +26,8 @@ struct SynthesizeArgs {
   std::string task, designer = "builtin", mode = "full", out, prompts;
   bool certify = false, json = false;
   int threads = 0, max_reflections = 3, max_parameter_rounds = 4;
-  std::string llm_base_url, llm_model, llm_cache;
+  mcv::cli::LlmFlags llm;
+  std::string llm_cache;
   std::string sign_key;
 };
 
@@ -47,8 +49,7 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
   sub.add_option("--max-parameter-rounds", a->max_parameter_rounds,
                  "evaluated answers of the parameter dialogue (opening and reflections)");
   sub.add_option("--prompts", a->prompts, "folder of the prompt texts (default: the installed prompts/)");
-  sub.add_option("--llm-base-url", a->llm_base_url, "LLM endpoint base URL (overrides MCVERIFY_LLM_BASE_URL)");
-  sub.add_option("--llm-model", a->llm_model, "LLM model name (overrides MCVERIFY_LLM_MODEL)");
+  mcv::cli::add_llm_options(sub, a->llm);
   sub.add_option("--llm-cache", a->llm_cache, "response cache folder of the LLM client (default: none)");
   sub.add_option("--sign-key", a->sign_key,
                  "Ed25519 private key file (mcverify keygen): sign certificate.json (with --certify)");
@@ -96,11 +97,8 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
       if (path.empty()) throw InputError("--designer replay:FILE: the file name is missing");
       replay = std::make_unique<synth::ReplaySource>(path);
     } else if (a->designer == "llm") {
-      llm_config = synth::LlmConfig::from_environment();
-      if (!a->llm_base_url.empty()) llm_config.base_url = a->llm_base_url;
-      if (!a->llm_model.empty()) llm_config.model = a->llm_model;
+      llm_config = cli::llm_config_from(a->llm);
       llm_config.cache_dir = a->llm_cache;
-      llm_config.validate();
     } else {
       throw InputError("--designer: expected builtin, llm or replay:FILE, found \"" + a->designer + "\"");
     }
@@ -166,6 +164,7 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
         for (const auto& o : result.certificate->obligations)
           obligations.push_back({{"name", o.name}, {"status", verify::to_string(o.status)}, {"message", o.message}});
       j["obligations"] = obligations;
+      j["designer_notes"] = result.service_notes;
       j["success"] = result.success ? result.success->to_json() : Json();
       cli::emit_json(j, "");
     } else {
@@ -178,6 +177,7 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
                        return s;
                      }())
                   << "\n";
+      for (const auto& n : result.service_notes) std::cout << "  designer service: " << n << "\n";
       if (result.certificate)
         for (const auto& o : result.certificate->obligations)
           std::cout << "  " << o.name << ": " << verify::to_string(o.status) << ": " << o.message << "\n";

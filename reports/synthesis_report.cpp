@@ -572,12 +572,43 @@ void design_section(const SynthesisReport& r, Document& d) {
     d.code(r.design_text, "python");
 }
 
+// Tokens and time per dialogue, with a total row, and what the designer's service changed (designer_notes).
+void designer_cost_table(const SynthesisReport& r, Document& d) {
+  DesignerCost total;
+  std::vector<Row> rows;
+  const auto tokens = [](bool reported, long long n) { return reported ? std::to_string(n) : std::string(kNone); };
+  const auto row = [&](const std::string& name, const DesignerCost& c) {
+    return Row{name, std::to_string(c.requests), fmt::format("{:.2f}", c.seconds),
+               tokens(c.tokens_reported, c.prompt_tokens), tokens(c.tokens_reported, c.completion_tokens),
+               tokens(c.reasoning_reported, c.reasoning_tokens)};
+  };
+  for (const DialogueRecord& g : r.dialogues) {
+    rows.push_back(row(or_not_available(g.name), g.cost));
+    total.requests += g.cost.requests;
+    total.seconds += g.cost.seconds;
+    total.tokens_reported = total.tokens_reported || g.cost.tokens_reported;
+    total.reasoning_reported = total.reasoning_reported || g.cost.reasoning_reported;
+    total.prompt_tokens += g.cost.prompt_tokens;
+    total.completion_tokens += g.cost.completion_tokens;
+    total.reasoning_tokens += g.cost.reasoning_tokens;
+  }
+  rows.push_back(row("total", total));
+  d.table({"Dialogue", "Answers", "Designer time (s)", "Prompt tokens", "Completion tokens", "Reasoning tokens"},
+          rows);
+  if (!total.tokens_reported) d.paragraph(std::string("Tokens: not reported by the designer (") + kNone + ").");
+  if (!r.designer_notes.empty()) {
+    d.paragraph("How the designer's answers were obtained:");
+    d.bullets(r.designer_notes);
+  }
+}
+
 void dialogues_section(const SynthesisReport& r, Document& d) {
   d.heading(2, "Dialogues");
   if (r.dialogues.empty()) {
     d.paragraph("No dialogues recorded.");
     return;
   }
+  designer_cost_table(r, d);
   for (const DialogueRecord& g : r.dialogues) {
     d.heading(3, "Dialogue: " + or_not_available(g.name));
     d.paragraph("Rounds: " + std::to_string(g.rounds) + " (answers requested: the first turn and its reflections).");

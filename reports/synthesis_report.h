@@ -37,6 +37,15 @@ struct EigenvalueSet {
   bool discrete = false;
 };
 
+// What a dialogue's answers cost: requests, the wall time waiting for them, and the tokens the designer's server
+// reported (none for the builtin and replay designers, or servers that send no usage).
+struct DesignerCost {
+  int requests = 0;         // answers asked for, the summary included
+  double seconds = 0.0;     // wall time waiting for them (retries and waits included)
+  bool tokens_reported = false, reasoning_reported = false;
+  long long prompt_tokens = 0, completion_tokens = 0, reasoning_tokens = 0;
+};
+
 // One designer dialogue.
 struct DialogueRecord {
   std::string name;                         // "strategy", "data_flow", "parameters"
@@ -45,6 +54,7 @@ struct DialogueRecord {
   std::vector<std::string> problems;        // errors fed back in reflection turns, in order; shown in full in HTML
                                             // (inside <details>), the first kMarkdownProblemLines lines in Markdown
   std::string summary;                      // the designer's closing summary
+  DesignerCost cost;
 };
 
 struct SynthesisReport {
@@ -67,6 +77,10 @@ struct SynthesisReport {
   std::vector<EigenvalueSet> eigenvalues;  // model closed loop (continuous), plant one-period map (discrete)
   std::vector<TimeSeriesPlot> sampled;     // sampled verification trajectories
   std::vector<DialogueRecord> dialogues;
+  // How the designer's answers were obtained, in plain words (the models the server named, parameters it rejected
+  // so that the run was not at the requested temperature, answers cut off by the token limit); shown with the
+  // dialogues.
+  std::vector<std::string> designer_notes;
   std::vector<std::string> checks_not_run;  // what was not checked, and why
   std::vector<std::string> files;           // files written next to the report (relative names)
 };

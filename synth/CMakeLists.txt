@@ -5,6 +5,7 @@ add_library(mcv_synth
   chat.cpp
   transcript.cpp
   cache.cpp
+  llm_provider.cpp
   llm_client.cpp
   replay.cpp
   extract.cpp

@@ -30,6 +30,27 @@ std::vector<Message> messages_from_json(const Json& j, const std::string& where)
   return out;
 }
 
+ChatUsage& ChatUsage::operator+=(const ChatUsage& o) {
+  prompt_tokens += o.prompt_tokens;
+  completion_tokens += o.completion_tokens;
+  reasoning_tokens += o.reasoning_tokens;
+  reports += o.reports;
+  reasoning_reports += o.reasoning_reports;
+  seconds += o.seconds;
+  return *this;
+}
+
+ChatUsage ChatUsage::operator-(const ChatUsage& o) const {
+  ChatUsage d;
+  d.prompt_tokens = prompt_tokens - o.prompt_tokens;
+  d.completion_tokens = completion_tokens - o.completion_tokens;
+  d.reasoning_tokens = reasoning_tokens - o.reasoning_tokens;
+  d.reports = reports - o.reports;
+  d.reasoning_reports = reasoning_reports - o.reasoning_reports;
+  d.seconds = seconds - o.seconds;
+  return d;
+}
+
 std::string messages_hash(const std::vector<Message>& messages) {
   return sha256_hex(canonical_json(messages_to_json(messages)));
 }

@@ -31,6 +31,17 @@ std::vector<Message> messages_from_json(const Json& j, const std::string& where)
 // SHA-256 (hex) of canonical_json(messages_to_json(messages)): identifies a conversation prefix.
 std::string messages_hash(const std::vector<Message>& messages);
 
+// What a source's answers cost so far, as its server reported it (zero for offline sources).
+struct ChatUsage {
+  long long prompt_tokens = 0, completion_tokens = 0, reasoning_tokens = 0;
+  int reports = 0;            // answers that carried a usage object
+  int reasoning_reports = 0;  // of which named their reasoning tokens
+  double seconds = 0.0;       // wall time of the HTTP attempts
+
+  ChatUsage& operator+=(const ChatUsage& o);
+  ChatUsage operator-(const ChatUsage& o) const;
+};
+
 // Something that answers a conversation. Implementations: LlmClient (llm_client.h), ReplaySource (replay.h),
 // and the builtin designer. A source may keep state between calls (a replay cursor, an exchange counter), so
 // one source serves one conversation sequence on one thread.
@@ -49,6 +60,13 @@ class ChatSource {
   // Human-readable detail for reports: e.g. "llm: model gpt-4o at https://api.openai.com/v1".
   // Never contains credentials.
   virtual std::string describe() const { return name(); }
+
+  // Tokens and time of every answer so far (sources without a server: zero).
+  virtual ChatUsage usage() const { return {}; }
+
+  // What the reports must say about how the answers were obtained (e.g. a parameter the server rejected, so the
+  // run was not at the requested temperature); never credentials. Empty for most sources.
+  virtual std::vector<std::string> service_notes() const { return {}; }
 };
 
 }  // namespace mcv::synth

@@ -6,10 +6,12 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <random>
 #include <thread>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -49,20 +51,83 @@ std::string excerpt(const std::string& text, std::size_t n = 200) {
   return out;
 }
 
-// The server's own error text, if the body is an OpenAI-style {"error": {"message": ...}} (or a string).
+// The error object of a body: OpenAI's, Azure's, llama.cpp's and newer vLLM's {"error": {...}}, or older vLLM's
+// top-level {"object": "error", "message": ..., "param": ...}. Null when the body is neither.
+Json error_object(const std::string& body) {
+  const Json j = Json::parse(body, nullptr, false);
+  if (!j.is_object()) return Json();
+  if (j.contains("error") && j["error"].is_object()) return j["error"];
+  if (j.contains("message") && j["message"].is_string()) return j;
+  return Json();
+}
+
+std::string string_field(const Json& j, const char* name) {
+  return j.is_object() && j.contains(name) && j[name].is_string() ? j[name].get<std::string>() : std::string();
+}
+
+// The server's own error text, if the body has one (see error_object; Ollama's {"error": "..."} too).
 std::string server_message(const std::string& body) {
   const Json j = Json::parse(body, nullptr, false);
-  if (j.is_object() && j.contains("error")) {
-    const Json& e = j["error"];
-    if (e.is_string()) return e.get<std::string>();
-    if (e.is_object() && e.contains("message") && e["message"].is_string()) return e["message"].get<std::string>();
+  if (j.is_object() && j.contains("error") && j["error"].is_string()) return j["error"].get<std::string>();
+  const std::string m = string_field(error_object(body), "message");
+  return m.empty() ? excerpt(body) : m;
+}
+
+// The parameter of `params` a 400 body names as unsupported, or "": error.param with code
+// unsupported_parameter / unsupported_value, or a message "Unsupported parameter: 'X'" / "Unsupported value: 'X'".
+std::string rejected_parameter(const std::string& body, const Json& params) {
+  const Json e = error_object(body);
+  const std::string code = string_field(e, "code"), param = string_field(e, "param");
+  const std::string message = string_field(e, "message");
+  std::string named;
+  if (!param.empty() && (code == "unsupported_parameter" || code == "unsupported_value")) named = param;
+  for (const char* lead : {"Unsupported parameter: '", "Unsupported value: '"}) {
+    const auto at = message.find(lead);
+    if (!named.empty() || at == std::string::npos) continue;
+    const auto from = at + std::char_traits<char>::length(lead);
+    const auto to = message.find('\'', from);
+    if (to != std::string::npos) named = message.substr(from, to - from);
   }
-  return excerpt(body);
+  return params.contains(named) && named != "model" ? named : "";
+}
+
+// What it means for the run that `param` (sent as `value`) is no longer sent, in words.
+std::string consequence_of_dropping(const std::string& param, const Json& value) {
+  const std::string v = value.dump();
+  if (param == "temperature")
+    return "the designer ran at the provider's default temperature, not at the requested " + v;
+  if (param == "seed") return "the answers were not seeded (seed " + v + " was requested): they are not reproducible "
+                              "by seed";
+  if (param == "reasoning_effort") return "the model's default reasoning effort was used, not the requested " + v;
+  if (!token_limit_alias(param).empty()) return "the answers had no token limit (" + v + " was requested)";
+  return "it was not sent (" + v + " was requested)";
 }
 
 long long to_ms(std::chrono::milliseconds d) { return static_cast<long long>(d.count()); }
 
+long long count_field(const Json& j, const char* name) {
+  return j.is_object() && j.contains(name) && j[name].is_number_integer() ? j[name].get<long long>() : 0;
+}
+
+constexpr const char* kReasoningEfforts[] = {"none", "minimal", "low", "medium", "high"};
+
 }  // namespace
+
+ChatUsage usage_from_json(const Json& usage) {
+  ChatUsage u;
+  if (!usage.is_object()) return u;
+  u.reports = 1;
+  u.prompt_tokens = count_field(usage, "prompt_tokens");
+  u.completion_tokens = count_field(usage, "completion_tokens");
+  if (usage.contains("completion_tokens_details")) {
+    const Json& d = usage["completion_tokens_details"];
+    if (d.is_object() && d.contains("reasoning_tokens") && d["reasoning_tokens"].is_number_integer()) {
+      u.reasoning_tokens = d["reasoning_tokens"].get<long long>();
+      u.reasoning_reports = 1;
+    }
+  }
+  return u;
+}
 
 std::string url_without_credentials(const std::string& url) {
   const auto scheme = url.find("://");
@@ -91,33 +156,59 @@ std::optional<std::chrono::milliseconds> parse_retry_after(const std::string& va
 // ---------------------------------------------------------------------------------------------------------------
 // Configuration
 
-LlmConfig LlmConfig::from_environment(const std::function<const char*(const char*)>& getenv_fn) {
-  const auto get = [&](const char* name) -> std::string {
-    const char* v = getenv_fn ? getenv_fn(name) : std::getenv(name);
+LlmConfig LlmConfig::from_environment(const std::function<const char*(const char*)>& getenv_fn,
+                                     const std::string& provider) {
+  const auto get = [&](const std::string& name) -> std::string {
+    const char* v = getenv_fn ? getenv_fn(name.c_str()) : std::getenv(name.c_str());
     return v ? std::string(v) : std::string();
   };
+  // The first of `names` that is set, with its name.
+  const auto first_set = [&](std::vector<std::string> names) -> std::pair<std::string, std::string> {
+    for (const std::string& n : names)
+      if (std::string v = get(n); !v.empty()) return {std::move(v), n};
+    return {};
+  };
   LlmConfig c;
-  if (const std::string url = get("MCVERIFY_LLM_BASE_URL"); !url.empty()) c.base_url = url;
+  c.provider = !provider.empty() ? provider : get("MCVERIFY_LLM_PROVIDER");
+  if (c.provider.empty()) c.provider = "generic";
+  const ProviderProfile& p = c.profile();  // InputError for an unknown name
+  std::vector<std::string> urls = {"MCVERIFY_LLM_BASE_URL"}, keys = {"MCVERIFY_LLM_API_KEY"};
+  urls.insert(urls.end(), p.base_url_variables.begin(), p.base_url_variables.end());
+  keys.insert(keys.end(), p.key_variables.begin(), p.key_variables.end());
+  c.base_url = first_set(urls).first;
   c.model = get("MCVERIFY_LLM_MODEL");
-  if (std::string key = get("MCVERIFY_LLM_API_KEY"); !key.empty()) {
-    c.api_key = std::move(key);
-    c.api_key_source = "MCVERIFY_LLM_API_KEY";
-  } else if (std::string okey = get("OPENAI_API_KEY"); !okey.empty()) {
-    c.api_key = std::move(okey);
-    c.api_key_source = "OPENAI_API_KEY";
-  }
+  c.api_version = get("MCVERIFY_LLM_API_VERSION");
+  std::tie(c.api_key, c.api_key_source) = first_set(keys);
   return c;
 }
 
+std::string LlmConfig::effective_base_url() const { return base_url.empty() ? profile().default_base_url : base_url; }
+
+std::string LlmConfig::effective_api_version() const {
+  return api_version.empty() ? profile().default_api_version : api_version;
+}
+
 void LlmConfig::validate() const {
-  const std::string url = lower(base_url);
+  const ProviderProfile& p = profile();
+  require(!effective_base_url().empty(),
+          "LLM base URL: the " + p.name + " profile has none by default (set MCVERIFY_LLM_BASE_URL or " +
+              "--llm-base-url, e.g. https://RESOURCE.openai.azure.com)");
+  const std::string url = lower(effective_base_url());
   require(url.rfind("http://", 0) == 0 || url.rfind("https://", 0) == 0,
-          "LLM base URL \"" + url_without_credentials(base_url) +
+          "LLM base URL \"" + url_without_credentials(effective_base_url()) +
               "\": expected an http:// or https:// URL (set MCVERIFY_LLM_BASE_URL or --llm-base-url)");
-  require(!model.empty(), "LLM model: none given (set MCVERIFY_LLM_MODEL or --llm-model)");
-  require(temperature >= 0.0 && temperature <= 2.0,
-          fmt::format("LLM temperature: expected a value in [0, 2], found {}", temperature));
+  require(!model.empty(), "LLM model: none given (set MCVERIFY_LLM_MODEL or --llm-model" +
+                              std::string(p.path.find("{model}") != std::string::npos ? "; the deployment name)" : ")"));
+  require(!temperature || (*temperature >= 0.0 && *temperature <= 2.0),
+          fmt::format("LLM temperature: expected a value in [0, 2], found {}", temperature.value_or(0.0)));
   require(!max_tokens || *max_tokens > 0, "LLM max_tokens: expected a positive number");
+  require(reasoning_effort.empty() || std::find(std::begin(kReasoningEfforts), std::end(kReasoningEfforts),
+                                                reasoning_effort) != std::end(kReasoningEfforts),
+          "LLM reasoning effort \"" + reasoning_effort + "\": expected none, minimal, low, medium or high");
+  require(!p.needs_api_version() || !effective_api_version().empty(),
+          "LLM API version: the " + p.name + " profile needs one (set MCVERIFY_LLM_API_VERSION or --llm-api-version)");
+  require(api_version.find_first_of("\r\n&#?") == std::string::npos,
+          "LLM API version \"" + api_version + "\": expected a version such as 2024-10-21");
   require(max_attempts >= 1 && max_attempts <= 20,
           fmt::format("LLM max_attempts: expected 1..20, found {}", max_attempts));
   require(connect_timeout.count() > 0, "LLM connect timeout: expected a positive duration");
@@ -177,9 +268,12 @@ struct LlmClient::Outcome {
   bool ok = false;
   bool retryable = false;
   int status = 0;
+  bool cut_off = false;  // finish_reason "length": the answer is incomplete
   std::string content;
   std::string finish_reason;
+  std::string served_model;
   Json usage;
+  std::string body;                                    // the response body (for 4xx error objects)
   std::string error;                                   // set when !ok
   std::optional<std::chrono::milliseconds> retry_after;  // server's request
 };
@@ -193,10 +287,14 @@ LlmClient::LlmClient(LlmConfig config, TranscriptWriter* transcript, LlmClock cl
   config_.validate();
   require(static_cast<bool>(clock_.wall_now) && static_cast<bool>(clock_.sleep_for),
           "LlmClient: clock functions must be set");
-  std::string base = config_.base_url;
-  while (!base.empty() && base.back() == '/') base.pop_back();
-  endpoint_ = base + "/chat/completions";
+  const ProviderProfile& profile = config_.profile();
+  endpoint_ = provider_endpoint(profile, config_.effective_base_url(), config_.model, config_.effective_api_version());
   endpoint_shown_ = url_without_credentials(endpoint_);
+  parameters_ = Json{{"model", config_.model}};
+  if (const auto t = config_.temperature ? config_.temperature : profile.default_temperature) parameters_["temperature"] = *t;
+  if (config_.seed) parameters_["seed"] = *config_.seed;
+  if (config_.max_tokens) parameters_[profile.token_limit_field] = *config_.max_tokens;
+  if (!config_.reasoning_effort.empty()) parameters_["reasoning_effort"] = config_.reasoning_effort;
   if (!config_.cache_dir.empty()) cache_ = std::make_unique<ResponseCache>(config_.cache_dir);
 
   curl_global_once();
@@ -207,7 +305,7 @@ LlmClient::LlmClient(LlmConfig config, TranscriptWriter* transcript, LlmClock cl
   http_->headers = curl_slist_append(http_->headers, "Accept: application/json");
   http_->headers = curl_slist_append(http_->headers, "Expect:");  // no 100-continue round trip
   if (!config_.api_key.empty()) {
-    const std::string auth = "Authorization: Bearer " + config_.api_key;
+    const std::string auth = profile.auth_header + config_.api_key;
     http_->headers = curl_slist_append(http_->headers, auth.c_str());
   }
   CURL* c = http_->curl;
@@ -233,7 +331,25 @@ LlmClient::LlmClient(LlmConfig config, TranscriptWriter* transcript, LlmClock cl
 LlmClient::~LlmClient() = default;
 
 std::string LlmClient::describe() const {
-  return "llm: model " + config_.model + " at " + url_without_credentials(config_.base_url);
+  return "llm: model " + config_.model + " at " + url_without_credentials(config_.effective_base_url()) +
+         (config_.provider == "generic" ? "" : " (provider " + config_.provider + ")");
+}
+
+std::string LlmClient::auth_header_shown() const {
+  if (config_.api_key.empty()) return "";
+  return config_.profile().auth_header + "[key from " +
+         (config_.api_key_source.empty() ? std::string("the configuration") : config_.api_key_source) + ", not shown]";
+}
+
+std::vector<std::string> LlmClient::service_notes() const {
+  std::vector<std::string> out;
+  if (!served_models_.empty()) {
+    std::string names;
+    for (const std::string& m : served_models_) names += (names.empty() ? "" : ", ") + m;
+    out.push_back("the server named the model of its answers: " + names + " (requested: " + config_.model + ")");
+  }
+  out.insert(out.end(), notes_.begin(), notes_.end());
+  return out;
 }
 
 std::string LlmClient::redact(std::string text) const {
@@ -245,18 +361,9 @@ std::string LlmClient::redact(std::string text) const {
   return text;
 }
 
-Json LlmClient::cache_request(const std::vector<Message>& messages) const {
-  return Json{{"model", config_.model},
-              {"messages", messages_to_json(messages)},
-              {"temperature", config_.temperature},
-              {"seed", config_.seed ? Json(*config_.seed) : Json()},
-              {"max_tokens", config_.max_tokens ? Json(*config_.max_tokens) : Json()}};
-}
-
 Json LlmClient::request_body(const std::vector<Message>& messages) const {
-  Json body{{"model", config_.model}, {"messages", messages_to_json(messages)}, {"temperature", config_.temperature}};
-  if (config_.seed) body["seed"] = *config_.seed;
-  if (config_.max_tokens) body["max_tokens"] = *config_.max_tokens;
+  Json body = parameters_;
+  body["messages"] = messages_to_json(messages);
   return body;
 }
 
@@ -317,8 +424,15 @@ LlmClient::Outcome LlmClient::attempt(const std::string& body) {
     return out;
   }
 
+  out.body = h.body;
   if (const auto it = h.response_headers.find("retry-after"); it != h.response_headers.end()) {
     out.retry_after = parse_retry_after(it->second, clock_.wall_now());
+  }
+  // Azure and OpenAI also send the wait in milliseconds; it is the more precise of the two.
+  if (const auto it = h.response_headers.find("retry-after-ms"); it != h.response_headers.end()) {
+    const std::string v = trim(it->second);
+    if (!v.empty() && v.size() < 10 && std::all_of(v.begin(), v.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }))
+      out.retry_after = std::chrono::milliseconds(std::stoll(v));
   }
 
   if (status == 401 || status == 403) {
@@ -376,53 +490,43 @@ LlmClient::Outcome LlmClient::attempt(const std::string& body) {
       out.finish_reason = choice["finish_reason"].get<std::string>();
     }
   }
+  out.served_model = string_field(j, "model");
+  if (j.is_object() && j.contains("usage")) out.usage = j["usage"];
   if (!content) {
     out.error = fmt::format("response from {} has no choices[0].message.content (a string); body starts: {}", at,
                             excerpt(h.body));
     return out;
   }
-  out.ok = true;
   out.content = content->get<std::string>();
-  if (j.contains("usage")) out.usage = j["usage"];
+  if (out.finish_reason == "length") {
+    out.cut_off = true;
+    out.error = fmt::format("the answer from {} was cut off by the token limit (finish_reason \"length\", {} "
+                            "completion tokens)",
+                            at, usage_from_json(out.usage).completion_tokens);
+    return out;
+  }
+  out.ok = true;
   return out;
 }
 
-std::string LlmClient::complete(const std::vector<Message>& messages) {
-  require(!messages.empty(), "LlmClient::complete: the conversation has no messages");
-  const Json key_request = cache_request(messages);
-  const std::string key = ResponseCache::key(key_request);
-  const std::size_t exchange = transcript_ ? transcript_->next_exchange() : 0;
+void LlmClient::record(const TranscriptEntry& e) {
+  last_.push_back(e);
+  if (transcript_) transcript_->append(e);
+}
 
-  TranscriptEntry base;
-  base.exchange = exchange;
-  base.source = name();
-  base.model = config_.model;
-  base.endpoint = endpoint_shown_;
-  base.messages = messages;
-  base.messages_hash = messages_hash(messages);
-  base.request_key = key;
-  const auto record = [&](TranscriptEntry e) {
-    if (transcript_) transcript_->append(e);
-  };
-
-  if (cache_) {
-    if (auto hit = cache_->lookup(key)) {
-      ++stats_.cache_hits;
-      TranscriptEntry e = base;
-      e.ok = true;
-      e.cached = true;
-      e.response = *hit;
-      e.started_at = e.finished_at = utc_timestamp(clock_.wall_now());
-      record(e);
-      return *hit;
-    }
-  }
-
-  const std::string body = canonical_json(request_body(messages));
+// Sends `body` up to max_attempts times while the failure is retryable. Returns the last outcome (an answer, a cut
+// off answer or a failure that is not retried); throws ServiceError when the retries are spent or the server asks
+// to wait longer than max_wait.
+LlmClient::Outcome LlmClient::send(const Json& body_json, const TranscriptEntry& base, const std::string& note) {
+  const std::string body = canonical_json(body_json);
+  Json params = body_json;
+  params.erase("messages");
   std::string last_error;
   for (int k = 1; k <= config_.max_attempts; ++k) {
     TranscriptEntry e = base;
     e.attempt = k;
+    e.parameters = params;
+    e.note = note;
     e.started_at = utc_timestamp(clock_.wall_now());
     const auto t0 = std::chrono::steady_clock::now();
     Outcome out = attempt(body);
@@ -431,17 +535,22 @@ std::string LlmClient::complete(const std::vector<Message>& messages) {
     e.status = out.status;
     e.finish_reason = out.finish_reason;
     e.usage = out.usage;
-    if (out.ok) {
-      e.ok = true;
-      e.response = out.content;
-      record(e);
-      if (cache_) cache_->store(key_request, out.content);
-      return out.content;
-    }
-    e.error = redact(out.error);
+    e.served_model = out.served_model;
+    ChatUsage u = usage_from_json(out.usage);
+    u.seconds = e.latency_ms / 1000.0;
+    stats_.usage += u;
+    if (!out.served_model.empty() &&
+        std::find(served_models_.begin(), served_models_.end(), out.served_model) == served_models_.end())
+      served_models_.push_back(out.served_model);
+    e.ok = out.ok;
+    if (out.ok || out.cut_off) e.response = out.content;
+    if (!out.ok) e.error = redact(out.error);
     record(e);
+    if (out.ok || out.cut_off || !out.retryable) {
+      out.error = e.error;
+      return out;
+    }
     last_error = e.error;
-    if (!out.retryable) throw ServiceError(last_error);
     if (k == config_.max_attempts) break;
 
     std::chrono::milliseconds wait{0};
@@ -455,14 +564,96 @@ std::string LlmClient::complete(const std::vector<Message>& messages) {
     } else {
       const double b = std::min<double>(static_cast<double>(config_.max_wait.count()),
                                         static_cast<double>(config_.initial_backoff.count()) * std::ldexp(1.0, k - 1));
-      std::uniform_real_distribution<double> u(0.0, b / 2.0);
-      wait = std::chrono::milliseconds(static_cast<long long>(b / 2.0 + u(jitter_)));
+      std::uniform_real_distribution<double> u01(0.0, b / 2.0);
+      wait = std::chrono::milliseconds(static_cast<long long>(b / 2.0 + u01(jitter_)));
     }
     stats_.waits.push_back(wait);
     clock_.sleep_for(wait);
   }
   throw ServiceError(fmt::format("LLM request failed after {} attempts (model {}): {}", config_.max_attempts,
                                  config_.model, last_error));
+}
+
+// When `out` is an HTTP 400 naming a parameter of the request as unsupported: renames the token limit to its
+// other name (first time) or drops the parameter, records a service note, and returns the transcript note of
+// the next attempt. nullopt when there is nothing (left) to adjust.
+std::optional<std::string> LlmClient::adjust_for_rejection(const Outcome& out) {
+  if (out.status != 400) return std::nullopt;
+  const std::string param = rejected_parameter(out.body, parameters_);
+  if (param.empty() || adjusted_[param] > 0) return std::nullopt;
+  ++adjusted_[param];
+  const Json value = parameters_[param];
+  const std::string why = fmt::format("the server rejected {} = {} (HTTP 400: {})", param, value.dump(),
+                                      redact(server_message(out.body)));
+  parameters_.erase(param);
+  const std::string alias = token_limit_alias(param);
+  if (!alias.empty() && adjusted_[alias] == 0) {
+    ++adjusted_[alias];
+    parameters_[alias] = value;
+    notes_.push_back(why + "; the token limit was sent as " + alias + " instead");
+    return "retry with the token limit as " + alias + ": " + why;
+  }
+  notes_.push_back(why + "; every later request was sent without it, so " + consequence_of_dropping(param, value));
+  return "retry without " + param + ": " + why;
+}
+
+std::string LlmClient::complete(const std::vector<Message>& messages) {
+  require(!messages.empty(), "LlmClient::complete: the conversation has no messages");
+  last_.clear();
+  TranscriptEntry base;
+  base.exchange = transcript_ ? transcript_->next_exchange() : 0;
+  base.source = name();
+  base.model = config_.model;
+  base.endpoint = endpoint_shown_;
+  base.messages = messages;
+  base.messages_hash = messages_hash(messages);
+
+  std::string note;           // why this request differs from the previous one
+  std::optional<int> raised;  // the token limit of a retry after a cut-off answer
+  while (true) {
+    Json body = request_body(messages);
+    const std::string field = config_.profile().token_limit_field;
+    const std::string limit_field = body.contains(field) ? field : token_limit_alias(field);
+    if (raised) body[limit_field] = *raised;
+    base.request_key = ResponseCache::key(body);
+    if (cache_) {
+      if (auto hit = cache_->lookup(base.request_key)) {
+        ++stats_.cache_hits;
+        TranscriptEntry e = base;
+        e.ok = true;
+        e.cached = true;
+        e.response = *hit;
+        e.note = note;
+        e.started_at = e.finished_at = utc_timestamp(clock_.wall_now());
+        record(e);
+        return *hit;
+      }
+    }
+    const Outcome out = send(body, base, note);
+    if (out.ok) {
+      if (cache_) cache_->store(body, out.content);
+      return out.content;
+    }
+    if (out.cut_off) {
+      const bool has_limit = body.contains(limit_field) && body[limit_field].is_number_integer();
+      if (!has_limit || raised) {
+        throw ServiceError(out.error + (has_limit ? fmt::format(" even with the limit raised to {}", *raised)
+                                                  : std::string(" (no limit was set: the server's own limit or the "
+                                                                "model's context)")) +
+                           "; the answer is not used. Raise --llm-max-tokens, or use a model with a larger context");
+      }
+      raised = static_cast<int>(std::min<long long>(2LL * body[limit_field].get<int>(), std::numeric_limits<int>::max()));
+      note = fmt::format("retry with {} = {}: the previous answer was cut off by the token limit of {}", limit_field,
+                         *raised, body[limit_field].get<int>());
+      notes_.push_back((base.exchange ? fmt::format("exchange {}: ", base.exchange) : std::string()) + note);
+      continue;
+    }
+    if (const auto adjusted = adjust_for_rejection(out)) {
+      note = *adjusted;
+      continue;
+    }
+    throw ServiceError(out.error);
+  }
 }
 
 }  // namespace mcv::synth

@@ -1,6 +1,7 @@
 #include "synth/synthesize.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -99,6 +100,16 @@ struct DialogueText {
   std::function<std::string(const Design&)> summary;                      // rendered summary prompt
 };
 
+void add_cost(reports::DesignerCost& cost, const ChatUsage& used, double seconds) {
+  ++cost.requests;
+  cost.seconds += seconds;
+  cost.tokens_reported = cost.tokens_reported || used.reports > 0;
+  cost.reasoning_reported = cost.reasoning_reported || used.reasoning_reports > 0;
+  cost.prompt_tokens += used.prompt_tokens;
+  cost.completion_tokens += used.completion_tokens;
+  cost.reasoning_tokens += used.reasoning_tokens;
+}
+
 // One dialogue: opening, answers checked by `evaluate`, reflections, summary. Returns the record; `design`
 // becomes the last accepted design.
 reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& system, const DialogueText& text,
@@ -107,10 +118,19 @@ reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& syst
                                      const std::function<void(const std::string&)>& progress) {
   reports::DialogueRecord rec;
   rec.name = text.name;
+  // Every answer (and the summary) with its wall time and the tokens the source reports for it.
+  const auto ask = [&](const std::vector<Message>& conversation) {
+    const ChatUsage before = source.usage();
+    const auto t0 = std::chrono::steady_clock::now();
+    std::string answer = source.complete(conversation);
+    add_cost(rec.cost, source.usage() - before,
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return answer;
+  };
   std::vector<Message> messages = {{"system", system}, {"user", text.opening}};
   for (int round = 1; round <= max_answers; ++round) {
     if (progress) progress(text.name + ": answer " + std::to_string(round));
-    const std::string answer = source.complete(messages);
+    const std::string answer = ask(messages);
     messages.push_back({"assistant", answer});
     rec.rounds = round;
     const Extraction ex = extract_blocks(answer, text.steps, round == 1 && text.require_all_first);
@@ -138,7 +158,7 @@ reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& syst
   rec.accepted_steps.erase(std::unique(rec.accepted_steps.begin(), rec.accepted_steps.end()), rec.accepted_steps.end());
   messages.push_back({"user", text.summary(design)});
   if (progress) progress(text.name + ": summary");
-  rec.summary = source.complete(messages);
+  rec.summary = ask(messages);
   return rec;
 }
 
@@ -482,6 +502,7 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
   }
 
   // 4. The final design: compile, certificate, gate, execution.
+  result.service_notes = source.service_notes();
   result.design = design;
   result.design_text = design.canonical_text();
   try {
@@ -555,6 +576,7 @@ reports::SynthesisReport make_report(const exec::TaskSpec& task, const Synthesis
   if (result.certificate_check) r.certificate_check = result.certificate_check->to_json();
   if (result.success) r.success = result.success->to_json();
   r.dialogues = result.dialogues;
+  r.designer_notes = result.service_notes;
 
   const exec::RunResult* run = result.run ? &*result.run : nullptr;
   std::string prefix;

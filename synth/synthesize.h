@@ -89,6 +89,7 @@ struct SynthesisResult {
   std::optional<exec::SuccessReport> success;
   std::vector<reports::DialogueRecord> dialogues;
   std::string designer;                   // ChatSource::describe()
+  std::vector<std::string> service_notes; // ChatSource::service_notes() after the dialogues
   std::string verdict;                    // one line
   int exit_code = 1;                      // 0 only when certified and successful
 };

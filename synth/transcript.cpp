@@ -27,7 +27,10 @@ Json transcript_entry_to_json(const TranscriptEntry& e) {
               {"latency_ms", e.latency_ms},
               {"started_at", e.started_at},
               {"finished_at", e.finished_at},
-              {"usage", e.usage}};
+              {"usage", e.usage},
+              {"served_model", e.served_model},
+              {"parameters", e.parameters},
+              {"note", e.note}};
 }
 
 namespace {
@@ -68,6 +71,10 @@ TranscriptEntry transcript_entry_from_json(const Json& j, const std::string& whe
   e.started_at = field<std::string>(j, "started_at", where, "a string");
   e.finished_at = field<std::string>(j, "finished_at", where, "a string");
   e.usage = j.value("usage", Json());
+  // Optional: transcripts written before these fields existed stay readable.
+  if (j.contains("served_model")) e.served_model = field<std::string>(j, "served_model", where, "a string");
+  e.parameters = j.value("parameters", Json());
+  if (j.contains("note")) e.note = field<std::string>(j, "note", where, "a string");
   return e;
 }
 

@@ -28,7 +28,7 @@ struct TranscriptEntry {
   std::string request_key;    // response-cache key of the request; empty when not applicable
   bool ok = false;            // true: `response` is the answer the conversation received
   bool cached = false;        // answered from the response cache (no HTTP request)
-  std::string response;       // assistant text (empty unless ok)
+  std::string response;       // assistant text (empty unless ok, or the text of an answer cut off by the limit)
   int status = 0;             // HTTP status code; 0 when there was no HTTP response
   std::string error;          // why the attempt failed; empty when ok
   std::string finish_reason;  // choices[0].finish_reason when the server gave one ("stop", "length")
@@ -36,6 +36,9 @@ struct TranscriptEntry {
   std::string started_at;     // ISO 8601 UTC, millisecond resolution
   std::string finished_at;
   Json usage;                 // the server's "usage" object, or null
+  std::string served_model;   // the "model" the server's answer names; empty when it named none
+  Json parameters;            // the request's parameters apart from the messages (model, temperature, ...), or null
+  std::string note;           // what the client changed for this attempt and why (a rejected parameter dropped)
 };
 
 Json transcript_entry_to_json(const TranscriptEntry& e);
@@ -83,6 +86,8 @@ class RecordingSource : public ChatSource {
   std::string complete(const std::vector<Message>& messages) override;
   std::string name() const override { return inner_.name(); }
   std::string describe() const override { return inner_.describe(); }
+  ChatUsage usage() const override { return inner_.usage(); }
+  std::vector<std::string> service_notes() const override { return inner_.service_notes(); }
 
  private:
   ChatSource& inner_;

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/io.h"
+#include "synth/replay.h"
 #include "test_servers.h"
 #include "test_util.h"
 
@@ -439,12 +440,316 @@ TEST(LlmConfig, FromEnvironmentAndPrecedence) {
 
   env.clear();
   c = LlmConfig::from_environment(lookup);
-  EXPECT_EQ(c.base_url, "https://api.openai.com/v1");
+  EXPECT_EQ(c.provider, "generic");
+  EXPECT_EQ(c.effective_base_url(), "https://api.openai.com/v1");
   EXPECT_TRUE(c.api_key.empty());
   expect_throw_containing<InputError>([&] { c.validate(); }, {"MCVERIFY_LLM_MODEL"});
   c.model = "m";
   c.temperature = 3;
   expect_throw_containing<InputError>([&] { c.validate(); }, {"temperature", "[0, 2]"});
+}
+
+// --- provider profiles and adapting parameters (issue 16) -------------------------------------------------------
+
+using testing::azure_gate;
+using testing::keyless_gate;
+using testing::openai_reasoning_gate;
+
+std::function<const char*(const char*)> env_lookup(const std::map<std::string, std::string>& env) {
+  return [&env](const char* name) -> const char* {
+    const auto it = env.find(name);
+    return it == env.end() ? nullptr : it->second.c_str();
+  };
+}
+
+Json body_of(const httplib::Request& req) { return Json::parse(req.body); }
+
+TEST(LlmClient, GenericProfileKeepsTodaysRequest) {
+  ScriptedServer server({{200, completion_body("ok"), {}, 0ms}});
+  LlmClient client(test_config(server.base_url()), nullptr, FakeClock().clock());
+  client.complete(kConversation);
+  const Json body = body_of(server.received().front());
+  EXPECT_EQ(body["temperature"], 0.0) << body.dump();
+  EXPECT_FALSE(body.contains("seed"));
+  EXPECT_FALSE(body.contains("max_tokens"));
+  EXPECT_FALSE(body.contains("max_completion_tokens"));
+  EXPECT_FALSE(body.contains("reasoning_effort"));
+}
+
+TEST(LlmClient, OpenAiProfileSendsOnlyWhatWasSetAndTheLimitAsMaxCompletionTokens) {
+  ScriptedServer server({{200, completion_body("ok"), {}, 0ms}, {200, completion_body("ok"), {}, 0ms}},
+                        openai_reasoning_gate(kKey));
+  LlmConfig cfg = test_config(server.base_url());
+  cfg.provider = "openai";
+  cfg.max_tokens = 300;
+  cfg.reasoning_effort = "low";
+  LlmClient client(cfg, nullptr, FakeClock().clock());
+  EXPECT_EQ(client.complete(kConversation), "ok");
+  EXPECT_EQ(server.requests(), 1) << "nothing the reasoning model rejects is sent";
+  const Json body = body_of(server.received().front());
+  EXPECT_FALSE(body.contains("temperature"));
+  EXPECT_FALSE(body.contains("max_tokens"));
+  EXPECT_EQ(body["max_completion_tokens"], 300);
+  EXPECT_EQ(body["reasoning_effort"], "low");
+  EXPECT_EQ(client.describe(), "llm: model test-model at " + server.base_url() + " (provider openai)");
+  EXPECT_TRUE(client.service_notes().empty());
+}
+
+TEST(LlmClient, RejectedParametersAreAdjustedOnceAndSaidPlainly) {
+  // Today's request (temperature 0, max_tokens) against a reasoning model: OpenAI's two 400s, then the answer.
+  ScriptedServer server(
+      {{200, completion_body("first", "stop", "o3-mini-2025-01-31",
+                             R"({"prompt_tokens": 40, "completion_tokens": 300, "total_tokens": 340,
+                                 "completion_tokens_details": {"reasoning_tokens": 256}})"),
+        {}, 0ms},
+       {200, completion_body("second", "stop", "o3-mini-2025-01-31"), {}, 0ms}},
+      openai_reasoning_gate(kKey));
+  TempDir dir;
+  TranscriptWriter transcript(dir.file("t.jsonl"));
+  LlmConfig cfg = test_config(server.base_url());
+  cfg.max_tokens = 1000;
+  cfg.cache_dir = dir.file("cache");
+  FakeClock fake;
+  LlmClient client(cfg, &transcript, fake.clock());
+  EXPECT_EQ(client.complete(kConversation), "first");
+  ASSERT_EQ(server.requests(), 3);
+  EXPECT_TRUE(fake.sleeps.empty()) << "an adjusted request is sent at once";
+  const Json third = body_of(server.received()[2]);
+  EXPECT_FALSE(third.contains("temperature"));
+  EXPECT_FALSE(third.contains("max_tokens"));
+  EXPECT_EQ(third["max_completion_tokens"], 1000);
+
+  // The adjustments hold for the rest of the run: the next exchange is one request.
+  EXPECT_EQ(client.complete({{"user", "again"}}), "second");
+  EXPECT_EQ(server.requests(), 4);
+
+  const std::vector<std::string> notes = client.service_notes();
+  ASSERT_EQ(notes.size(), 3u);
+  EXPECT_EQ(notes[0], "the server named the model of its answers: o3-mini-2025-01-31 (requested: test-model)");
+  EXPECT_NE(notes[1].find("rejected temperature = 0.0"), std::string::npos) << notes[1];
+  EXPECT_NE(notes[1].find("Only the default (1) value is supported"), std::string::npos) << notes[1];
+  EXPECT_NE(notes[1].find("not at the requested 0.0"), std::string::npos) << notes[1];
+  EXPECT_NE(notes[2].find("sent as max_completion_tokens"), std::string::npos) << notes[2];
+
+  const auto lines = transcript_lines(dir.file("t.jsonl"));
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_EQ(lines[0]["status"], 400);
+  EXPECT_EQ(lines[0]["ok"], false);
+  EXPECT_EQ(lines[0]["parameters"]["temperature"], 0.0);
+  EXPECT_EQ(lines[1]["note"].get<std::string>().rfind("retry without temperature", 0), 0u) << lines[1].dump();
+  EXPECT_EQ(lines[2]["note"].get<std::string>().rfind("retry with the token limit as max_completion_tokens", 0), 0u);
+  EXPECT_EQ(lines[2]["ok"], true);
+  EXPECT_EQ(lines[2]["served_model"], "o3-mini-2025-01-31");
+  EXPECT_EQ(lines[2]["usage"]["completion_tokens_details"]["reasoning_tokens"], 256);
+  EXPECT_EQ(lines[3]["parameters"], (Json{{"model", "test-model"}, {"max_completion_tokens", 1000}}));
+  expect_no_key(dir.file("t.jsonl"));
+  // Replay takes the two answers and skips the rejected attempts.
+  ReplaySource replay(dir.file("t.jsonl"));
+  EXPECT_EQ(replay.size(), 2u);
+  EXPECT_EQ(replay.complete(kConversation), "first");
+
+  const ChatUsage u = client.usage();
+  EXPECT_EQ(u.reports, 2);  // the two answers; the 400s carry no usage
+  EXPECT_EQ(u.prompt_tokens, 50);
+  EXPECT_EQ(u.completion_tokens, 305);
+  EXPECT_EQ(u.reasoning_tokens, 256);
+  EXPECT_EQ(u.reasoning_reports, 1);
+
+  // The answer is cached under the request as sent, so a new client that learns the same finds it.
+  LlmClient again(cfg, nullptr, FakeClock().clock());
+  EXPECT_EQ(again.complete(kConversation), "first");
+  EXPECT_EQ(server.requests(), 6) << "two 400s again, then the cache";
+  EXPECT_EQ(again.stats().cache_hits, 1);
+}
+
+TEST(LlmClient, ARejectionOfAParameterNotSentIsAnError) {
+  // A 400 naming seed when no seed was sent, and then naming a parameter a second time: nothing to adjust.
+  const std::string seed_body =
+      R"({"error": {"message": "Unsupported parameter: 'seed' is not supported with this model.",
+          "type": "invalid_request_error", "param": "seed", "code": "unsupported_parameter"}})";
+  ScriptedServer server({{400, seed_body, {}, 0ms}});
+  LlmClient client(test_config(server.base_url()), nullptr, FakeClock().clock());
+  expect_throw_containing<ServiceError>([&] { client.complete(kConversation); }, {"HTTP 400", "'seed'"});
+  EXPECT_EQ(server.requests(), 1);
+
+  const std::string temp_body =
+      R"({"error": {"message": "Unsupported value: 'temperature' does not support 0.0 with this model.",
+          "type": "invalid_request_error", "param": "temperature", "code": "unsupported_value"}})";
+  ScriptedServer stubborn({{400, temp_body, {}, 0ms}, {400, temp_body, {}, 0ms}});
+  LlmClient second(test_config(stubborn.base_url()), nullptr, FakeClock().clock());
+  expect_throw_containing<ServiceError>([&] { second.complete(kConversation); }, {"HTTP 400", "'temperature'"});
+  EXPECT_EQ(stubborn.requests(), 2) << "one retry without temperature, then the error";
+}
+
+TEST(LlmClient, RejectionNamedOnlyInTheMessageIsUnderstood) {
+  // Some proxies keep OpenAI's message but drop "param" and "code".
+  ScriptedServer server({{400, error_body("Unsupported parameter: 'max_tokens' is not supported with this model. "
+                                          "Use 'max_completion_tokens' instead."),
+                          {}, 0ms},
+                         {200, completion_body("ok"), {}, 0ms}});
+  LlmConfig cfg = test_config(server.base_url());
+  cfg.max_tokens = 64;
+  LlmClient client(cfg, nullptr, FakeClock().clock());
+  EXPECT_EQ(client.complete(kConversation), "ok");
+  EXPECT_EQ(body_of(server.received()[1])["max_completion_tokens"], 64);
+}
+
+TEST(LlmClient, AnswerCutOffByTheLimitIsRetriedWithTwiceTheLimitAndNeverCached) {
+  ScriptedServer server({{200, completion_body("<task_model>\n```python\nA = [[0", "length"), {}, 0ms},
+                         {200, completion_body("complete"), {}, 0ms}});
+  TempDir dir;
+  TranscriptWriter transcript(dir.file("t.jsonl"));
+  LlmConfig cfg = test_config(server.base_url());
+  cfg.max_tokens = 200;
+  cfg.cache_dir = dir.file("cache");
+  LlmClient client(cfg, &transcript, FakeClock().clock());
+  EXPECT_EQ(client.complete(kConversation), "complete");
+  ASSERT_EQ(server.requests(), 2);
+  EXPECT_EQ(body_of(server.received()[1])["max_tokens"], 400);
+  const auto lines = transcript_lines(dir.file("t.jsonl"));
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0]["ok"], false) << "a cut-off answer is never the accepted one (replay skips it)";
+  EXPECT_EQ(lines[0]["finish_reason"], "length");
+  EXPECT_NE(lines[0]["error"].get<std::string>().find("cut off by the token limit"), std::string::npos);
+  EXPECT_EQ(lines[1]["note"], "retry with max_tokens = 400: the previous answer was cut off by the token limit of 200");
+  ASSERT_EQ(client.service_notes().size(), 1u);
+  EXPECT_NE(client.service_notes()[0].find("cut off"), std::string::npos);
+  // Only the complete answer is cached, under the request that got it.
+  std::size_t files = 0;
+  for (const auto& f : std::filesystem::directory_iterator(dir.file("cache"))) {
+    ++files;
+    EXPECT_EQ(read_json_file(f.path().string())["response"], "complete");
+  }
+  EXPECT_EQ(files, 1u);
+}
+
+TEST(LlmClient, AnswerCutOffWithoutALimitOrTwiceIsAServiceFailure) {
+  ScriptedServer server({{200, completion_body("partial", "length"), {}, 0ms}});
+  TempDir dir;
+  LlmConfig cfg = test_config(server.base_url());
+  cfg.cache_dir = dir.file("cache");
+  LlmClient client(cfg, nullptr, FakeClock().clock());
+  expect_throw_containing<ServiceError>([&] { client.complete(kConversation); },
+                                        {"cut off by the token limit", "no limit was set", "--llm-max-tokens"});
+  EXPECT_TRUE(std::filesystem::is_empty(dir.file("cache")));
+
+  ScriptedServer twice({{200, completion_body("partial", "length"), {}, 0ms},
+                        {200, completion_body("still partial", "length"), {}, 0ms}});
+  cfg = test_config(twice.base_url());
+  cfg.max_tokens = 50;
+  LlmClient again(cfg, nullptr, FakeClock().clock());
+  expect_throw_containing<ServiceError>([&] { again.complete(kConversation); },
+                                        {"cut off", "even with the limit raised to 100"});
+  EXPECT_EQ(twice.requests(), 2);
+}
+
+TEST(LlmClient, AzureProfileUsesDeploymentUrlApiKeyHeaderAndApiVersion) {
+  const std::string retry_body =
+      R"({"error": {"code": "429", "message": "Requests to the ChatCompletions_Create Operation under Azure OpenAI )"
+      R"(API version 2024-10-21 have exceeded token rate limit of your current OpenAI S0 pricing tier. Please retry )"
+      R"(after 2 seconds."}})";
+  ScriptedServer server({{429, retry_body, {{"Retry-After", "2"}, {"retry-after-ms", "1500"}}, 0ms},
+                         {200, completion_body("ok", "stop", "gpt-4o-2024-08-06"), {}, 0ms}},
+                        azure_gate(kKey, "2024-10-21"), "/openai/deployments/mcv-gpt4o/chat/completions");
+  LlmConfig cfg = test_config(server.root_url() + "/");
+  cfg.provider = "azure";
+  cfg.model = "mcv-gpt4o";
+  FakeClock fake;
+  LlmClient client(cfg, nullptr, fake.clock());
+  EXPECT_EQ(client.endpoint(), server.root_url() + "/openai/deployments/mcv-gpt4o/chat/completions?api-version=2024-10-21");
+  EXPECT_EQ(client.auth_header_shown(), "api-key: [key from MCVERIFY_LLM_API_KEY, not shown]");
+  EXPECT_EQ(client.complete(kConversation), "ok");
+  ASSERT_EQ(server.requests(), 2);
+  ASSERT_EQ(fake.sleeps.size(), 1u);
+  EXPECT_EQ(fake.sleeps[0], 1500ms) << "retry-after-ms is the more precise of Azure's two headers";
+  const httplib::Request req = server.received()[1];
+  EXPECT_EQ(req.get_header_value("api-key"), kKey);
+  EXPECT_FALSE(req.has_header("Authorization"));
+  EXPECT_FALSE(body_of(req).contains("temperature"));
+
+  // A wrong api-version gets Azure's 404, named with the URL.
+  ScriptedServer strict({}, azure_gate(kKey, "2025-01-01"), "/openai/deployments/mcv-gpt4o/chat/completions");
+  cfg.base_url = strict.root_url();
+  LlmClient wrong(cfg, nullptr, FakeClock().clock());
+  expect_throw_containing<ServiceError>([&] { wrong.complete(kConversation); },
+                                        {"not found", "api-version=2024-10-21", "Resource not found"});
+}
+
+TEST(LlmConfig, ProfilesFromTheEnvironment) {
+  std::map<std::string, std::string> env = {{"MCVERIFY_LLM_PROVIDER", "azure"},
+                                            {"AZURE_OPENAI_ENDPOINT", "https://res.openai.azure.com"},
+                                            {"AZURE_OPENAI_API_KEY", "azure-key"},
+                                            {"OPENAI_API_KEY", "sk-openai"},
+                                            {"MCVERIFY_LLM_MODEL", "dep"}};
+  LlmConfig c = LlmConfig::from_environment(env_lookup(env));
+  EXPECT_EQ(c.provider, "azure");
+  EXPECT_EQ(c.effective_base_url(), "https://res.openai.azure.com");
+  EXPECT_EQ(c.api_key, "azure-key");
+  EXPECT_EQ(c.api_key_source, "AZURE_OPENAI_API_KEY");
+  EXPECT_EQ(c.effective_api_version(), "2024-10-21");
+  EXPECT_NO_THROW(c.validate());
+  env.erase("AZURE_OPENAI_ENDPOINT");
+  c = LlmConfig::from_environment(env_lookup(env));
+  expect_throw_containing<InputError>([&] { c.validate(); }, {"azure profile has none", "MCVERIFY_LLM_BASE_URL"});
+
+  // Local servers never pick up a hosted service's key, and have their own default URLs.
+  const std::map<std::string, std::string> urls = {{"ollama", "http://127.0.0.1:11434/v1"},
+                                                   {"vllm", "http://127.0.0.1:8000/v1"},
+                                                   {"llamacpp", "http://127.0.0.1:8080/v1"}};
+  for (const auto& [name, url] : urls) {
+    c = LlmConfig::from_environment(env_lookup(env), name);  // the argument (the flag) beats MCVERIFY_LLM_PROVIDER
+    EXPECT_EQ(c.provider, name);
+    EXPECT_TRUE(c.api_key.empty()) << name << " took " << c.api_key_source;
+    EXPECT_EQ(c.effective_base_url(), url);
+  }
+  c = LlmConfig::from_environment(env_lookup(env), "openai");
+  EXPECT_EQ(c.api_key_source, "OPENAI_API_KEY");
+
+  expect_throw_containing<InputError>([&] { LlmConfig::from_environment(env_lookup(env), "olama"); },
+                                      {"LLM provider \"olama\"", "did you mean \"ollama\"", "generic, openai"});
+  c.reasoning_effort = "hihg";
+  expect_throw_containing<InputError>([&] { c.validate(); }, {"reasoning effort \"hihg\"", "minimal"});
+}
+
+TEST(LlmClient, LocalServersErrorBodiesAreShown) {
+  // vLLM (before 0.8) puts its error at the top level; llama.cpp answers 503 while the model loads.
+  const std::string vllm_400 =
+      R"({"object": "error", "message": "This model's maximum context length is 4096 tokens. However, you )"
+      R"(requested 5000 tokens (1000 in the messages, 4000 in the completion).", "type": "BadRequestError", )"
+      R"("param": null, "code": 400})";
+  ScriptedServer vllm({{400, vllm_400, {}, 0ms}}, keyless_gate());
+  LlmConfig cfg = test_config(vllm.base_url());
+  cfg.provider = "vllm";
+  cfg.api_key.clear();
+  LlmClient client(cfg, nullptr, FakeClock().clock());
+  expect_throw_containing<ServiceError>([&] { client.complete(kConversation); },
+                                        {"HTTP 400", "maximum context length is 4096 tokens"});
+
+  const std::string loading = R"({"error": {"code": 503, "message": "Loading model", "type": "unavailable_error"}})";
+  ScriptedServer llama({{503, loading, {}, 0ms}, {200, completion_body("ok", "stop", "qwen2.5-7b-instruct"), {}, 0ms}},
+                       keyless_gate());
+  cfg = test_config(llama.base_url());
+  cfg.provider = "llamacpp";
+  cfg.api_key.clear();
+  FakeClock fake;
+  LlmClient l(cfg, nullptr, fake.clock());
+  EXPECT_EQ(l.complete(kConversation), "ok");
+  EXPECT_EQ(fake.sleeps.size(), 1u);
+  EXPECT_EQ(body_of(llama.received()[1])["temperature"], 0.0) << "local servers accept temperature 0";
+  EXPECT_NE(l.last_attempts().front().error.find("Loading model"), std::string::npos);
+}
+
+TEST(ChatUsage, ReadsOpenAiAndLocalUsageObjects) {
+  const ChatUsage openai = usage_from_json(Json::parse(
+      R"({"prompt_tokens": 12, "completion_tokens": 340, "completion_tokens_details": {"reasoning_tokens": 320}})"));
+  EXPECT_EQ(openai.prompt_tokens, 12);
+  EXPECT_EQ(openai.completion_tokens, 340);
+  EXPECT_EQ(openai.reasoning_tokens, 320);
+  EXPECT_EQ(openai.reasoning_reports, 1);
+  const ChatUsage local = usage_from_json(Json::parse(R"({"prompt_tokens": 7, "completion_tokens": 3})"));
+  EXPECT_EQ(local.reports, 1);
+  EXPECT_EQ(local.reasoning_reports, 0);
+  EXPECT_EQ(usage_from_json(Json()).reports, 0);
 }
 
 TEST(LlmClient, DescribeHidesCredentials) {

@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <functional>
+#include <chrono>
 #include <cstdio>
+#include <functional>
+#include <map>
 #include <string>
 
 #include "core/io.h"
@@ -266,6 +268,171 @@ TEST(Synthesize, SignErrorInTheTaskModelIsRefutedAndTheCounterexampleLeadsToACer
   EXPECT_NE(r.design_text.find(right), std::string::npos);
   EXPECT_EQ(r.design_text.find(wrong), std::string::npos);
   EXPECT_EQ(r.designer.rfind("llm: model scripted-model", 0), 0u) << r.designer;
+}
+
+// --- the LLM designer against servers that behave like each provider (issue 16) --------------------------------
+
+const std::string kProviderKey = "sk-provider-SECRET-42";
+
+SynthesisOptions without_certify() {
+  SynthesisOptions o = quick_options();
+  o.certify = false;
+  return o;
+}
+
+// The six answers of a correct design (strategy, summary, data flow, summary, metrics, summary) as `model` would
+// send them, each with `usage`.
+std::vector<testing::Reply> design_script(const std::string& model, const std::string& usage) {
+  std::vector<testing::Reply> out;
+  for (const std::string& content :
+       {strategy_answer("[0, (M + m) * g / (M * l), 0, 0]"), std::string("Strategy: LQR, pose/force along y."),
+        std::string(kDataFlowAnswer), std::string("Converters written."), std::string(kMetricsAnswer),
+        std::string("Pole angle watched; nothing to retune.")}) {
+    testing::Reply r;
+    r.body = testing::completion_body(content, "stop", model, usage);
+    out.push_back(r);
+  }
+  return out;
+}
+
+void expect_no_provider_key(const std::string& path) {
+  EXPECT_EQ(read_text_file(path).find(kProviderKey), std::string::npos) << "the API key leaked into " << path;
+}
+
+TEST(Synthesize, TodaysRequestAgainstAReasoningModelCompletesAndTheReportSaysWhatChanged) {
+  // The generic profile sends temperature 0 and max_tokens: a reasoning model rejects both (OpenAI's bodies), the
+  // client adjusts once, and the synthesis completes, with the report saying it was not at temperature 0. (The
+  // certification does not depend on the server; SignErrorInTheTaskModel... certifies an LLM's design.)
+  const std::string usage = R"({"prompt_tokens": 1000, "completion_tokens": 600,
+                                "completion_tokens_details": {"reasoning_tokens": 400}})";
+  ScriptedServer server(design_script("o3-2025-04-16", usage), testing::openai_reasoning_gate(kProviderKey));
+  TempDir dir;
+  const std::string path = dir.file("transcript.jsonl");
+  SynthesisResult r;
+  {
+    TranscriptWriter writer(path, TranscriptWriter::Mode::kTruncate);
+    LlmConfig config;
+    config.base_url = server.base_url();
+    config.model = "o3";
+    config.api_key = kProviderKey;
+    config.max_tokens = 8000;
+    config.max_attempts = 1;
+    LlmClient client(config, &writer);
+    r = synthesize(task(), task_text(), client, without_certify());
+  }
+  EXPECT_EQ(server.requests(), 8) << "two rejections, then the six answers";
+  ASSERT_EQ(r.dialogues.size(), 3u);
+  for (const auto& d : r.dialogues) EXPECT_TRUE(d.problems.empty()) << d.name << ": " << d.problems.at(0);
+  ASSERT_EQ(r.service_notes.size(), 3u);
+  EXPECT_NE(r.service_notes[1].find("not at the requested 0.0"), std::string::npos) << r.service_notes[1];
+
+  // Tokens and time per dialogue, and the notes, in the report.
+  ASSERT_EQ(r.dialogues.size(), 3u);
+  EXPECT_EQ(r.dialogues[0].cost.requests, 2);
+  EXPECT_TRUE(r.dialogues[0].cost.tokens_reported);
+  EXPECT_EQ(r.dialogues[0].cost.prompt_tokens, 2000);
+  EXPECT_EQ(r.dialogues[0].cost.reasoning_tokens, 800);
+  EXPECT_GT(r.dialogues[0].cost.seconds, 0.0);
+  const std::string md = reports::render_markdown(make_report(task(), r, without_certify()));
+  EXPECT_NE(md.find("| total | 6 |"), std::string::npos) << md.substr(md.find("## Dialogues"), 1200);
+  EXPECT_NE(md.find("| 6000 | 3600 | 2400 |"), std::string::npos) << md.substr(md.find("## Dialogues"), 1200);
+  EXPECT_NE(md.find("not at the requested 0.0"), std::string::npos);
+  EXPECT_NE(md.find("o3-2025-04-16"), std::string::npos);
+  expect_no_provider_key(path);
+
+  // The transcript replays (the rejected attempts are skipped) to the same design.
+  ReplaySource replay(path);
+  EXPECT_EQ(synthesize(task(), task_text(), replay, without_certify()).design_text, r.design_text);
+  EXPECT_TRUE(replay.exhausted());
+}
+
+// A server like each provider, and what the client must send it.
+struct ProviderServer {
+  std::string provider;
+  testing::Gate gate;
+  std::string route = "/v1/chat/completions";
+  std::vector<testing::Reply> before;  // replies before the answers (rate limits, a loading model)
+  std::string model = "served-model";  // the model the server names
+  std::string usage = R"({"prompt_tokens": 100, "completion_tokens": 50})";
+  bool with_key = false;
+};
+
+std::vector<ProviderServer> provider_servers() {
+  const auto azure_429 = [] {
+    testing::Reply r;
+    r.status = 429;
+    r.body = R"({"error": {"code": "429", "message": "Requests to the ChatCompletions_Create Operation under Azure )"
+             R"(OpenAI API version 2024-10-21 have exceeded token rate limit. Please retry after 1 second."}})";
+    r.headers = {{"Retry-After", "1"}, {"retry-after-ms", "10"}};
+    return r;
+  };
+  const auto loading = [] {
+    testing::Reply r;
+    r.status = 503;
+    r.body = R"({"error": {"code": 503, "message": "Loading model", "type": "unavailable_error"}})";
+    r.headers = {{"Retry-After", "0"}};
+    return r;
+  };
+  const std::string reasoning_usage =
+      R"({"prompt_tokens": 900, "completion_tokens": 500, "completion_tokens_details": {"reasoning_tokens": 300}})";
+  return {
+      {"openai", testing::openai_reasoning_gate(kProviderKey), "/v1/chat/completions", {}, "gpt-5-2025-08-07",
+       reasoning_usage, true},
+      {"azure", testing::azure_gate(kProviderKey, "2024-10-21"), "/openai/deployments/mcv-o3/chat/completions",
+       {azure_429()}, "o3-2025-04-16", reasoning_usage, true},
+      {"ollama", testing::keyless_gate(), "/v1/chat/completions", {}, "llama3.2:latest"},
+      {"vllm", testing::keyless_gate(), "/v1/chat/completions", {}, "Qwen/Qwen2.5-7B-Instruct"},
+      {"llamacpp", testing::keyless_gate(), "/v1/chat/completions", {loading()}, "qwen2.5-7b-instruct-q4_k_m.gguf"},
+  };
+}
+
+TEST(Synthesize, CompletesAgainstEveryProviderProfile) {
+  const SynthesisOptions o = without_certify();  // the dialogues and the design: what depends on the server
+  for (const ProviderServer& p : provider_servers()) {
+    SCOPED_TRACE(p.provider);
+    std::vector<testing::Reply> script = p.before;
+    for (const testing::Reply& r : design_script(p.model, p.usage)) script.push_back(r);
+    ScriptedServer server(script, p.gate, p.route);
+    TempDir dir;
+    const std::string path = dir.file(p.provider + ".jsonl");
+    TranscriptWriter writer(path, TranscriptWriter::Mode::kTruncate);
+    // As the command line builds it: the profile from the environment, the key only where the profile takes one.
+    const std::map<std::string, std::string> env = {{"MCVERIFY_LLM_PROVIDER", p.provider},
+                                                    {"OPENAI_API_KEY", kProviderKey},
+                                                    {"AZURE_OPENAI_API_KEY", kProviderKey}};
+    LlmConfig config = LlmConfig::from_environment([&env](const char* name) -> const char* {
+      const auto it = env.find(name);
+      return it == env.end() ? nullptr : it->second.c_str();
+    });
+    EXPECT_EQ(config.api_key.empty(), !p.with_key);
+    config.base_url = p.provider == "azure" ? server.root_url() : server.base_url();
+    config.model = p.provider == "azure" ? "mcv-o3" : "requested-model";
+    config.max_tokens = 4000;
+    config.initial_backoff = std::chrono::milliseconds(1);
+    LlmClient client(config, &writer);
+    const SynthesisResult r = synthesize(task(), task_text(), client, o);
+
+    EXPECT_EQ(server.requests(), static_cast<int>(script.size()));
+    ASSERT_EQ(r.dialogues.size(), 3u);
+    for (const auto& d : r.dialogues) {
+      EXPECT_TRUE(d.problems.empty()) << d.name << ": " << (d.problems.empty() ? "" : d.problems[0]);
+      EXPECT_TRUE(d.cost.tokens_reported) << d.name;
+    }
+    EXPECT_NE(r.design_text.find("[0, (M + m) * g / (M * l), 0, 0]"), std::string::npos);
+    EXPECT_NE(r.designer.find("(provider " + p.provider + ")"), std::string::npos) << r.designer;
+    ASSERT_FALSE(r.service_notes.empty());
+    EXPECT_NE(r.service_notes[0].find(p.model), std::string::npos) << r.service_notes[0];
+    // Every answer's model, usage and finish reason are in the transcript; the key is not.
+    for (const TranscriptEntry& e : read_transcript(path)) {
+      if (!e.ok) continue;
+      EXPECT_EQ(e.served_model, p.model);
+      EXPECT_EQ(e.finish_reason, "stop");
+      EXPECT_TRUE(e.usage.is_object());
+      EXPECT_EQ(e.parameters.contains("temperature"), p.provider != "openai" && p.provider != "azure");
+      EXPECT_EQ(e.parameters.contains("max_completion_tokens"), p.provider == "openai" || p.provider == "azure");
+    }
+    expect_no_provider_key(path);
+  }
 }
 
 TEST(Synthesize, WithoutCertifyNothingIsVerifiedOrExecuted) {

@@ -13,35 +13,96 @@
 
 namespace mcv::synth::testing {
 
-std::string completion_body(const std::string& content) {
-  return nlohmann::json{{"id", "chatcmpl-test"},
-                        {"object", "chat.completion"},
-                        {"choices",
-                         {{{"index", 0},
-                           {"message", {{"role", "assistant"}, {"content", content}}},
-                           {"finish_reason", "stop"}}}},
-                        {"usage", {{"prompt_tokens", 10}, {"completion_tokens", 5}, {"total_tokens", 15}}}}
-      .dump();
+std::string completion_body(const std::string& content, const std::string& finish_reason, const std::string& model,
+                            const std::string& usage_json) {
+  nlohmann::json j{{"id", "chatcmpl-test"},
+                   {"object", "chat.completion"},
+                   {"choices",
+                    {{{"index", 0},
+                      {"message", {{"role", "assistant"}, {"content", content}}},
+                      {"finish_reason", finish_reason}}}},
+                   {"usage", usage_json.empty()
+                                 ? nlohmann::json{{"prompt_tokens", 10}, {"completion_tokens", 5}, {"total_tokens", 15}}
+                                 : nlohmann::json::parse(usage_json)}};
+  if (!model.empty()) j["model"] = model;
+  return j.dump();
+}
+
+namespace {
+
+Reply json_reply(int status, nlohmann::json body) { return Reply{status, body.dump(), {}, std::chrono::milliseconds(0)}; }
+
+// OpenAI's 400 for a parameter a model does not support (the shape the API sends).
+Reply openai_rejection(const std::string& param, const std::string& code, const std::string& message) {
+  return json_reply(400, {{"error", {{"message", message}, {"type", "invalid_request_error"}, {"param", param},
+                                     {"code", code}}}});
+}
+
+}  // namespace
+
+Gate openai_reasoning_gate(const std::string& key) {
+  return [key](const httplib::Request& req) -> std::optional<Reply> {
+    if (req.get_header_value("Authorization") != "Bearer " + key)
+      return json_reply(401, {{"error", {{"message", "Incorrect API key provided."}, {"type", "invalid_request_error"},
+                                         {"param", nullptr}, {"code", "invalid_api_key"}}}});
+    const auto body = nlohmann::json::parse(req.body);
+    if (body.contains("temperature") && body["temperature"] != 1)
+      return openai_rejection("temperature", "unsupported_value",
+                              "Unsupported value: 'temperature' does not support " + body["temperature"].dump() +
+                                  " with this model. Only the default (1) value is supported.");
+    if (body.contains("max_tokens"))
+      return openai_rejection("max_tokens", "unsupported_parameter",
+                              "Unsupported parameter: 'max_tokens' is not supported with this model. Use "
+                              "'max_completion_tokens' instead.");
+    return std::nullopt;
+  };
+}
+
+Gate azure_gate(const std::string& key, const std::string& api_version) {
+  return [key, api_version](const httplib::Request& req) -> std::optional<Reply> {
+    if (req.has_header("Authorization") || req.get_header_value("api-key") != key)
+      return json_reply(401, {{"error", {{"code", "401"},
+                                         {"message", "Access denied due to invalid subscription key or wrong API "
+                                                     "endpoint. Make sure to provide a valid key for an active "
+                                                     "subscription and use a correct regional API endpoint for your "
+                                                     "resource."}}}});
+    if (req.get_param_value("api-version") != api_version)
+      return json_reply(404, {{"error", {{"code", "404"}, {"message", "Resource not found"}}}});
+    return std::nullopt;
+  };
+}
+
+Gate keyless_gate() {
+  return [](const httplib::Request& req) -> std::optional<Reply> {
+    if (req.has_header("Authorization") || req.has_header("api-key"))
+      return json_reply(400, {{"error", {{"message", "test: this server was started without a key and got one"},
+                                         {"type", "invalid_request_error"}}}});
+    return std::nullopt;
+  };
 }
 
 std::string error_body(const std::string& message) {
   return nlohmann::json{{"error", {{"message", message}, {"type", "test"}}}}.dump();
 }
 
-ScriptedServer::ScriptedServer(std::vector<Reply> script) : script_(std::move(script)) {
-  server_.Post("/v1/chat/completions", [this](const httplib::Request& req, httplib::Response& res) {
-    const int index = count_.fetch_add(1);
+ScriptedServer::ScriptedServer(std::vector<Reply> script, Gate gate, const std::string& path)
+    : script_(std::move(script)), gate_(std::move(gate)) {
+  server_.Post(path, [this](const httplib::Request& req, httplib::Response& res) {
+    count_.fetch_add(1);
+    std::optional<Reply> gated = gate_ ? gate_(req) : std::nullopt;
+    int index = 0;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       received_.push_back(req);
       arrivals_.push_back(std::chrono::steady_clock::now());
+      if (!gated) index = scripted_++;
     }
-    if (index >= static_cast<int>(script_.size())) {
+    if (!gated && index >= static_cast<int>(script_.size())) {
       res.status = 500;
       res.set_content(error_body("script exhausted"), "application/json");
       return;
     }
-    const Reply& r = script_[static_cast<std::size_t>(index)];
+    const Reply& r = gated ? *gated : script_[static_cast<std::size_t>(index)];
     if (r.delay.count() > 0) std::this_thread::sleep_for(r.delay);
     res.status = r.status;
     for (const auto& [k, v] : r.headers) res.set_header(k.c_str(), v);
@@ -59,7 +120,8 @@ ScriptedServer::~ScriptedServer() {
   if (thread_.joinable()) thread_.join();
 }
 
-std::string ScriptedServer::base_url() const { return "http://127.0.0.1:" + std::to_string(port_) + "/v1"; }
+std::string ScriptedServer::base_url() const { return root_url() + "/v1"; }
+std::string ScriptedServer::root_url() const { return "http://127.0.0.1:" + std::to_string(port_); }
 
 std::vector<httplib::Request> ScriptedServer::received() const {
   std::lock_guard<std::mutex> lock(mutex_);

@@ -4,7 +4,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <map>
+#include <optional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -22,20 +24,28 @@ struct Reply {
   std::chrono::milliseconds delay{0};  // the handler sleeps this long before answering
 };
 
-// The body of a successful chat completion whose answer is `content`.
-std::string completion_body(const std::string& content);
+// The body of a successful chat completion whose answer is `content`; `model` and `usage_json` (a JSON object's
+// text) as the server would name them (defaults: no model field, 10 prompt + 5 completion tokens).
+std::string completion_body(const std::string& content, const std::string& finish_reason = "stop",
+                            const std::string& model = "", const std::string& usage_json = "");
 
 // An OpenAI-style error body {"error": {"message": ...}}.
 std::string error_body(const std::string& message);
 
-// Serves POST /v1/chat/completions from a script, one reply per request in order; after the script, 500
-// "script exhausted". Records every request. Binds 127.0.0.1 on a free port.
+// Looks at a request before the script does: a reply to send instead of the next scripted one (a parameter the
+// model rejects, a missing header), or nullopt to answer from the script.
+using Gate = std::function<std::optional<Reply>(const httplib::Request&)>;
+
+// Serves POST `path` (default /v1/chat/completions) from a script, one reply per request that passes the gate, in
+// order; after the script, 500 "script exhausted". Records every request. Binds 127.0.0.1 on a free port.
 class ScriptedServer {
  public:
-  explicit ScriptedServer(std::vector<Reply> script);
+  explicit ScriptedServer(std::vector<Reply> script, Gate gate = nullptr,
+                          const std::string& path = "/v1/chat/completions");
   ~ScriptedServer();
 
   std::string base_url() const;  // http://127.0.0.1:PORT/v1
+  std::string root_url() const;  // http://127.0.0.1:PORT
   int requests() const { return count_.load(); }
   std::vector<httplib::Request> received() const;
   // Times at which requests arrived (steady clock).
@@ -46,11 +56,24 @@ class ScriptedServer {
   std::thread thread_;
   int port_ = 0;
   std::vector<Reply> script_;
+  Gate gate_;
+  int scripted_ = 0;  // script replies used (under mutex_)
   std::atomic<int> count_{0};
   mutable std::mutex mutex_;
   std::vector<httplib::Request> received_;
   std::vector<std::chrono::steady_clock::time_point> arrivals_;
 };
+
+// Provider behaviour for ScriptedServer, with each provider's own error bodies (as their APIs send them):
+// - an OpenAI reasoning model (o-series, GPT-5): requires "Authorization: Bearer KEY"; rejects a temperature other
+//   than 1 (400 unsupported_value) and max_tokens (400 unsupported_parameter: "Use 'max_completion_tokens'").
+Gate openai_reasoning_gate(const std::string& key);
+// - Azure OpenAI: requires "api-key: KEY" (no Authorization header; else 401 with Azure's body) and the query
+//   parameter api-version=VERSION (else 404 "Resource not found").
+Gate azure_gate(const std::string& key, const std::string& api_version);
+// - a local server started without a key (Ollama; vLLM and llama.cpp without --api-key): refuses any auth header
+//   with 400, so that a test fails when the client sends a key it should not have picked up.
+Gate keyless_gate();
 
 // A raw TCP server on 127.0.0.1: each accepted connection reads one request and gets the next scripted byte
 // string verbatim, then the connection is closed.
