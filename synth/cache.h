@@ -1,7 +1,8 @@
 #pragma once
 // A response cache for chat completions: one JSON file per request under a folder, named by the SHA-256 of the
-// canonical request JSON, written atomically. Identical requests (same model, messages, temperature, seed and
-// max_tokens) are answered from disk without contacting the server. Files hold no credentials.
+// canonical request JSON, written atomically. Identical requests (the same body as sent: model, messages and every
+// parameter sent, e.g. temperature, seed, the token limit) are answered from disk without contacting the server.
+// Only accepted answers are stored (never one cut off by the token limit). Files hold no credentials.
 
 #include <optional>
 #include <string>
@@ -15,8 +16,8 @@ class ResponseCache {
   // Creates `dir` (and parents) if needed; throws InputError naming it when that fails.
   explicit ResponseCache(std::string dir);
 
-  // SHA-256 (hex) of canonical_json(request). `request` is the part of the request that determines the answer:
-  // {"model", "messages", "temperature", "seed", "max_tokens"} (absent options as null).
+  // SHA-256 (hex) of canonical_json(request). `request` is the request body as sent (LlmClient::cache_request):
+  // {"model", "messages", and the parameters that were sent}.
   static std::string key(const Json& request);
 
   // The cached answer for `key`, if any. Throws InputError naming the file when it exists but is corrupt

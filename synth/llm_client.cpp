@@ -190,9 +190,11 @@ std::string LlmConfig::effective_api_version() const {
 
 void LlmConfig::validate() const {
   const ProviderProfile& p = profile();
+  std::string url_variables = "MCVERIFY_LLM_BASE_URL";
+  for (const std::string& v : p.base_url_variables) url_variables += ", " + v;
   require(!effective_base_url().empty(),
-          "LLM base URL: the " + p.name + " profile has none by default (set MCVERIFY_LLM_BASE_URL or " +
-              "--llm-base-url, e.g. https://RESOURCE.openai.azure.com)");
+          "LLM base URL: the " + p.name + " profile has none by default (set " + url_variables +
+              " or --llm-base-url, e.g. https://RESOURCE.openai.azure.com)");
   const std::string url = lower(effective_base_url());
   require(url.rfind("http://", 0) == 0 || url.rfind("https://", 0) == 0,
           "LLM base URL \"" + url_without_credentials(effective_base_url()) +

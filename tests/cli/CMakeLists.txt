@@ -14,8 +14,14 @@ if(TARGET mcverify)
   target_link_libraries(cli_invariance_test PRIVATE mcv_core)
   mcverify_test(cli cli_gate_test gate_cli_test.cc)
   target_link_libraries(cli_gate_test PRIVATE mcv_verify)
+  # llm-check against real HTTP servers on 127.0.0.1 (the synth tests' servers; see tests/synth/CMakeLists.txt
+  # for why httplib comes through pkg-config).
+  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+  mcverify_test(cli cli_llm_check_test llm_check_cli_test.cc ${PROJECT_SOURCE_DIR}/tests/synth/test_servers.cc)
+  target_include_directories(cli_llm_check_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/synth)
+  target_link_libraries(cli_llm_check_test PRIVATE mcv_core PkgConfig::HTTPLIB Threads::Threads nlohmann_json::nlohmann_json)
   foreach(t cli_riccati_test cli_certify_test cli_robot_test cli_synthesize_test cli_signature_test
-            cli_invariance_test cli_gate_test)
+            cli_invariance_test cli_gate_test cli_llm_check_test)
     target_compile_definitions(${t} PRIVATE MCVERIFY_BIN="$<TARGET_FILE:mcverify>")
     add_dependencies(${t} mcverify)
   endforeach()
