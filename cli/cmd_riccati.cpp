@@ -10,6 +10,7 @@
 #include "cli/command.h"
 #include "core/error.h"
 #include "core/io.h"
+#include "core/suggest.h"
 #include "verify/riccati.h"
 
 namespace {
@@ -39,7 +40,7 @@ struct Options {
   bool json = false;
 };
 
-const char* const kFields[] = {"description", "kind", "A", "B", "Q", "R", "S"};
+const std::vector<std::string> kFields = {"description", "kind", "A", "B", "Q", "R", "S"};
 
 // Rewrites a solver argument error "R: ..." as `case.json: field "R": ...`.
 [[noreturn]] void rethrow_with_field(const std::string& path, const mcv::InputError& e) {
@@ -57,8 +58,10 @@ int run(const Options& opt) {
   const std::string& path = opt.input;
   if (!j.is_object()) throw mcv::InputError(path + ": expected a JSON object, found " + j.type_name());
   for (const auto& item : j.items()) {
-    if (std::find(std::begin(kFields), std::end(kFields), item.key()) == std::end(kFields))
-      throw mcv::InputError(path + ": unknown field \"" + item.key() + "\" (expected description, kind, A, B, Q, R, S)");
+    if (std::find(kFields.begin(), kFields.end(), item.key()) != kFields.end()) continue;
+    const std::string hint = mcv::did_you_mean(item.key(), kFields);
+    throw mcv::InputError(path + ": unknown field \"" + item.key() + "\"" + (hint.empty() ? "" : "; " + hint) +
+                          " (expected " + mcv::join_names(kFields) + ")");
   }
   if (!j.contains("kind")) throw mcv::InputError(path + ": missing field \"kind\" (\"care\" or \"dare\")");
   const Json& jk = j.at("kind");

@@ -23,7 +23,9 @@ NAME: kinova_gen3 (end effector: end_effector_link) | franka_panda (end effector
 --q defaults to the reference configuration (Gen3 "home", Panda "ready").
 JSON (--json): "robot", "ee_frame", "q", "joints": [{"name", "type", "index", "lower", "upper",
   "velocity_limit", "effort_limit", "damping"}] (infinite limits as null), "ee_pose": [roll, pitch, yaw, x, y, z].
-Exit codes: 0 success; 2 bad input (unknown robot, malformed --q or wrong number of values).)";
+Every --q value must lie within its joint's position limits (the URDF's; continuous joints have none).
+Exit codes: 0 success; 2 bad input (unknown robot, malformed --q, wrong number of values, or a value outside its
+            joint's limits).)";
 
 struct Options {
   std::string name;
@@ -57,6 +59,18 @@ Eigen::VectorXd parse_q(const std::string& text, int expected) {
   return Eigen::Map<const Eigen::VectorXd>(values.data(), expected);
 }
 
+// Throws InputError naming the first joint whose --q value lies outside its position limits.
+void require_within_limits(const Plant& plant, const Eigen::VectorXd& q) {
+  for (const auto& j : plant.joints()) {
+    const double v = q[j.index];
+    if (v >= j.lower && v <= j.upper) continue;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "--q: value %d (%s = %.6g rad) is outside the joint's limits [%.6g, %.6g] rad",
+                  j.index + 1, j.name.c_str(), v, j.lower, j.upper);
+    throw mcv::InputError(buf);
+  }
+}
+
 Json limit(double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); }
 
 std::string text_limit(double x) {
@@ -70,7 +84,11 @@ int run(const Options& opt) {
   mcv::models::PlantSpec spec;
   spec.arm = mcv::models::arm_type_from_name(opt.name);
   Plant plant(spec);
-  if (!opt.q.empty()) plant.set_q(parse_q(opt.q, plant.nq()));
+  if (!opt.q.empty()) {
+    const Eigen::VectorXd q = parse_q(opt.q, plant.nq());
+    require_within_limits(plant, q);
+    plant.set_q(q);
+  }
   const Eigen::VectorXd q = plant.q();
   const mcv::models::Vector6d pose = plant.ee_pose();
 

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "core/io.h"
 
@@ -27,6 +28,15 @@ const std::vector<Command>& commands();
 
 // The exit-code table shown in every --help.
 extern const char* const kExitCodesHelp;
+
+// The first name on the command line (argv without the program) that `app` does not know, as the error line to
+// print, with the closest known name:
+//   mcverify: error: unknown subcommand "verfy"; did you mean "verify"? (subcommands: check, invariance, ...)
+//   mcverify riccati: error: unknown option "--inptu"; did you mean "--input"? (options: --help, --input, ...)
+// "" when every subcommand and option name is known (CLI11 then reports anything else). Checked before parsing
+// because CLI11 reports a missing required option before an unexpected one. Option values are skipped (a value
+// such as "-0.5,0.1" is never taken for an option); nothing after "--" is checked.
+std::string unknown_argument(CLI::App& app, const std::vector<std::string>& args);
 
 // Writes JSON (2-space indent) to `output_path` atomically, or to stdout when output_path is empty.
 void emit_json(const Json& j, const std::string& output_path);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <iostream>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "cli/command.h"
@@ -25,6 +26,11 @@ int main(int argc, char** argv) {
     subs.emplace_back(sub, c.setup(*sub));
   }
 
+  if (const std::string unknown = mcv::cli::unknown_argument(app, std::vector<std::string>(argv + 1, argv + argc));
+      !unknown.empty()) {
+    std::cerr << unknown << "\nRun with --help for more information.\n";
+    return static_cast<int>(ExitCode::kBadInput);
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "core/suggest.h"
 
 namespace mcv::controllers {
 
@@ -15,9 +16,11 @@ void Controller::check_inputs(const PortValues& inputs) const {
   for (const auto& [name, value] : inputs) {
     const auto it = std::find_if(ports.begin(), ports.end(), [&](const ResolvedPort& p) { return p.name == name; });
     if (it == ports.end()) {
-      std::string names;
-      for (const auto& p : ports) names += (names.empty() ? "" : ", ") + p.name;
-      throw InputError(info().name + ": unknown input port \"" + name + "\" (ports: " + names + ")");
+      std::vector<std::string> names;
+      for (const auto& p : ports) names.push_back(p.name);
+      const std::string hint = did_you_mean(name, names);
+      throw InputError(info().name + ": unknown input port \"" + name + "\"" + (hint.empty() ? "" : "; " + hint) +
+                       " (ports: " + join_names(names) + ")");
     }
     // Messages are built only on failure: this runs on every control tick.
     if (value.size() != it->size) {

@@ -8,6 +8,7 @@
 #include "controllers/linear_controllers.h"
 #include "controllers/model_templates.h"
 #include "core/error.h"
+#include "core/suggest.h"
 
 namespace mcv::controllers {
 
@@ -108,12 +109,14 @@ const std::vector<TemplateInfo>& template_registry() {
 }
 
 const TemplateInfo& find_template(const std::string& name) {
-  std::string names;
+  std::vector<std::string> names;
   for (const TemplateInfo& t : template_registry()) {
     if (t.name == name) return t;
-    names += (names.empty() ? "" : ", ") + t.name;
+    names.push_back(t.name);
   }
-  throw InputError("unknown template \"" + name + "\" (templates: " + names + ")");
+  const std::string hint = did_you_mean(name, names);
+  throw InputError("unknown template \"" + name + "\"" + (hint.empty() ? "" : "; " + hint) + " (templates: " +
+                   join_names(names) + ")");
 }
 
 namespace {

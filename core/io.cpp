@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <unistd.h>
 
@@ -39,10 +40,61 @@ void line_col(const std::string& text, std::size_t offset, std::size_t* line, st
   }
 }
 
+// Tracks the field being parsed, for the one error nlohmann reports without a position (number overflow):
+// a second pass over the text, on the error path only.
+class FieldTracker : public nlohmann::json_sax<Json> {
+ public:
+  std::string field;              // e.g. "A[1][0]" where parsing stopped
+  std::size_t position = 0;       // bytes read when it stopped
+  std::string token;              // the offending token
+
+  bool null() override { return value(); }
+  bool boolean(bool) override { return value(); }
+  bool number_integer(number_integer_t) override { return value(); }
+  bool number_unsigned(number_unsigned_t) override { return value(); }
+  bool number_float(number_float_t, const string_t&) override { return value(); }
+  bool string(string_t&) override { return value(); }
+  bool binary(binary_t&) override { return value(); }
+  bool start_object(std::size_t) override { return push(true); }
+  bool key(string_t& k) override {
+    levels_.back().key = k;
+    return true;
+  }
+  bool end_object() override { return pop(); }
+  bool start_array(std::size_t) override { return push(false); }
+  bool end_array() override { return pop(); }
+  bool parse_error(std::size_t pos, const std::string& last_token, const nlohmann::detail::exception&) override {
+    position = pos;
+    token = last_token;
+    for (const Level& l : levels_)
+      field += l.object ? (field.empty() ? "" : ".") + l.key : "[" + std::to_string(l.index) + "]";
+    return false;
+  }
+
+ private:
+  struct Level {
+    bool object;
+    std::string key;
+    std::size_t index = 0;
+  };
+  bool value() {
+    if (!levels_.empty() && !levels_.back().object) ++levels_.back().index;
+    return true;
+  }
+  bool push(bool object) {
+    levels_.push_back(Level{object, "", 0});
+    return true;
+  }
+  bool pop() {
+    levels_.pop_back();
+    return value();
+  }
+  std::vector<Level> levels_;
+};
+
 }  // namespace
 
-Json read_json_file(const std::string& path) {
-  const std::string text = read_text_file(path);
+Json parse_json(const std::string& text, const std::string& where) {
   try {
     return Json::parse(text);
   } catch (const Json::parse_error& e) {
@@ -51,10 +103,22 @@ Json read_json_file(const std::string& path) {
     std::string msg = e.what();
     // nlohmann's message starts with "[json.exception.parse_error.101] parse error at line ...: "; keep the tail.
     const auto pos = msg.find(": ");
-    throw InputError(path + ": line " + std::to_string(line) + ", column " + std::to_string(col) +
+    throw InputError(where + ": line " + std::to_string(line) + ", column " + std::to_string(col) +
                      ": malformed JSON: " + (pos == std::string::npos ? msg : msg.substr(pos + 2)));
+  } catch (const Json::out_of_range&) {
+    // A number beyond the range of a double (1e400): the only out_of_range the parser throws.
+    FieldTracker tracker;
+    Json::sax_parse(text, &tracker);
+    std::size_t line, col;
+    line_col(text, tracker.position >= tracker.token.size() ? tracker.position - tracker.token.size() : 0, &line,
+             &col);
+    throw InputError(where + ": line " + std::to_string(line) + ", column " + std::to_string(col) +
+                     (tracker.field.empty() ? std::string() : ": field \"" + tracker.field + "\"") + ": number " +
+                     tracker.token + " is out of the range of a double (magnitude at most 1.8e308)");
   }
 }
+
+Json read_json_file(const std::string& path) { return parse_json(read_text_file(path), path); }
 
 void make_directories(const std::string& path) {
   std::error_code ec;

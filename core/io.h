@@ -12,7 +12,11 @@ using Json = nlohmann::json;
 // Reads a whole file; throws InputError naming the path when it cannot be read.
 std::string read_text_file(const std::string& path);
 
-// Parses a JSON file; throws InputError "<path>: line L, column C: <parser message>" on malformed JSON.
+// Parses JSON text; throws InputError "<where>: line L, column C: malformed JSON: <parser message>" on malformed
+// JSON and "<where>: line L, column C: field \"A[1][0]\": number 1e400 is out of the range of a double" on a
+// number that overflows a double.
+Json parse_json(const std::string& text, const std::string& where);
+// read_text_file + parse_json (where = path).
 Json read_json_file(const std::string& path);
 
 // Canonical text of a JSON value: compact, object keys sorted (nlohmann's std::map order), invalid UTF-8 bytes

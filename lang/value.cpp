@@ -25,39 +25,6 @@ std::string format_number(double x) {
   return buf;
 }
 
-std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates) {
-  auto distance = [](const std::string& a, const std::string& b) {
-    std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-    for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-    for (std::size_t i = 1; i <= a.size(); ++i) {
-      cur[0] = i;
-      for (std::size_t j = 1; j <= b.size(); ++j) {
-        const std::size_t sub = prev[j - 1] + (std::tolower(static_cast<unsigned char>(a[i - 1])) ==
-                                                       std::tolower(static_cast<unsigned char>(b[j - 1]))
-                                                   ? 0
-                                                   : 1);
-        cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
-      }
-      std::swap(prev, cur);
-    }
-    return prev[b.size()];
-  };
-  if (name.size() > 64) return "";
-  // Short names get a suggestion only when they differ in letter case; longer ones within len/3 edits.
-  const std::size_t limit = name.size() <= 2 ? 0 : std::max<std::size_t>(1, name.size() / 3);
-  std::size_t best = limit + 1;
-  std::string pick;
-  for (const auto& c : candidates) {
-    if (c == name || c.size() > 64) continue;
-    const std::size_t d = distance(name, c);
-    if (d < best) {
-      best = d;
-      pick = c;
-    }
-  }
-  return pick.empty() ? "" : "did you mean \"" + pick + "\"?";
-}
-
 Value Value::boolean(bool b) {
   Value v;
   v.kind_ = Kind::kBool;

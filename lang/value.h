@@ -22,6 +22,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/suggest.h"
+
 namespace mcv::lang {
 
 class Value;
@@ -175,9 +177,7 @@ struct CallArgs {
   const Value* get(std::size_t i, const std::string& name) const;
 };
 
-// `did you mean "x"?` for the candidate closest to `name` (edit distance at most max(1, len/3)), else "".
-std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates);
-
+// "did you mean" suggestions: mcv::did_you_mean (core/suggest.h), found from this namespace.
 // Formats a number for messages and repr: shortest text that round-trips ("0.1", "3", "1e-06").
 std::string format_number(double x);
 

@@ -17,6 +17,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/suggest.h"
 #include "models/spatial.h"
 #include "models/urdf_loader.h"
 
@@ -92,19 +93,22 @@ void require_finite(const Eigen::VectorXd& v, const char* what) {
   if (!v.allFinite()) throw InputError(std::string(what) + ": every entry must be finite");
 }
 
-std::string join_names(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
+// `unknown joint "PolPin"; did you mean "PolePin"? (expected one of ...)`
+std::string unknown_name(const char* what, const std::string& name, const std::vector<std::string>& known) {
+  const std::string hint = did_you_mean(name, known);
+  return std::string("unknown ") + what + " \"" + name + "\"" + (hint.empty() ? "" : "; " + hint) +
+         " (expected one of " + join_names(known) + ")";
 }
 
 }  // namespace
 
 ArmType arm_type_from_name(const std::string& name) {
+  std::vector<std::string> names;
   for (ArmType arm : {ArmType::kKinovaGen3, ArmType::kFrankaPanda}) {
     if (name == arm_facts(arm).name) return arm;
+    names.push_back(arm_facts(arm).name);
   }
-  throw InputError("unknown robot \"" + name + "\": expected one of kinova_gen3, franka_panda");
+  throw InputError(unknown_name("robot", name, names));
 }
 
 const char* to_string(ArmType arm) { return arm_facts(arm).name; }
@@ -575,7 +579,7 @@ const NamedFrame& Plant::Impl::frame(const std::string& name) const {
   if (it == frame_by_name.end()) {
     std::vector<std::string> names;
     for (const auto& f : frames) names.push_back(f.name);
-    throw InputError("unknown body \"" + name + "\": expected one of " + join_names(names));
+    throw InputError(unknown_name("body", name, names));
   }
   return frames[it->second];
 }
@@ -647,7 +651,7 @@ int Plant::joint_index(const std::string& name) const {
     if (j.name == name) return j.index;
     names.push_back(j.name);
   }
-  throw InputError("unknown joint \"" + name + "\": expected one of " + join_names(names));
+  throw InputError(unknown_name("joint", name, names));
 }
 
 std::vector<std::string> Plant::body_names() const {

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/suggest.h"
 #include "lang/parser.h"
 
 namespace mcv::synth {
@@ -151,9 +152,9 @@ const std::string kHeaderSuffix = " ---";
 void require_step(const std::string& step) {
   const auto& names = Design::step_names();
   if (std::find(names.begin(), names.end(), step) != names.end()) return;
-  std::string list;
-  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
-  throw InputError("unknown design step \"" + step + "\" (steps: " + list + ")");
+  const std::string hint = did_you_mean(step, names);
+  throw InputError("unknown design step \"" + step + "\"" + (hint.empty() ? "" : "; " + hint) + " (steps: " +
+                   join_names(names) + ")");
 }
 
 }  // namespace

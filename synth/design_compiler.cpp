@@ -9,6 +9,7 @@
 #include "controllers/linear_controllers.h"
 #include "controllers/template.h"
 #include "core/error.h"
+#include "core/suggest.h"
 #include "lang/lang_error.h"
 
 namespace mcv::synth {
@@ -413,12 +414,12 @@ std::shared_ptr<const ConverterSet> compile_converters(const std::string& step, 
     if (!contains(port_names, name))
       throw LangError(step, where.line, where.column,
                       "a def named after an input port of " + set->controller + " (" + join(port_names) + ")",
-                      "def " + name, lang::did_you_mean(name, port_names));
+                      "def " + name, did_you_mean(name, port_names));
     for (const std::string& p : def->params)
       if (!contains(allowed, p))
         throw LangError(step, where.line, where.column,
                         "parameters of def " + name + " that are measurement names (" + join(allowed) + ")",
-                        "\"" + p + "\"", lang::did_you_mean(p, allowed));
+                        "\"" + p + "\"", did_you_mean(p, allowed));
     int size = 0;
     for (const auto& p : controller->input_ports())
       if (p.name == name) size = p.size;
@@ -474,7 +475,9 @@ Value measurement_value(const std::string& name, const models::Measurements& y,
     for (const auto& [k, v] : controller_parameters) d[k] = Value::vector(v);
     return Value::dict(std::move(d), true);
   }
-  throw InputError("unknown measurement \"" + name + "\" (measurements: " + join(measurement_names()) + ")");
+  const std::string hint = did_you_mean(name, measurement_names());
+  throw InputError("unknown measurement \"" + name + "\"" + (hint.empty() ? "" : "; " + hint) + " (measurements: " +
+                   join(measurement_names()) + ")");
 }
 
 CompileContext make_compile_context(const exec::TaskSpec& task) {
@@ -621,7 +624,7 @@ CompiledDesign compile_design(const Design& design, const CompileContext& contex
           throw LangError("metrics", def->line, def->column,
                           "parameters of def " + name + " that are measurement names (" + join(measurement_names()) +
                               ")",
-                          "\"" + p + "\"", lang::did_you_mean(p, measurement_names()));
+                          "\"" + p + "\"", did_you_mean(p, measurement_names()));
       metric_set->functions.push_back({name, 1, def->params, Location{def->line, def->column}});
     }
     metric_set->evaluate(context.sample);

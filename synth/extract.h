@@ -54,7 +54,4 @@ Extraction extract_blocks(const std::string& answer, const std::vector<std::stri
 // Normal form of a tag name: lower case, runs of spaces, hyphens and underscores as one '_', trimmed.
 std::string normalize_step_name(const std::string& name);
 
-// Levenshtein distance (for "did you mean").
-std::size_t edit_distance(const std::string& a, const std::string& b);
-
 }  // namespace mcv::synth

@@ -69,6 +69,26 @@ TEST(ReadJsonFile, NamesFileLineAndColumn) {
   std::remove(path.c_str());
 }
 
+// A number beyond a double (nlohmann throws out_of_range 406 without a position) is bad input naming the field.
+TEST(ParseJson, NumberOverflowNamesFieldLineAndColumn) {
+  auto message = [](const std::string& text) {
+    try {
+      parse_json(text, "case.json");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message("{\"kind\": \"care\",\n \"A\": [[0, 1], [1e400, 0]]}"),
+            "case.json: line 2, column 17: field \"A[1][0]\": number 1e400 is out of the range of a double "
+            "(magnitude at most 1.8e308)");
+  EXPECT_EQ(message("[1, -2e999]"),
+            "case.json: line 1, column 5: field \"[1]\": number -2e999 is out of the range of a double "
+            "(magnitude at most 1.8e308)");
+  EXPECT_NE(message("{\"a\": {\"b\": [0, {\"c\": 1e309}]}}").find("field \"a.b[1].c\""), std::string::npos);
+  EXPECT_EQ(parse_json("[1e-400]", "x")[0].get<double>(), 0.0);  // underflow rounds to 0: a finite number
+}
+
 TEST(Sha256, KnownVectors) {
   EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
   EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");

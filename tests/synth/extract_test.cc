@@ -209,12 +209,9 @@ TEST(Extract, RejectsBadStepLists) {
                                                {"\"Task Model\" is not a lower-case identifier"});
 }
 
-TEST(Extract, NamesAndDistances) {
+TEST(Extract, NormalizesNames) {  // distances: tests/core/suggest_test.cc
   EXPECT_EQ(normalize_step_name("  Task -- Model_ "), "task_model");
   EXPECT_EQ(normalize_step_name("TRACKING_CONTROLLER"), "tracking_controller");
-  EXPECT_EQ(edit_distance("task_modle", "task_model"), 2u);
-  EXPECT_EQ(edit_distance("", "abc"), 3u);
-  EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
 }
 
 // Robustness: mutated answers (characters that matter to the grammar inserted, deleted, duplicated) never
