@@ -17,7 +17,8 @@ struct InvarianceArgs {
 mcv::cli::RunFn setup_invariance(CLI::App& sub) {
   auto a = std::make_shared<InvarianceArgs>();
   sub.add_option("--spec", a->spec, "invariance spec (JSON): states, inputs, dynamics, controller, safety_index, "
-                                    "initial_set, unsafe_set, horizon, samples, confidence, seed; optional region "
+                                    "initial_set, unsafe_set, horizon, samples (<= 10^6), confidence (1 - beta, e.g. "
+                                    "0.999999) or beta, seed; optional region "
                                     "(default: verify/invariance_spec.h), delta, boundary_fraction, cover")
       ->required();
   sub.add_option("--threads", a->threads, "worker threads (0 = all cores); results do not depend on it")

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "core/error.h"
@@ -63,8 +64,10 @@ void record_trajectories(CertificationContext& c, const SampledClaim& claim, con
   }
 }
 
+// `max_epsilon`: a passing claim is certified only with epsilon below it (verify::kMaxCertifiedEpsilon for the
+// certificate's stream; dialogue evaluations at reduced counts screen and bound nothing, sampling_of).
 void conclude(verify::Obligation& ob, const std::vector<SampleOutcome>& out, const SampledClaim& claim,
-              const verify::SamplingSettings& s, const Eigen::MatrixXd& X0) {
+              const verify::SamplingSettings& s, const Eigen::MatrixXd& X0, double max_epsilon) {
   std::size_t passed = 0;
   std::optional<std::size_t> first_bad, first_fail;
   Json flags = Json::array(), values = Json::array();
@@ -96,6 +99,9 @@ void conclude(verify::Obligation& ob, const std::vector<SampleOutcome>& out, con
   } else if (first_fail) {
     ob.status = verify::ObligationStatus::kInconclusive;
     ob.message = "sample " + std::to_string(*first_fail) + " could not be evaluated: " + out[*first_fail].what;
+  } else if (!st.bounds_something(max_epsilon)) {
+    ob.status = verify::ObligationStatus::kInconclusive;
+    ob.message = claim.claim_text() + ": " + st.vacuous_reason(max_epsilon);
   } else {
     ob.status = verify::ObligationStatus::kCertified;
     ob.message = claim.claim_text() + ": all " + std::to_string(s.samples) +
@@ -125,7 +131,10 @@ verify::Obligation SampledObligation::discharge(CertificationContext& context) c
   std::iota(all.begin(), all.end(), std::size_t{0});
   const std::vector<SampleOutcome> out = evaluate_samples(*claim, *context.initial_set, s.seed, all, s.threads);
   if (records_trajectories()) record_trajectories(context, *claim, out);
-  conclude(ob, out, *claim, s, X0);
+  const double max_epsilon = context.settings.stream == SampleStream::kCertificate
+                                 ? verify::kMaxCertifiedEpsilon
+                                 : std::numeric_limits<double>::infinity();
+  conclude(ob, out, *claim, s, X0, max_epsilon);
   ob.seconds = clock.seconds();
   return ob;
 }
@@ -208,6 +217,9 @@ Recheck SampledObligation::recheck(CertificationContext& context, const verify::
       !stat.value("epsilon", Json()).is_number() || !values_agree(stat["epsilon"].get<double>(), epsilon))
     fail("statistics do not state N = " + std::to_string(s.samples) +
          " passing samples with epsilon = ln(1/beta)/N = " + format_number(epsilon));
+  if (!(epsilon < verify::kMaxCertifiedEpsilon))
+    fail("epsilon = ln(1/beta)/N = " + format_number(epsilon) + " >= " +
+         format_number(verify::kMaxCertifiedEpsilon) + ": the bound says nothing, so the claim is not certified");
   if (!r.mismatches.empty()) return r;
 
   const std::vector<std::size_t> idx = audit_indices(s.samples, audit);

@@ -4,14 +4,18 @@
 //
 // Discharge: N states x_i, column i from sample_stream(seed, i) of the initial-state set (uniform on the box of
 // plant states the task declares: arm and object joints, positions and rates), each evaluated independently by
-// the claim (a simulation from x_i and a pass/fail test with a value). Certified when every sample passes:
-// with confidence 1 - beta the probability that a fresh state of the set fails is below epsilon = ln(1/beta)/N.
-// Refuted at the lowest-index failing sample (its counterexample); inconclusive when a sample cannot be
-// evaluated. The evidence stores every sample's outcome (passed, value), so that a checker can compare.
+// the claim (a simulation from x_i and a pass/fail test with a value). Certified when every sample passes and
+// the bound says something (epsilon < verify::kMaxCertifiedEpsilon): with confidence 1 - beta the probability
+// that a fresh state of the set fails is below epsilon = ln(1/beta)/N. Refuted at the lowest-index failing sample
+// (its counterexample); inconclusive when a sample cannot be evaluated or when every sample passes but
+// epsilon >= kMaxCertifiedEpsilon (too few samples for the confidence; dialogue evaluations, which screen and
+// claim nothing, are exempt). The evidence stores every sample's outcome (passed, value), so that a checker can
+// compare.
 //
 // Recheck (the checker): the stored settings must be the checker's own (sample count and confidence at least the
 // task's, the certificate seed it derives itself, the horizon, tolerance and initial-state set it derives from
-// the task), every sample must have passed, epsilon is recomputed from N and beta, and a subset of the samples
+// the task), every sample must have passed, epsilon is recomputed from N and beta and must be below
+// kMaxCertifiedEpsilon, and a subset of the samples
 // chosen by the checker (AuditOptions: at least 10 % and at least 8, drawn with the audit seed at check time) is
 // re-simulated from the recorded seed: each outcome and value must agree.
 

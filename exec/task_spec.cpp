@@ -6,9 +6,12 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "core/io.h"
+#include "core/suggest.h"
 #include "exec/obligation.h"
 #include "verify/certificate.h"
+#include "verify/sampling.h"
 
 namespace mcv::exec {
 namespace {
@@ -71,6 +74,31 @@ class Reader {
     return v;
   }
 
+  // Every key of the mapping `node` must be in `known`: the first other one fails naming it, its line, the
+  // closest known key and the known ones. `field` is the mapping's dotted path ("" at the top level).
+  void known_keys(const YAML::Node& node, const std::string& field, const std::vector<std::string>& known,
+                  const char* what = "key") const {
+    for (const auto& kv : node) {
+      const std::string key = kv.first.Scalar();
+      if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+      const std::string hint = did_you_mean(key, known);
+      fail(kv.first, field.empty() ? key : field + "." + key,
+           std::string("unknown ") + what + (hint.empty() ? "" : "; " + hint) + " (known: " + join_names(known) + ")");
+    }
+  }
+
+  // An optional count in [1, verify::kMaxSampleCount] (samples, trials) with a default.
+  std::size_t count_or(const YAML::Node& parent, const std::string& key, const std::string& field,
+                       std::size_t fallback) const {
+    const YAML::Node n = parent[key];
+    if (!n.IsDefined() || n.IsNull()) return fallback;
+    const double v = number(n, field);
+    if (!(v >= 1.0) || v != std::floor(v) || v > static_cast<double>(verify::kMaxSampleCount))
+      fail(n, field, "expected a positive integer of at most " + std::to_string(verify::kMaxSampleCount) +
+                         " (the documented maximum sample count), found " + found(n));
+    return static_cast<std::size_t>(v);
+  }
+
   Eigen::VectorXd vector(const YAML::Node& node, const std::string& field, Eigen::Index size) const {
     if (!node.IsSequence() || (size >= 0 && static_cast<Eigen::Index>(node.size()) != size)) {
       fail(node, field,
@@ -92,8 +120,10 @@ void read_scene(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   const YAML::Node scene = root["scene"];
   if (!scene.IsDefined() || scene.IsNull()) return;
   if (!scene.IsMap()) r.fail(scene, "scene", "expected a mapping, found " + r.found(scene));
+  r.known_keys(scene, "scene", {"cart_pole", "boxes"});
   if (const YAML::Node cp = scene["cart_pole"]; cp.IsDefined()) {
     if (!cp.IsMap()) r.fail(cp, "scene.cart_pole", "expected a mapping, found " + r.found(cp));
+    r.known_keys(cp, "scene.cart_pole", {"cart_mass", "pole_mass", "pole_length", "uniform_pole", "pin_damping"});
     t.scene.has_cart_pole = true;
     models::CartPoleSpec& c = t.scene.cart_pole;
     c.cart_mass = r.number_or(cp, "cart_mass", "scene.cart_pole.cart_mass", c.cart_mass, true);
@@ -108,6 +138,7 @@ void read_scene(const Reader& r, const YAML::Node& root, TaskSpec& t) {
       const std::string f = "scene.boxes[" + std::to_string(i) + "]";
       const YAML::Node b = boxes[i];
       if (!b.IsMap()) r.fail(b, f, "expected a mapping, found " + r.found(b));
+      r.known_keys(b, f, {"name", "center", "size"});
       models::BoxSpec box;
       box.name = r.string(b, "name", f + ".name");
       box.center = r.vector(b["center"], f + ".center", 3);
@@ -122,6 +153,7 @@ void read_initial_state(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   const YAML::Node init = root["initial_state"];
   if (!init.IsDefined() || init.IsNull()) return;
   if (!init.IsMap()) r.fail(init, "initial_state", "expected a mapping, found " + r.found(init));
+  r.known_keys(init, "initial_state", {"arm", "joints"});
   if (const YAML::Node arm = init["arm"]; arm.IsDefined()) {
     if (arm.IsScalar() && arm.Scalar() == "home") {
       t.arm_at_home = true;
@@ -142,9 +174,14 @@ void read_initial_state(const Reader& r, const YAML::Node& root, TaskSpec& t) {
 void read_success(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   const YAML::Node s = r.require_map(root, "success", "success");
   t.success_kind = r.string(s, "kind", "success.kind");
+  const std::vector<std::string> kinds = {"balance"};
   if (t.success_kind != "balance") {
-    r.fail(s["kind"], "success.kind", "unknown kind \"" + t.success_kind + "\" (known: balance)");
+    const std::string hint = did_you_mean(t.success_kind, kinds);
+    r.fail(s["kind"], "success.kind", "unknown kind \"" + t.success_kind + "\"" + (hint.empty() ? "" : "; " + hint) +
+                                          " (known: " + join_names(kinds) + ")");
   }
+  r.known_keys(s, "success", {"kind", "pole_joint", "angle_tolerance", "settle_time", "ee_xz_tolerance",
+                              "ee_orientation_tolerance", "ee_y_max_deviation", "ee_y_final_tolerance"});
   BalanceCriterion& b = t.balance;
   if (const YAML::Node pj = s["pole_joint"]; pj.IsDefined()) b.pole_joint = r.string(s, "pole_joint", "success.pole_joint");
   b.angle_tolerance = r.number_or(s, "angle_tolerance", "success.angle_tolerance", b.angle_tolerance, true);
@@ -163,29 +200,18 @@ void read_generalisation(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   const YAML::Node g = root["generalisation"];
   if (!g.IsDefined() || g.IsNull()) return;
   if (!g.IsMap()) r.fail(g, "generalisation", "expected a mapping, found " + r.found(g));
-  const double trials = r.number_or(g, "trials", "generalisation.trials", t.generalisation_trials, true);
-  if (trials != std::floor(trials)) r.fail(g["trials"], "generalisation.trials", "expected a positive integer");
-  t.generalisation_trials = static_cast<int>(trials);
+  r.known_keys(g, "generalisation", {"trials", "ranges"});
+  t.generalisation_trials = static_cast<int>(r.count_or(g, "trials", "generalisation.trials",
+                                                        static_cast<std::size_t>(t.generalisation_trials)));
   if (const YAML::Node ranges = g["ranges"]; ranges.IsDefined()) {
     if (!ranges.IsMap()) r.fail(ranges, "generalisation.ranges", "expected a mapping, found " + r.found(ranges));
+    r.known_keys(ranges, "generalisation.ranges", kGeneralisationParameters, "parameter");
     for (const auto& kv : ranges) {
       const std::string f = "generalisation.ranges." + kv.first.Scalar();
       const Eigen::VectorXd v = r.vector(kv.second, f, 2);
       if (v[0] > v[1]) r.fail(kv.second, f, "expected [lower, upper] with lower <= upper");
       t.generalisation.push_back({kv.first.Scalar(), v[0], v[1]});
     }
-  }
-}
-
-// Keys of `node` must be among `known`; the error names the first other key and lists the known ones.
-void require_known_keys(const Reader& r, const YAML::Node& node, const std::string& field,
-                        const std::vector<std::string>& known) {
-  for (const auto& kv : node) {
-    const std::string key = kv.first.Scalar();
-    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
-    std::string list;
-    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-    r.fail(kv.first, field.empty() ? key : field + "." + key, "unknown key (known: " + list + ")");
   }
 }
 
@@ -208,7 +234,7 @@ void read_initial_set(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   const YAML::Node n = root["initial_set"];
   if (!n.IsDefined() || n.IsNull()) return;
   if (!n.IsMap()) r.fail(n, "initial_set", "expected a mapping, found " + r.found(n));
-  require_known_keys(r, n, "initial_set", {"arm_position", "arm_velocity", "joints", "joint_velocities"});
+  r.known_keys(n, "initial_set", {"arm_position", "arm_velocity", "joints", "joint_velocities"});
   InitialSetSpec& s = t.initial_set;
   s.arm_position = r.number_or(n, "arm_position", "initial_set.arm_position", s.arm_position, false, true);
   s.arm_velocity = r.number_or(n, "arm_velocity", "initial_set.arm_velocity", s.arm_velocity, false, true);
@@ -216,14 +242,34 @@ void read_initial_set(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   s.joint_velocities = read_ranges(r, n, "joint_velocities", "initial_set.joint_velocities");
 }
 
+std::vector<std::string> registered_obligation_names() {
+  std::vector<std::string> names;
+  for (const ObligationProcedure* p : obligation_registry()) names.push_back(p->name());
+  return names;
+}
+
+// A sampled claim's settings must allow a bound that says something (verify::kMaxCertifiedEpsilon).
+void require_informative_bound(const Reader& r, const YAML::Node& node, const std::string& field,
+                               const ObligationSettings& s) {
+  const double beta = 1.0 - s.confidence;
+  const double epsilon = verify::sample_bound_epsilon(static_cast<std::size_t>(s.samples), beta);
+  if (epsilon < verify::kMaxCertifiedEpsilon) return;
+  r.fail(node, field, std::to_string(s.samples) + " samples at confidence " + format_number(s.confidence) +
+                          " bound the violation probability only by epsilon = ln(1/beta)/N = " +
+                          format_number(epsilon) + " >= " + format_number(verify::kMaxCertifiedEpsilon) +
+                          ", which says nothing: ask for at least " +
+                          std::to_string(static_cast<std::size_t>(std::floor(std::log(1.0 / beta))) + 1) +
+                          " samples or a lower confidence");
+}
+
 void read_obligations(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   const YAML::Node o = root["obligations"];
   if (!o.IsDefined() || o.IsNull()) return;
   if (!o.IsMap()) r.fail(o, "obligations", "expected a mapping, found " + r.found(o));
+  r.known_keys(o, "obligations", registered_obligation_names(), "obligation");
   for (const auto& kv : o) {
     const std::string name = kv.first.Scalar(), f = "obligations." + name;
     const ObligationProcedure* procedure = find_obligation(name);
-    if (!procedure) r.fail(kv.first, f, "unknown obligation (registered: " + obligation_names() + ")");
     if (kv.second.IsNull()) {
       t.obligations[name] = procedure->defaults(t);
       continue;
@@ -232,18 +278,24 @@ void read_obligations(const Reader& r, const YAML::Node& root, TaskSpec& t) {
     std::vector<std::string> keys = {"samples", "confidence"};
     if (procedure->has_horizon()) keys.push_back("horizon");
     if (procedure->has_tolerance()) keys.push_back("tolerance");
-    require_known_keys(r, kv.second, f, keys);
+    r.known_keys(kv.second, f, keys);
     ObligationSettings s = procedure->defaults(t);
-    const double samples = r.number_or(kv.second, "samples", f + ".samples", s.samples, true);
-    if (samples != std::floor(samples) || samples > kMaxObligationSamples)
-      r.fail(kv.second["samples"], f + ".samples",
-             "expected a positive integer of at most " + std::to_string(kMaxObligationSamples));
-    s.samples = static_cast<int>(samples);
-    s.confidence = r.number_or(kv.second, "confidence", f + ".confidence", s.confidence, true);
-    if (!(s.confidence < 1.0)) r.fail(kv.second["confidence"], f + ".confidence", "expected a number in (0, 1)");
+    s.samples = static_cast<int>(r.count_or(kv.second, "samples", f + ".samples", static_cast<std::size_t>(s.samples)));
+    if (const YAML::Node c = kv.second["confidence"]; c.IsDefined() && !c.IsNull()) {
+      try {
+        s.confidence = 1.0 - verify::beta_from_confidence(r.number(c, f + ".confidence"), "confidence");
+      } catch (const InputError& e) {
+        r.fail(c, f + ".confidence", std::string(e.what()).substr(std::string("confidence: ").size()));
+      }
+    }
     s.horizon = r.number_or(kv.second, "horizon", f + ".horizon", s.horizon, true);
+    if (s.horizon * t.control_rate > kMaxControlTicks)
+      r.fail(kv.second["horizon"], f + ".horizon", format_number(s.horizon) + " s at " + format_number(t.control_rate) +
+                                                       " Hz is more than " + format_number(kMaxControlTicks) +
+                                                       " control ticks (the documented maximum run length)");
     if (procedure->has_tolerance())
       s.tolerance = r.number_or(kv.second, "tolerance", f + ".tolerance", s.tolerance, true);
+    if (procedure->sampled()) require_informative_bound(r, kv.second, f, s);
     t.obligations[name] = s;
   }
 }
@@ -334,6 +386,8 @@ TaskSpec load_task_spec(const std::string& path) {
   }
   const Reader r(path);
   if (!root.IsMap()) r.fail(root, "(top level)", "expected a mapping, found " + r.found(root));
+  r.known_keys(root, "", {"name", "description", "robot", "scene", "initial_state", "control_rate", "duration",
+                          "success", "generalisation", "initial_set", "obligations"});
   TaskSpec t;
   t.source = path;
   t.sha256 = verify::canonical_sha256(read_text_file(path));
@@ -346,7 +400,14 @@ TaskSpec load_task_spec(const std::string& path) {
     r.fail(root["robot"], "robot", e.what());
   }
   t.control_rate = r.number_or(root, "control_rate", "control_rate", t.control_rate, true);
+  if (t.control_rate > kMaxControlRate)
+    r.fail(root["control_rate"], "control_rate", "expected at most " + format_number(kMaxControlRate) + " Hz, found " +
+                                                     r.found(root["control_rate"]));
   t.duration = r.number_or(root, "duration", "duration", t.duration, true);
+  if (t.duration * t.control_rate > kMaxControlTicks)
+    r.fail(root["duration"].IsDefined() ? root["duration"] : root, "duration",
+           format_number(t.duration) + " s at " + format_number(t.control_rate) + " Hz is more than " +
+               format_number(kMaxControlTicks) + " control ticks (the documented maximum run length)");
   read_scene(r, root, t);
   read_initial_state(r, root, t);
   read_success(r, root, t);

@@ -9,11 +9,11 @@
 //   initial_state:                         (optional)
 //     arm: home | [q1, ..., qn]            (default home)
 //     joints: {JointName: position}        (default: every object joint at 0)
-//   control_rate: Hz                       (default 1000)
-//   duration: s                            (default 10)
+//   control_rate: Hz                       (default 1000, at most kMaxControlRate)
+//   duration: s                            (default 10; duration * control_rate at most kMaxControlTicks)
 //   success: {kind: balance, pole_joint, angle_tolerance, settle_time, ee_xz_tolerance,
 //             ee_orientation_tolerance, ee_y_max_deviation, ee_y_final_tolerance}   (required; defaults per field)
-//   generalisation: {trials: N, ranges: {parameter: [lo, hi]}}   (optional)
+//   generalisation: {trials: N, ranges: {parameter: [lo, hi]}}   (optional; parameters: kGeneralisationParameters)
 //   initial_set:                           (optional; the set sampled claims draw plant states from)
 //     arm_position: rad                    (half-width about the initial arm configuration, every joint;
 //                                           default 0.0002)
@@ -22,10 +22,12 @@
 //                                           initial position, or [-0.01, 0.01] when q0 = 0)
 //     joint_velocities: {JointName: [lo, hi]}   (object joint rates; default [-0.01, 0.01])
 //   obligations: {obligation_name: {samples: N, confidence: 1 - beta, horizon: s, tolerance: x}}   (optional)
-//     names must be registered obligations (exec/obligation.h); samples and confidence are the minimum a
-//     certificate must use (the checker enforces them); tolerance only for obligations that have one.
-// Every error names the file and the field, with the line where yaml-cpp knows it. Unknown keys inside
-// initial_set and obligations are errors.
+//     names must be registered obligations (exec/obligation.h); samples (1 .. verify::kMaxSampleCount) and
+//     confidence (1 - beta, in (0.5, 1): verify::beta_from_confidence) are the minimum a certificate must use
+//     (the checker enforces them); for sampled claims they must give epsilon = ln(1/beta)/N below
+//     verify::kMaxCertifiedEpsilon (a bound that says something); tolerance only for obligations that have one.
+// Every error names the file and the field, with the line where yaml-cpp knows it. Unknown keys at every level
+// are errors that name the key, its line and the closest known key ("did you mean \"duration\"?").
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -51,8 +53,15 @@ struct ObligationSettings {
   double tolerance = NAN;    // NaN means the obligation's default (exec/obligation.h)
 };
 
-// The largest sample count a task may ask for (a documented bound: 10^6 trajectories is days of CPU time).
-inline constexpr int kMaxObligationSamples = 1000000;
+// Documented bounds of a task: control_rate at most kMaxControlRate, duration * control_rate at most
+// kMaxControlTicks (one hour at 1 kHz: a run records every tick), sample counts and generalisation trials at most
+// verify::kMaxSampleCount (10^6).
+inline constexpr double kMaxControlRate = 100000.0;  // Hz
+inline constexpr double kMaxControlTicks = 3.6e6;
+
+// The parameters generalisation.ranges may vary: the cart-pole's scene parameters and the pole's initial angle.
+inline const std::vector<std::string> kGeneralisationParameters = {"cart_mass", "pole_mass", "pole_length",
+                                                                   "pin_damping", "initial_pole_angle"};
 
 // The box of plant states [q; qdot] that sampled claims draw from (see initial_set above).
 struct InitialSetSpec {

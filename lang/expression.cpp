@@ -12,6 +12,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/suggest.h"
 #include "lang/expression_ops.h"
 #include "lang/lang_error.h"
 #include "lang/parser.h"
@@ -344,6 +345,75 @@ class Printer {
   const std::vector<std::string>& vars_;
 };
 
+// ---- explaining a non-finite value ----
+// Descends from a non-finite node along its non-finite operands (for a select, its condition or the branch it
+// takes) to the operation where the non-finite value arises from finite operands. Memoized: trees share nodes.
+class Explainer {
+ public:
+  Explainer(const std::vector<std::string>& vars, const double* values) : vars_(vars), values_(values) {}
+
+  double value(const NodePtr& n) {
+    if (const auto it = memo_.find(n.get()); it != memo_.end()) return it->second;
+    double v = 0.0;
+    if (n->op == Op::kConst) v = n->value;
+    else if (n->op == Op::kVar) v = values_[n->var];
+    else v = apply(n->op, value(n->a), n->b ? value(n->b) : 0.0, n->c ? value(n->c) : 0.0);
+    memo_[n.get()] = v;
+    return v;
+  }
+
+  std::string explain(const NodePtr& n) {
+    for (const NodePtr& operand : culprits(n))
+      if (!std::isfinite(value(operand))) return explain(operand);
+    std::string operands;
+    for (const NodePtr* o : {&n->a, &n->b, &n->c})
+      if (*o && (*o)->op != Op::kConst)
+        operands += (operands.empty() ? "" : ", ") + text(*o) + " = " + format_number(value(*o));
+    return text(n) + " = " + format_number(value(n)) + ": " + reason(n) + (operands.empty() ? "" : " (" + operands + ")");
+  }
+
+ private:
+  // The operands whose values reach n's value.
+  std::vector<NodePtr> culprits(const NodePtr& n) {
+    if (n->op == Op::kSelect) {
+      const double c = value(n->a);
+      if (std::isnan(c)) return {n->a};
+      return {c != 0.0 ? n->b : n->c};
+    }
+    std::vector<NodePtr> out;
+    for (const NodePtr* o : {&n->a, &n->b, &n->c})
+      if (*o) out.push_back(*o);
+    return out;
+  }
+
+  std::string reason(const NodePtr& n) {
+    const double x = n->a ? value(n->a) : 0.0, y = n->b ? value(n->b) : 0.0;
+    switch (n->op) {
+      case Op::kConst: return "the constant " + format_number(n->value);
+      case Op::kVar: return "the variable itself is not finite";
+      case Op::kDiv: return y == 0.0 ? "division by zero" : "overflow";
+      case Op::kLog: return x == 0.0 ? "log of 0" : (x < 0.0 ? "log of a negative number" : "overflow");
+      case Op::kSqrt: return "square root of a negative number";
+      case Op::kPow:
+        if (x == 0.0 && y < 0.0) return "0 to a negative power";
+        if (x < 0.0 && y != std::floor(y)) return "a negative number to a non-integer power";
+        return "overflow";
+      case Op::kAsin: case Op::kAcos: return std::string(fn_name(n->op)) + " of a number outside [-1, 1]";
+      default: return "overflow beyond 1.8e308";
+    }
+  }
+
+  // Expression text for messages, cut short when long.
+  std::string text(const NodePtr& n) const {
+    std::string s = Printer(vars_).print(n, 0);
+    return s.size() <= 120 ? s : s.substr(0, 117) + "...";
+  }
+
+  const std::vector<std::string>& vars_;
+  const double* values_;
+  std::unordered_map<const Node*, double> memo_;
+};
+
 // ---- lowering the AST ----
 struct LowerError {
   int line, column;
@@ -430,9 +500,9 @@ class Lowerer {
     for (const FnInfo& f : kFunctions)
       if (n == f.name) fail(e, "expected a value, found the function \"" + shown + "\" without a call");
     if (shown != n) fail(e, "unknown constant \"" + shown + "\"; known: pi, e, inf, nan");
-    std::string known;
-    for (const auto& v : vars_) known += (known.empty() ? "" : ", ") + v;
-    fail(e, "unknown variable \"" + n + "\"; known: " + (known.empty() ? "none" : known));
+    const std::string hint = did_you_mean(n, vars_);
+    fail(e, "unknown variable \"" + n + "\"" + (hint.empty() ? "" : "; " + hint) +
+                "; known: " + (vars_.empty() ? "none" : join_names(vars_)));
   }
 
   NodePtr binary(const Expr& e) {
@@ -469,9 +539,11 @@ class Lowerer {
     for (const FnInfo& f : kFunctions)
       if (fname == f.name) info = &f;
     if (!info) {
-      std::string known;
-      for (const FnInfo& f : kFunctions) known += (known.empty() ? "" : ", ") + std::string(f.name);
-      fail(callee, "unknown function \"" + shown + "\"; known: " + known);
+      std::vector<std::string> known;
+      for (const FnInfo& f : kFunctions) known.push_back(f.name);
+      const std::string hint = did_you_mean(fname, known);
+      fail(callee, "unknown function \"" + shown + "\"" + (hint.empty() ? "" : "; " + hint) + "; known: " +
+                       join_names(known));
     }
     if (!e.keywords.empty()) fail(callee, shown + " takes no keyword arguments, found \"" + e.keywords[0] + "=\"");
     const int n = static_cast<int>(e.items.size()) - 1;
@@ -736,6 +808,11 @@ Expression Expression::derivative(std::size_t variable) const {
 }
 
 std::string Expression::to_string() const { return detail::Printer(*variables_).print(root_, 0); }
+
+std::string Expression::explain_nonfinite(const double* values) const {
+  detail::Explainer ex(*variables_, values);
+  return std::isfinite(ex.value(root_)) ? std::string() : ex.explain(root_);
+}
 
 bool Expression::depends_on(std::size_t variable) const {
   for (const detail::Instr& in : program_.code)

@@ -81,6 +81,13 @@ class Expression {
   double eval(const double* values) const;
   double eval(const std::vector<double>& values) const { return eval(values.data()); }
 
+  // Why the value at `values` is not finite, for error messages: the operation where a non-finite value first
+  // arises from finite operands (following the branch an `if` takes), with its operands, e.g.
+  //   sqrt(p - 2) = nan: square root of a negative number (p - 2 = -1.5)
+  //   1 / (v - 1) = inf: division by zero (v - 1 = 0)
+  // "" when the value is finite. Walks the expression tree (recursion, allocation): for the failure path only.
+  std::string explain_nonfinite(const double* values) const;
+
   // Symbolic d/d(variables()[variable]), simplified. Throws InputError when variable >= variables().size().
   Expression derivative(std::size_t variable) const;
 

@@ -29,6 +29,8 @@ void ClosedLoop::jacobian(double, const double*, const double*, double*) {
   throw std::logic_error(name() + ": no analytic Jacobian (has_jacobian() is false)");
 }
 
+std::string ClosedLoop::explain_nonfinite(double, const double*, const double*) { return ""; }
+
 namespace {
 
 class FunctionContinuousLoop final : public ClosedLoop {

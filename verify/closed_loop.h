@@ -48,6 +48,11 @@ class ClosedLoop {
   virtual bool has_jacobian() const { return false; }
   virtual void jacobian(double t, const double* x, const double* u, double* J);
 
+  // Why an evaluation at (t, x) is not finite, in words that name the expression and the state, for messages
+  // (called only after a non-finite rhs, control or step value): with u == nullptr the loop's own inputs (the
+  // controller at x), else the held u. "" when the loop cannot say more than the numbers (the default).
+  virtual std::string explain_nonfinite(double t, const double* x, const double* u);
+
   // A new instance with the same behaviour, for another worker thread (see the contract above).
   virtual std::unique_ptr<ClosedLoop> clone() const = 0;
 

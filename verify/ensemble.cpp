@@ -20,8 +20,16 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/format.h"
+#include "core/suggest.h"
 
 namespace mcv::verify {
+
+namespace {
+// A failed integration whose state grew by more than this factor (over max(1, |x0|), infinity norms) is described
+// as a possible finite escape time: no physical closed loop of ours moves over eight orders of magnitude.
+constexpr double kEscapeGrowth = 1e8;
+}  // namespace
 
 // libSimTKmath (Simbody 3.7) embeds and exports an old SUNDIALS NVector under the same names. When an executable
 // lists Simbody's libraries before SUNDIALS', the dynamic linker binds N_VNew_Serial and friends to SimTK's copy and
@@ -55,7 +63,9 @@ IntegratorMethod integrator_method_from_string(const std::string& s, const std::
   if (s == "adams") return IntegratorMethod::kAdams;
   if (s == "bdf_dense" || s == "bdf") return IntegratorMethod::kBdfDense;
   if (s == "bdf_klu") return IntegratorMethod::kBdfKlu;
-  throw InputError(where + ": unknown integrator method \"" + s + "\" (expected adams, bdf_dense or bdf_klu)");
+  const std::string hint = did_you_mean(s, {"adams", "bdf_dense", "bdf_klu"});
+  throw InputError(where + ": unknown integrator method \"" + s + "\"" + (hint.empty() ? "" : "; " + hint) +
+                   " (expected adams, bdf_dense or bdf_klu)");
 }
 
 void IntegratorOptions::validate() const {
@@ -137,6 +147,9 @@ struct TrajectoryIntegrator::Impl {
   std::vector<int> rootdir, rootsfound;
   std::string cvode_message;        // last message from CVODE's error handler
   std::string callback_error;       // exception text from a user callback
+  bool nonfinite_seen = false;      // an rhs evaluation of this segment at a finite state returned non-finite ...
+  double nonfinite_t = 0.0;         // ... the last one at this time and state
+  std::vector<double> nonfinite_x;
   Eigen::MatrixXd J;                // dense Jacobian scratch (KLU path)
   Eigen::VectorXd fd_x, fd_f;       // finite-difference scratch
 
@@ -163,7 +176,15 @@ struct TrajectoryIntegrator::Impl {
       return -1;
     }
     for (int i = 0; i < s->n; ++i)
-      if (!std::isfinite(xd[i])) return 1;  // recoverable: CVODE retries with a smaller step
+      if (!std::isfinite(xd[i])) {
+        // Recorded only from a finite state: a non-finite state is a consequence (CVODE's iterations), not a cause.
+        if (std::all_of(x, x + s->n, [](double v) { return std::isfinite(v); })) {
+          s->nonfinite_seen = true;
+          s->nonfinite_t = t;
+          s->nonfinite_x.assign(x, x + s->n);
+        }
+        return 1;  // recoverable: CVODE retries with a smaller step
+      }
     return 0;
   }
 
@@ -296,6 +317,32 @@ struct TrajectoryIntegrator::Impl {
     }
   }
 
+  // Where a failed integration went wrong, for its message: the last non-finite evaluation with the loop's
+  // explanation (which expression, at which state), or a state that grew without bound (a finite escape time).
+  std::string diagnosis(const Eigen::Ref<const Eigen::VectorXd>& x0, const Eigen::VectorXd& x_end, double t_end) {
+    std::string out;
+    Eigen::VectorXd at = x_end;
+    if (nonfinite_seen) {
+      at = Eigen::Map<const Eigen::VectorXd>(nonfinite_x.data(), n);
+      const std::string why = loop.explain_nonfinite(nonfinite_t, nonfinite_x.data(), m > 0 ? u.data() : nullptr);
+      out = "; the right-hand side was not finite at t = " + format_number(nonfinite_t) + ", x = " + format_vector(at) +
+            (why.empty() ? "" : ": " + why);
+    } else {
+      out = "; at t = " + format_number(t_end) + " the state is x = " + format_vector(x_end);
+    }
+    const double start = x0.lpNorm<Eigen::Infinity>(), end = at.lpNorm<Eigen::Infinity>();
+    if (end > kEscapeGrowth * std::max(1.0, start))
+      out += " (|x| grew from " + format_number(start) + " to " + format_number(end) +
+             ": the solution may escape to infinity in finite time)";
+    return out;
+  }
+
+  // Explains a non-finite controller or next-state value at (t, x) for its message.
+  std::string explain(const char* what, double t, const Eigen::VectorXd& x) {
+    const std::string why = loop.explain_nonfinite(t, x.data(), nullptr);
+    return std::string(what) + " at t = " + format_number(t) + ", x = " + format_vector(x) + (why.empty() ? "" : ": " + why);
+  }
+
   // Index of the first event active at (t, x), -1 when none; throws on a non-finite event value.
   int active_event(double t, const double* x, double* value) const {
     for (std::size_t j = 0; j < events.size(); ++j) {
@@ -379,7 +426,8 @@ TrajectoryResult TrajectoryIntegrator::run(const Eigen::Ref<const Eigen::VectorX
         const double tj = t0 + static_cast<double>(j) * T;
         s.loop.step(t0 + static_cast<double>(j - 1) * T, x.data(), xn.data());
         ++r.steps;
-        if (!xn.allFinite()) return fail(CvodeCode::kRhsFailure, "next-state map returned non-finite values", tj);
+        if (!xn.allFinite())
+          return fail(CvodeCode::kRhsFailure, s.explain("next-state map returned non-finite values", tj - T, x), tj);
         x.swap(xn);
         r.x_end = x;
         r.t_end = tj;
@@ -402,7 +450,8 @@ TrajectoryResult TrajectoryIntegrator::run(const Eigen::Ref<const Eigen::VectorX
       if (sampled) {
         s.loop.control(a, x.data(), s.u.data());
         for (double ui : s.u)
-          if (!std::isfinite(ui)) return fail(CvodeCode::kRhsFailure, "controller returned non-finite values", a);
+          if (!std::isfinite(ui))
+            return fail(CvodeCode::kRhsFailure, s.explain("controller returned non-finite values", a, x), a);
         if (j > 0) {
           const int e = s.active_event(a, x.data(), &g);
           if (e >= 0) return event_at(e, g, a);
@@ -411,6 +460,7 @@ TrajectoryResult TrajectoryIntegrator::run(const Eigen::Ref<const Eigen::VectorX
       Eigen::Map<Eigen::VectorXd>(yd, n) = x;
       s.cvode_message.clear();
       s.callback_error.clear();
+      s.nonfinite_seen = false;
       int flag = CVodeReInit(s.mem, a, s.y);
       if (flag >= 0) flag = CVodeSetStopTime(s.mem, b);
       if (flag < 0) return fail(cvode_code_from_flag(flag), s.cvode_message, a);
@@ -443,7 +493,7 @@ TrajectoryResult TrajectoryIntegrator::run(const Eigen::Ref<const Eigen::VectorX
         std::string msg = to_string(cvode_code_from_flag(flag));
         if (!s.callback_error.empty()) msg += ": " + s.callback_error;
         else if (!s.cvode_message.empty()) msg += ": " + s.cvode_message;
-        return fail(cvode_code_from_flag(flag), msg, tret);
+        return fail(cvode_code_from_flag(flag), msg + s.diagnosis(x0, x, tret), tret);
       }
       if (outcome == 1) {
         CVodeGetRootInfo(s.mem, s.rootsfound.data());

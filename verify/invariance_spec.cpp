@@ -7,8 +7,10 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "core/rng.h"
 #include "core/stopwatch.h"
+#include "core/suggest.h"
 #include "lang/interval.h"
 
 namespace mcv::verify {
@@ -74,6 +76,24 @@ class ExpressionLoop final : public ClosedLoop {
         Eigen::Map<const Eigen::MatrixXd>(Bu_.data(), M_->n, M_->m) *
         Eigen::Map<const Eigen::MatrixXd>(Kx_.data(), M_->m, M_->n);
   }
+  // "dynamics \"v\" at [p = 2.5, v = 0.1, u = 1]: sqrt(2 - p) = nan: square root of a negative number (...)"
+  std::string explain_nonfinite(double, const double* x, const double* u) override {
+    load(x, u);
+    const std::vector<std::string>& names = M_->f.variables();
+    std::string at = " at [";
+    for (std::size_t i = 0; i < v_.size(); ++i) at += (i ? ", " : "") + names[i] + " = " + format_number(v_[i], 10);
+    at += "]";
+    const bool held = M_->time_model == TimeModel::kSampledData && u != nullptr;
+    for (int i = 0; !held && i < M_->m; ++i) {
+      const std::string why = M_->k[static_cast<std::size_t>(i)].explain_nonfinite(x);
+      if (!why.empty()) return "controller \"" + names[static_cast<std::size_t>(M_->n + i)] + "\"" + at + ": " + why;
+    }
+    for (int i = 0; i < M_->n; ++i) {
+      const std::string why = M_->f[static_cast<std::size_t>(i)].explain_nonfinite(v_.data());
+      if (!why.empty()) return "dynamics \"" + names[static_cast<std::size_t>(i)] + "\"" + at + ": " + why;
+    }
+    return "";
+  }
   std::unique_ptr<ClosedLoop> clone() const override { return std::make_unique<ExpressionLoop>(M_); }
   std::string name() const override { return "invariance spec loop"; }
 
@@ -102,13 +122,14 @@ void require_object(const Json& j, const std::string& where, const std::string& 
   if (!j.is_object()) throw InputError(F(where, path) + ": expected an object, found " + j.type_name());
 }
 
-void reject_unknown(const Json& obj, const std::set<std::string>& known, const std::string& where,
+// `spec.json: field "confidnce": unknown field; did you mean "confidence"? (known: ...)`
+void reject_unknown(const Json& obj, const std::vector<std::string>& known, const std::string& where,
                     const std::string& path) {
   for (auto it = obj.begin(); it != obj.end(); ++it) {
-    if (known.count(it.key())) continue;
-    std::string list;
-    for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-    throw InputError(F(where, path.empty() ? it.key() : path + "." + it.key()) + ": unknown field (known: " + list + ")");
+    if (std::find(known.begin(), known.end(), it.key()) != known.end()) continue;
+    const std::string hint = did_you_mean(it.key(), known);
+    throw InputError(F(where, path.empty() ? it.key() : path + "." + it.key()) + ": unknown field" +
+                     (hint.empty() ? "" : "; " + hint) + " (known: " + join_names(known) + ")");
   }
 }
 
@@ -123,6 +144,26 @@ double finite_number(const Json& v, const std::string& where, const std::string&
   const double x = v.get<double>();
   if (!std::isfinite(x)) throw InputError(F(where, path) + ": not finite, expected a finite number");
   return x;
+}
+
+// A count in [1, kMaxSampleCount]: a JSON integer, or a number with an integral value (1e3).
+std::size_t sample_count(const Json& v, const std::string& where, const std::string& path) {
+  const std::string expected = "expected an integer from 1 to " + std::to_string(kMaxSampleCount) +
+                               " (the documented maximum sample count, verify/sampling.h)";
+  if (!v.is_number()) throw InputError(F(where, path) + ": " + describe(v) + ", " + expected);
+  const double x = v.get<double>();
+  if (!(x >= 1.0 && x <= static_cast<double>(kMaxSampleCount)) || x != std::floor(x))
+    throw InputError(F(where, path) + ": " + v.dump() + ", " + expected);
+  return static_cast<std::size_t>(x);
+}
+
+// beta from "confidence" (1 - beta) or "beta": exactly one of them.
+double parse_beta(const Json& j, const std::string& where) {
+  if (j.contains("confidence") == j.contains("beta"))
+    throw InputError(F(where, "confidence") + (j.contains("beta") ? ": give either \"confidence\" (1 - beta) or \"beta\", not both"
+                                                                  : ": missing (1 - beta, e.g. 0.999999; or give \"beta\")"));
+  if (j.contains("beta")) return checked_beta(finite_number(j["beta"], where, "beta"), F(where, "beta"));
+  return beta_from_confidence(finite_number(j["confidence"], where, "confidence"), F(where, "confidence"));
 }
 
 Eigen::VectorXd finite_vector(const Json& v, int n, const std::string& where, const std::string& path) {
@@ -257,7 +298,9 @@ std::unique_ptr<Set> parse_set(const Json& j, int n, const std::string& where, c
     s->bounding_box(lo, hi);
     default_band = 0.5 * (hi - lo).maxCoeff();
   } else {
-    throw InputError(F(where, path + ".type") + ": unknown set type \"" + type + "\" (expected box, ball, union or halfspace)");
+    const std::string hint = did_you_mean(type, {"box", "ball", "union", "halfspace"});
+    throw InputError(F(where, path + ".type") + ": unknown set type \"" + type + "\"" + (hint.empty() ? "" : "; " + hint) +
+                     " (expected box, ball, union or halfspace)");
   }
   if (j.contains("band") && !complement) throw InputError(F(where, path + ".band") + ": only meaningful with \"complement\": true");
   if (!complement) return s;
@@ -354,6 +397,9 @@ LevelSetCoverOptions parse_cover_options(const Json& c, const std::string& where
     return v.get<long long>();
   };
   if (c.contains("max_boxes")) o.max_boxes = static_cast<std::size_t>(positive_integer("max_boxes"));
+  if (o.max_boxes > kMaxCoverBoxes)
+    throw InputError(F(where, "cover.max_boxes") + ": " + std::to_string(o.max_boxes) + " is more than " +
+                     std::to_string(kMaxCoverBoxes) + " (the documented maximum, verify/invariance_spec.h)");
   if (c.contains("max_depth")) o.max_depth = static_cast<int>(std::min<long long>(positive_integer("max_depth"), 10000));
   return o;
 }
@@ -362,9 +408,12 @@ lang::ExpressionSet expressions_for(const Json& obj, const std::vector<std::stri
                                     const std::vector<std::string>& vars, const std::string& where,
                                     const std::string& path, const char* per) {
   require_object(obj, where, path);
-  for (auto it = obj.begin(); it != obj.end(); ++it)
-    if (std::find(keys.begin(), keys.end(), it.key()) == keys.end())
-      throw InputError(F(where, path + "." + it.key()) + ": \"" + it.key() + "\" is not " + per);
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    if (std::find(keys.begin(), keys.end(), it.key()) != keys.end()) continue;
+    const std::string hint = did_you_mean(it.key(), keys);
+    throw InputError(F(where, path + "." + it.key()) + ": \"" + it.key() + "\" is not " + per +
+                     (hint.empty() ? "" : "; " + hint) + " (" + join_names(keys) + ")");
+  }
   lang::ExpressionSet set;
   for (const std::string& k : keys) {
     const Json& e = member(obj, k, where, path);
@@ -419,7 +468,7 @@ InvarianceSpec parse_invariance_spec(const Json& j, const std::string& where) {
   if (!j.is_object()) throw InputError(where + ": expected a JSON object, found " + j.type_name());
   reject_unknown(j,
                  {"states", "inputs", "dynamics", "discrete", "period", "controller", "safety_index", "initial_set",
-                  "unsafe_set", "horizon", "samples", "confidence", "seed", "region", "delta", "boundary_fraction",
+                  "unsafe_set", "horizon", "samples", "confidence", "beta", "seed", "region", "delta", "boundary_fraction",
                   "tolerance", "integrator", "cover"},
                  where, "");
   InvarianceSpec s;
@@ -454,15 +503,14 @@ InvarianceSpec parse_invariance_spec(const Json& j, const std::string& where) {
   s.horizon = finite_number(member(j, "horizon", where, ""), where, "horizon");
   if (!(s.horizon > 0.0)) throw InputError(F(where, "horizon") + ": must be > 0");
   if (s.discrete && s.horizon < s.period) throw InputError(F(where, "horizon") + ": shorter than one step (period)");
-  const Json& N = member(j, "samples", where, "");
-  if (!N.is_number_integer() || N.get<long long>() < 1)
-    throw InputError(F(where, "samples") + ": " + describe(N) + (N.is_number() ? " " + N.dump() : "") + ", expected an integer >= 1");
-  s.samples = static_cast<std::size_t>(N.get<long long>());
-  s.beta = finite_number(member(j, "confidence", where, ""), where, "confidence");
-  if (!(s.beta > 0.0 && s.beta < 1.0))
-    throw InputError(F(where, "confidence") + ": must be in (0, 1) (beta: the allowed probability that the bound is wrong)");
+  if (s.period > 0.0 && !(s.horizon / s.period <= kMaxHorizonPeriods))
+    throw InputError(F(where, "horizon") + ": " + format_number(s.horizon) + " is more than " +
+                     format_number(kMaxHorizonPeriods) + " periods of " + format_number(s.period) +
+                     " (the documented maximum, verify/invariance_spec.h)");
+  s.samples = sample_count(member(j, "samples", where, ""), where, "samples");
+  s.beta = parse_beta(j, where);
   const Json& seed = member(j, "seed", where, "");
-  if (!seed.is_number_integer() || seed.get<long long>() < 0)
+  if (!seed.is_number_unsigned() && !(seed.is_number_integer() && seed.get<long long>() >= 0))
     throw InputError(F(where, "seed") + ": " + describe(seed) + ", expected an integer >= 0");
   s.seed = seed.get<std::uint64_t>();
   if (j.contains("cover")) s.cover = parse_cover_options(j["cover"], where);

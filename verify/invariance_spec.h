@@ -15,14 +15,18 @@
 //                  unbounded, sampled on its near side {0 <= distance to the boundary <= w} within the region
 //                  (default w: kDefaultHalfspaceBand times the region's longest edge),
 //                  or {"type": "union", "sets": [...]} of any of these,
-//    "horizon": 10.0, "samples": 2000, "confidence": 1e-6, "seed": 1,
+//    "horizon": 10.0, "samples": 2000, "confidence": 0.999999, "seed": 1,
 //    optional: "region": a box or ball bounding the sampled states of {phi <= 0} (default below),
 //              "delta": 0.05 (the boundary band {-delta <= phi <= 0}),
 //              "boundary_fraction": 0.5 (the band claim draws ceil(boundary_fraction * samples) states; 0: none),
 //              "tolerance": 0 (a violation is phi > tolerance),
 //              "cover": {"max_boxes": 20000, "max_depth": 60} (the level-set cover, level_set_cover.h),
 //              "integrator": {"method": "adams"|"bdf_dense"|"bdf_klu", "rtol": 1e-6, "atol": 1e-9, "max_steps": N}}
-// "confidence" is beta: the allowed probability that the sample bound is wrong (1e-6: 99.9999 % confidence).
+// "confidence" is 1 - beta, as in task files and reports (0.999999: the sample bound is wrong with probability at
+// most beta = 1e-6), in (0.5, 1) (verify::beta_from_confidence: a value at or below 0.5 is almost certainly a beta
+// and is refused); or give "beta" itself in (0, 0.5), never both. "samples" is an integer from 1 to
+// kMaxSampleCount (10^6). A condition whose samples all pass but whose epsilon = ln(1/beta)/N is at least
+// kMaxCertifiedEpsilon (1) is inconclusive: its bound says nothing.
 // Expressions use lang/expression.h (Python syntax: **, sin, cos, exp, sqrt, abs, min, max, clip, ...).
 //
 // Default region (no "region"; the rule used is stated in the report's "region"):
@@ -45,7 +49,11 @@
 //      uniform states of the band {x in region : -delta <= phi(x) <= 0}, where violations start;
 //   4. no trajectory from i.i.d. uniform states of the initial set enters the unsafe set within the horizon.
 // Certified: every condition holds on its samples. Refuted: a sample broke one of them (the counterexample says
-// which). Inconclusive: the engine could not decide (integration failure, step budget, sampler budget).
+// which). Inconclusive: the engine could not decide (integration failure, step budget, sampler budget, too few
+// samples for the confidence). An integration failure from non-finite dynamics names the expression, the
+// operation and the state (ClosedLoop::explain_nonfinite), e.g. `dynamics "v" at [p = -0.01, v = 1]:
+// sqrt(p) = nan: square root of a negative number (p = -0.01)`; a state that grew by more than 1e8 is reported
+// as a possible finite escape time.
 
 #include <memory>
 #include <optional>
@@ -65,6 +73,9 @@ namespace mcv::verify {
 // The default-region rule above: growth of the initial set's box, and the default near-side band of a
 // half-space as a fraction of the region's longest edge.
 inline constexpr double kDefaultRegionGrowth = 4.0;
+// Documented bounds of a spec: horizon / period (sampled-data and discrete loops) and cover.max_boxes.
+inline constexpr double kMaxHorizonPeriods = 1e7;
+inline constexpr std::size_t kMaxCoverBoxes = 10000000;
 inline constexpr double kDefaultHalfspaceBand = 0.25;
 // The region rules, as the report states them.
 extern const char* const kRegionGiven;

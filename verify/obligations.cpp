@@ -59,6 +59,13 @@ Obligation finish(Obligation ob, const Stopwatch& clock) {
 }
 
 std::string fmt(double v) { return format_number(v); }
+
+// A passing sampled claim whose bound says nothing (epsilon >= kMaxCertifiedEpsilon, sampling.h) is inconclusive.
+void require_informative_bound(Obligation& ob, const SampleStatistics& st) {
+  if (ob.status != ObligationStatus::kCertified || st.bounds_something()) return;
+  ob.status = ObligationStatus::kInconclusive;
+  ob.message = st.vacuous_reason() + " (" + ob.message + ")";
+}
 std::string fmt_state(const Eigen::VectorXd& x) { return format_vector(x); }
 
 TimeDomain domain_of(RiccatiKind kind) {
@@ -446,6 +453,7 @@ Obligation fidelity_from(const ClosedLoop& model, const ClosedLoop& plant,
     ob.message = "task model predicts the plant within normalized error " + fmt(worst) + " on " + std::to_string(N) +
                  " samples (epsilon " + fmt(st.epsilon) + ")";
   }
+  require_informative_bound(ob, st);
   return finish(ob, clock);
 }
 
@@ -697,6 +705,8 @@ Obligation check_region_of_attraction(const ClosedLoop& loop_in, const Eigen::Re
       ob.message = "all " + std::to_string(converged) + " sampled trajectories entered the certified sublevel set {V <= " +
                    fmt(c) + "} (epsilon " + fmt(st.epsilon) + " at confidence 1 - " + fmt(options.sampling.beta) + ")";
     }
+    require_informative_bound(ob, level_stats);
+    require_informative_bound(ob, st);
   } catch (const NumericalError& e) {
     ob.status = ObligationStatus::kInconclusive;
     ob.message = e.what();
@@ -742,6 +752,7 @@ Obligation check_sign_on_set(const std::string& name, const Set& set, const Scal
       ob.status = ObligationStatus::kCertified;
       ob.message = std::to_string(passed) + " samples pass (epsilon " + fmt(st.epsilon) + ")";
     }
+    require_informative_bound(ob, st);
   } catch (const NumericalError& e) {
     ob.status = ObligationStatus::kInconclusive;
     ob.message = e.what();
@@ -798,6 +809,7 @@ void trajectory_claim(Obligation& ob, const ClosedLoop& loop, const Eigen::Matri
     ob.message = "no violation in " + std::to_string(N) + " sampled trajectories over the horizon " + fmt(o.horizon) +
                  " (epsilon " + fmt(st.epsilon) + " at confidence 1 - " + fmt(o.sampling.beta) + ")";
   }
+  require_informative_bound(ob, st);
 }
 
 }  // namespace
@@ -935,6 +947,7 @@ Obligation check_safety_feasibility(const ControlAffineModel& model, const Scala
       ob.message = "safe control set non-empty at all " + std::to_string(N) + " boundary samples (smallest slack " +
                    fmt(min_slack) + ", epsilon " + fmt(st.epsilon) + ")";
     }
+    require_informative_bound(ob, st);
   } catch (const NumericalError& e) {
     ob.status = ObligationStatus::kInconclusive;
     ob.message = e.what();

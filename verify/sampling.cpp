@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "verify/level_set_cover.h"
 
 namespace mcv::verify {
@@ -404,6 +405,28 @@ double sample_bound_epsilon(std::size_t N, double beta) {
   return std::log(1.0 / beta) / static_cast<double>(N);
 }
 
+double beta_from_confidence(double confidence, const std::string& field) {
+  if (!(confidence < 1.0) || !(confidence > 0.0))
+    throw InputError(field + ": " + format_number(confidence) +
+                     " is not a confidence 1 - beta in (0.5, 1) (e.g. 0.99 or 0.999999)");
+  if (!(confidence > kMinConfidence))
+    throw InputError(field + ": " + format_number(confidence) + " is not a confidence above 0.5; \"confidence\" is "
+                     "1 - beta (0.999 allows a 0.1 % chance that the bound is wrong). If " + format_number(confidence) +
+                     " is the allowed chance beta, write confidence " + format_number(1.0 - confidence, 12) +
+                     " or name it \"beta\"");
+  return 1.0 - confidence;
+}
+
+double checked_beta(double beta, const std::string& field) {
+  if (!(beta > 0.0 && beta < 1.0 - kMinConfidence))
+    throw InputError(field + ": " + format_number(beta) + " is not a beta in (0, 0.5): beta = 1 - confidence is the "
+                     "allowed chance that the sample bound is wrong (e.g. 1e-6)" +
+                     (beta >= 0.5 && beta < 1.0 ? "; " + format_number(beta) + " looks like a confidence: write "
+                                                  "\"confidence\": " + format_number(beta)
+                                                : std::string()));
+  return beta;
+}
+
 std::size_t samples_needed(double epsilon, double beta) {
   require(epsilon > 0.0 && epsilon < 1.0, "samples_needed: epsilon must be in (0, 1)");
   require(beta > 0.0 && beta < 1.0, "samples_needed: beta must be in (0, 1)");
@@ -419,6 +442,13 @@ SampleStatistics make_statistics(std::size_t samples, std::size_t passed, std::u
   s.epsilon = (samples > 0 && passed == samples) ? sample_bound_epsilon(samples, beta)
                                                  : std::numeric_limits<double>::quiet_NaN();
   return s;
+}
+
+std::string SampleStatistics::vacuous_reason(double max_epsilon) const {
+  std::size_t needed = static_cast<std::size_t>(std::floor(std::log(1.0 / beta) / max_epsilon)) + 1;
+  return "all " + std::to_string(passed) + " samples pass, but epsilon = ln(1/beta)/N = " + format_number(epsilon) +
+         " >= " + format_number(max_epsilon) + " bounds nothing: at least " + std::to_string(needed) +
+         " samples are needed at confidence " + format_number(1.0 - beta);
 }
 
 Json SampleStatistics::to_json() const {

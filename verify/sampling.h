@@ -106,6 +106,26 @@ struct SafeSetSampler {
   void sample(const ScalarFunction& phi, const Set& region, Rng& rng, double* x) const;
 };
 
+// The largest sample count any input may ask for (task obligations, invariance specs, generalisation trials):
+// 10^6 trajectories is days of CPU time, and larger counts only come from typos ("1e12").
+inline constexpr std::size_t kMaxSampleCount = 1000000;
+
+// "confidence" is 1 - beta everywhere (task files, invariance specs, reports). A confidence of at most
+// kMinConfidence is a coin flip at best and almost always a beta written where 1 - beta belongs (0.01 meant as
+// "1 % risk"): inputs reject it with a message saying so. Inputs may name beta itself ("beta": 1e-6) instead.
+inline constexpr double kMinConfidence = 0.5;
+
+// beta = 1 - confidence for a confidence read from `field` (e.g. `spec.json: field "confidence"`); throws
+// InputError naming the field unless kMinConfidence < confidence < 1.
+double beta_from_confidence(double confidence, const std::string& field);
+// beta read as such from `field`; throws InputError naming the field unless 0 < beta < 1 - kMinConfidence.
+double checked_beta(double beta, const std::string& field);
+
+// A certified sampled claim must state epsilon < kMaxCertifiedEpsilon: a bound "violation probability below 1"
+// or more says nothing (every probability is at most 1), so a claim whose N samples all pass with
+// ln(1/beta)/N >= 1 (N <= ln(1/beta)) is inconclusive, never certified.
+inline constexpr double kMaxCertifiedEpsilon = 1.0;
+
 // epsilon = ln(1/beta) / N. Throws InputError when N == 0 or beta not in (0, 1).
 double sample_bound_epsilon(std::size_t N, double beta);
 // The smallest N with ln(1/beta) / N <= epsilon.
@@ -119,6 +139,11 @@ struct SampleStatistics {
   double beta = 1e-6;        // 1 - confidence
   double epsilon = NAN;      // ln(1/beta)/N when every sample passed, NaN otherwise
   Json to_json() const;      // {"samples","passed","seed","beta","confidence","epsilon","bound"}
+  // Every sample passed and epsilon < max_epsilon (kMaxCertifiedEpsilon unless a caller screens only).
+  bool bounds_something(double max_epsilon = kMaxCertifiedEpsilon) const { return epsilon < max_epsilon; }
+  // "all 3 samples pass, but epsilon = ln(1/beta)/N = 1.54 >= 1 bounds nothing: at least 5 samples are needed
+  // at confidence 0.99": the reason a passing claim is inconclusive.
+  std::string vacuous_reason(double max_epsilon = kMaxCertifiedEpsilon) const;
 };
 SampleStatistics make_statistics(std::size_t samples, std::size_t passed, std::uint64_t seed, double beta);
 

@@ -107,7 +107,7 @@ std::string expr_spec(const Gain& K) {
          R"("}, "controller": {"u": ")" + u + R"("}, "safety_index": "x**2 - 2.25",
     "initial_set": {"type": "box", "lower": [-0.5, -0.3, -0.5, -0.5], "upper": [0.5, 0.3, 0.5, 0.5]},
     "unsafe_set": {"type": "box", "lower": [1.5, -3, -5, -5], "upper": [3, 3, 5, 5]},
-    "horizon": 10, "samples": 100, "confidence": 1e-6, "seed": 1})";
+    "horizon": 10, "samples": 100, "beta": 1e-6, "seed": 1})";
 }
 
 }  // namespace

@@ -101,7 +101,7 @@ TEST(CliInvariance, ProvablyEmptySafeSetIsAFindingNotAFailure) {
       "dynamics": {"x": "-x"}, "safety_index": "x**2 + 1",
       "initial_set": {"type": "box", "lower": [-0.1], "upper": [0.1]},
       "unsafe_set": {"type": "box", "lower": [2], "upper": [3]},
-      "horizon": 1, "samples": 20, "confidence": 0.01, "seed": 1})");
+      "horizon": 1, "samples": 20, "beta": 0.01, "seed": 1})");
   const CliRun r = run("invariance --spec " + spec);
   EXPECT_EQ(r.code, 1) << r.err;  // phi <= 0 fails on the initial set
   const Json j = Json::parse(r.out);

@@ -88,24 +88,97 @@ TEST_F(BadTaskFile, ErrorsNameFileAndField) {
   expect_error(std::string(kMinimal) + "generalisation: {ranges: {pole_mass: [0.5, 0.1]}}\n",
                "field \"generalisation.ranges.pole_mass\"");
   expect_error(std::string(kMinimal) + "obligations: {riccati: {confidence: 1.5}}\n",
-               "field \"obligations.riccati.confidence\"");
+               "field \"obligations.riccati.confidence\" (line 5): 1.5 is not a confidence 1 - beta in (0.5, 1)");
   expect_error("name: [unclosed\n", "line");
 }
 
 TEST_F(BadTaskFile, ObligationsAndInitialSetAreStrict) {
   expect_error(std::string(kMinimal) + "obligations: {region_of_atraction: {samples: 5}}\n",
-               "field \"obligations.region_of_atraction\" (line 5): unknown obligation (registered: interface,");
+               "field \"obligations.region_of_atraction\" (line 5): unknown obligation (known: interface,");
+  expect_error(std::string(kMinimal) + "obligations: {task_sucess: {samples: 5}}\n",
+               "field \"obligations.task_sucess\" (line 5): unknown obligation; did you mean \"task_success\"?");
   expect_error(std::string(kMinimal) + "obligations: {task_success: {samples: 5, confidnce: 0.9}}\n",
-               "field \"obligations.task_success.confidnce\"");
+               "field \"obligations.task_success.confidnce\" (line 5): unknown key; did you mean \"confidence\"? "
+               "(known: samples, confidence)");
   expect_error(std::string(kMinimal) + "obligations: {task_success: {horizon: 3}}\n",
                "field \"obligations.task_success.horizon\"");  // task_success runs the task's duration
   expect_error(std::string(kMinimal) + "obligations: {riccati: {tolerance: 3}}\n",
                "field \"obligations.riccati.tolerance\"");      // riccati has no tolerance setting
   expect_error(std::string(kMinimal) + "obligations: {task_success: {samples: 3000000000}}\n",
+               "field \"obligations.task_success.samples\" (line 5): expected a positive integer of at most 1000000 "
+               "(the documented maximum sample count), found \"3000000000\"");
+  expect_error(std::string(kMinimal) + "obligations: {task_success: {samples: 1e12}}\n",
                "expected a positive integer of at most 1000000");
+  expect_error(std::string(kMinimal) + "obligations: {task_success: {samples: 2.5}}\n",
+               "field \"obligations.task_success.samples\"");
   expect_error(std::string(kMinimal) + "initial_set: {arm_positon: 0.1}\n", "field \"initial_set.arm_positon\"");
   expect_error(std::string(kMinimal) + "initial_set: {joints: {PolePin: [0.2, -0.2]}}\n",
                "field \"initial_set.joints.PolePin\"");
+}
+
+// Every level is strict: an unknown key names itself, its line and the closest known key, and nothing is
+// silently ignored (each of these used to load and run on the defaults).
+TEST_F(BadTaskFile, UnknownKeysAtEveryLevelNameTheClosestKnownKey) {
+  expect_error(std::string(kMinimal) + "duraton: 3\n",
+               "field \"duraton\" (line 5): unknown key; did you mean \"duration\"? (known: name, description,");
+  expect_error(std::string(kMinimal) + "scene: {cart_pole: {pole_mas: 0.5}}\n",
+               "field \"scene.cart_pole.pole_mas\" (line 5): unknown key; did you mean \"pole_mass\"?");
+  expect_error(std::string(kMinimal) + "scene:\n  cartpole: {}\n",
+               "field \"scene.cartpole\" (line 6): unknown key; did you mean \"cart_pole\"?");
+  expect_error(std::string(kMinimal) + "scene: {boxes: [{name: b, center: [0, 0, 0], size: [1, 1, 1], colour: red}]}\n",
+               "field \"scene.boxes[0].colour\" (line 5): unknown key (known: name, center, size)");
+  expect_error(std::string(kMinimal) + "initial_state: {arms: home}\n",
+               "field \"initial_state.arms\" (line 5): unknown key; did you mean \"arm\"?");
+  expect_error("name: t\ndescription: d\nrobot: kinova_gen3\nsuccess: {kind: balance, angle_tolerence: 0.1}\n",
+               "field \"success.angle_tolerence\" (line 4): unknown key; did you mean \"angle_tolerance\"?");
+  expect_error("name: t\ndescription: d\nrobot: kinova_gen3\nsuccess: {kind: balanse}\n",
+               "field \"success.kind\" (line 4): unknown kind \"balanse\"; did you mean \"balance\"?");
+  expect_error(std::string(kMinimal) + "generalisation: {trails: 3}\n",
+               "field \"generalisation.trails\" (line 5): unknown key; did you mean \"trials\"?");
+  expect_error(std::string(kMinimal) + "generalisation: {ranges: {pole_mas: [0.1, 0.2]}}\n",
+               "field \"generalisation.ranges.pole_mas\" (line 5): unknown parameter; did you mean \"pole_mass\"?");
+  expect_error(std::string(kMinimal) + "initial_set: {arm_positon: 0.1}\n",
+               "field \"initial_set.arm_positon\" (line 5): unknown key; did you mean \"arm_position\"?");
+  expect_error("name: t\ndescription: d\nrobot: kinova_gen4\nsuccess: {kind: balance}\n",
+               "field \"robot\" (line 3): unknown robot \"kinova_gen4\"; did you mean \"kinova_gen3\"?");
+  // A key far from every known one gets the list only.
+  expect_error(std::string(kMinimal) + "colour: red\n", "field \"colour\" (line 5): unknown key (known: name,");
+}
+
+// "confidence" is 1 - beta; a value at or below 0.5 is almost certainly a beta and is refused with that said.
+TEST_F(BadTaskFile, ConfidenceIsOneMinusBeta) {
+  expect_error(std::string(kMinimal) + "obligations: {task_success: {confidence: 0.01}}\n",
+               "field \"obligations.task_success.confidence\" (line 5): 0.01 is not a confidence above 0.5; "
+               "\"confidence\" is 1 - beta");
+  expect_error(std::string(kMinimal) + "obligations: {task_success: {confidence: 0.01}}\n",
+               "write confidence 0.99");
+  expect_error(std::string(kMinimal) + "obligations: {task_success: {confidence: 1}}\n",
+               "1 is not a confidence 1 - beta in (0.5, 1)");
+  const TaskSpec t = load_task_spec(write(std::string(kMinimal) + "obligations: {task_success: {confidence: 0.999}}\n"));
+  EXPECT_DOUBLE_EQ(t.obligations.at("task_success").confidence, 0.999);
+}
+
+// A sampled claim whose settings cannot give epsilon < 1 would say nothing: the task is refused at load time.
+TEST_F(BadTaskFile, SampledClaimsMustBoundSomething) {
+  // ln(1/0.01) = 4.6: 4 samples at 0.99 give epsilon 1.15.
+  expect_error(std::string(kMinimal) + "obligations: {task_success: {samples: 4, confidence: 0.99}}\n",
+               "field \"obligations.task_success\" (line 5): 4 samples at confidence 0.99 bound the violation "
+               "probability only by epsilon = ln(1/beta)/N = 1.15129 >= 1, which says nothing: ask for at least 5 "
+               "samples or a lower confidence");
+  const TaskSpec t = load_task_spec(write(std::string(kMinimal) + "obligations: {task_success: {samples: 5}}\n"));
+  EXPECT_EQ(t.obligations.at("task_success").samples, 5);
+  // Obligations that do not sample (interface checks a finite set of states) take any count.
+  EXPECT_NO_THROW(load_task_spec(write(std::string(kMinimal) + "obligations: {interface: {samples: 1}}\n")));
+}
+
+// Overflowing and absurd numbers are input errors naming the field, never a crash or a hang.
+TEST_F(BadTaskFile, BoundsAreDocumented) {
+  expect_error(std::string(kMinimal) + "generalisation: {trials: 3000000000}\n",
+               "field \"generalisation.trials\" (line 5): expected a positive integer of at most 1000000");
+  expect_error(std::string(kMinimal) + "duration: 1e400\n", "field \"duration\" (line 5): expected a finite number");
+  expect_error(std::string(kMinimal) + "duration: 1e9\n",
+               "field \"duration\" (line 5): 1e+09 s at 1000 Hz is more than 3.6e+06 control ticks");
+  expect_error(std::string(kMinimal) + "control_rate: 1e9\n", "field \"control_rate\" (line 5): expected at most 100000 Hz");
 }
 
 TEST_F(BadTaskFile, InitialSetCoversTheFullState) {
@@ -139,6 +212,16 @@ TEST_F(BadTaskFile, UnknownInitialJointNamesTheField) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("initial_state.joints.Hinge"), std::string::npos) << e.what();
+  }
+  const TaskSpec typo = load_task_spec(write(std::string(kMinimal) + "scene: {cart_pole: {}}\n" +
+                                             "initial_state: {joints: {PolPin: 0.2}}\n"));
+  models::Plant cart_pole(typo.plant_spec());
+  try {
+    typo.apply_initial_state(cart_pole);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown joint \"PolPin\"; did you mean \"PolePin\"?"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -296,3 +296,39 @@ TEST(ExpressionSet, LargeExpressionReusesRegisters) {
 
 }  // namespace
 }  // namespace mcv::lang
+
+namespace mcv::lang {
+namespace {
+
+// explain_nonfinite names the operation where a non-finite value arises from finite operands, following only
+// the branch a select takes.
+TEST(Expression, ExplainsNonFiniteValues) {
+  const std::vector<std::string> v = {"p", "q"};
+  auto why = [&](const std::string& text, double p, double q) {
+    const double values[2] = {p, q};
+    return Expression::parse(text, v, "t").explain_nonfinite(values);
+  };
+  EXPECT_EQ(why("sqrt(p - 2) + q", 0.5, 1.0), "sqrt(p - 2) = nan: square root of a negative number (p - 2 = -1.5)");
+  EXPECT_EQ(why("q / (p - 1)", 1.0, 2.0), "q / (p - 1) = inf: division by zero (q = 2, p - 1 = 0)");
+  EXPECT_EQ(why("3 * log(p)", 0.0, 0.0), "log(p) = -inf: log of 0 (p = 0)");
+  EXPECT_EQ(why("log(p)", -1.0, 0.0), "log(p) = nan: log of a negative number (p = -1)");
+  EXPECT_EQ(why("p ** 0.5", -4.0, 0.0), "p ** 0.5 = nan: a negative number to a non-integer power (p = -4)");
+  EXPECT_EQ(why("exp(p)", 1000.0, 0.0), "exp(p) = inf: overflow beyond 1.8e308 (p = 1000)");
+  EXPECT_EQ(why("asin(p)", 2.0, 0.0), "asin(p) = nan: asin of a number outside [-1, 1] (p = 2)");
+  EXPECT_EQ(why("p + q", NAN, 1.0), "p = nan: the variable itself is not finite");
+  // The branch not taken does not matter; the taken one is followed down to the division.
+  EXPECT_EQ(why("1 / q if p > 0 else sqrt(-1 - p)", 1.0, 2.0), "");
+  EXPECT_EQ(why("1 / q if p > 0 else 2 * sqrt(-1 - p)", -0.5, 2.0),
+            "sqrt(-1 - p) = nan: square root of a negative number (-1 - p = -0.5)");
+  EXPECT_EQ(why("sin(p) + q", 1.0, 2.0), "");  // finite: nothing to explain
+}
+
+TEST(Expression, UnknownNamesSuggestTheClosest) {
+  EXPECT_EQ(error_of("sqrtt(x1)", kVars, "w").rfind("w: column 1: unknown function \"sqrtt\"; did you mean \"sqrt\"?; known: sin,", 0),
+            0u);
+  EXPECT_NE(error_of("theta + 1", {"theta_dot", "tehta"}, "w").find("unknown variable \"theta\"; did you mean \"tehta\"?"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace mcv::lang

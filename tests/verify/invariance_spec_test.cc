@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/io.h"
+#include "verify/ensemble.h"
 
 namespace mcv::verify {
 namespace {
@@ -84,13 +85,19 @@ TEST(InvarianceSpec, RejectsMalformedSpecsNamingTheField) {
   expect_rejected(j, {"field \"dynamics.q\"", "is not a state"});
   j = base;
   j["horizn"] = 3;
-  expect_rejected(j, {"field \"horizn\": unknown field"});
+  expect_rejected(j, {"field \"horizn\": unknown field; did you mean \"horizon\"? (known: states, inputs,"});
+  j = base;
+  j["dynamics"]["V"] = "p";
+  expect_rejected(j, {"field \"dynamics.V\": \"V\" is not a state; did you mean \"v\"? (p, v)"});
+  j = base;
+  j["initial_set"]["type"] = "bxo";
+  expect_rejected(j, {"field \"initial_set.type\": unknown set type \"bxo\"; did you mean \"box\"?"});
+  j = base;
+  j["integrator"]["method"] = "adam";
+  expect_rejected(j, {"field \"integrator.method\"", "unknown integrator method \"adam\"; did you mean \"adams\"?"});
   j = base;
   j["samples"] = 2.5;
-  expect_rejected(j, {"field \"samples\"", "integer >= 1"});
-  j = base;
-  j["confidence"] = 1.5;
-  expect_rejected(j, {"field \"confidence\"", "(0, 1)"});
+  expect_rejected(j, {"field \"samples\": 2.5, expected an integer from 1 to 1000000"});
   j = base;
   j["initial_set"]["complement"] = true;
   expect_rejected(j, {"field \"initial_set.complement\"", "bounded"});
@@ -105,6 +112,115 @@ TEST(InvarianceSpec, RejectsMalformedSpecsNamingTheField) {
   expect_rejected(j, {"field \"integrator.method\"", "unknown integrator method"});
   // JSON has no NaN: the parser rejects the literal with line and column.
   EXPECT_THROW(Json::parse(R"({"horizon": NaN})"), Json::parse_error);
+}
+
+// "confidence" is 1 - beta, as in task files and reports; "beta" may be given instead; a confidence at or below
+// 0.5 is almost certainly a beta and is refused with that said.
+TEST(InvarianceSpec, ConfidenceIsOneMinusBeta) {
+  Json j = load("di_filter.spec.json");
+  j.erase("beta");
+  j["confidence"] = 0.99;
+  EXPECT_NEAR(parse_invariance_spec(j, "spec.json").beta, 0.01, 1e-15);
+  j["confidence"] = 1e-3;
+  expect_rejected(j, {"spec.json: field \"confidence\": 0.001 is not a confidence above 0.5; \"confidence\" is 1 - beta",
+                      "If 0.001 is the allowed chance beta, write confidence 0.999"});
+  j["confidence"] = 1.5;
+  expect_rejected(j, {"field \"confidence\": 1.5 is not a confidence 1 - beta in (0.5, 1)"});
+  j["beta"] = 1e-3;
+  expect_rejected(j, {"field \"confidence\": give either \"confidence\" (1 - beta) or \"beta\", not both"});
+  j.erase("confidence");
+  j["beta"] = 0.99;
+  expect_rejected(j, {"field \"beta\": 0.99 is not a beta in (0, 0.5)", "looks like a confidence"});
+  j.erase("beta");
+  expect_rejected(j, {"field \"confidence\": missing"});
+  j["confidnce"] = 0.99;
+  expect_rejected(j, {"field \"confidnce\": unknown field; did you mean \"confidence\"?"});
+}
+
+// Sample counts have the documented maximum (kMaxSampleCount); integral floats such as 1e3 are counts.
+TEST(InvarianceSpec, SampleCountsAreBounded) {
+  Json j = load("di_filter.spec.json");
+  j["samples"] = 1000000000000LL;
+  expect_rejected(j, {"field \"samples\": 1000000000000, expected an integer from 1 to 1000000"});
+  j["samples"] = 1e12;
+  expect_rejected(j, {"field \"samples\"", "expected an integer from 1 to 1000000"});
+  j["samples"] = 0;
+  expect_rejected(j, {"field \"samples\": 0, expected an integer from 1"});
+  j["samples"] = "300";
+  expect_rejected(j, {"field \"samples\": a string (\"300\")"});
+  j["samples"] = 1e3;
+  EXPECT_EQ(parse_invariance_spec(j, "spec.json").samples, 1000u);
+}
+
+// With N <= ln(1/beta) passing samples the bound epsilon = ln(1/beta)/N is >= 1 and says nothing: every
+// sampled condition is inconclusive, never certified.
+TEST(InvarianceSpec, VacuousBoundIsInconclusive) {
+  Json j = load("di_filter.spec.json");
+  j["samples"] = 6;  // ln(1000) = 6.9
+  const InvarianceReport r = run_invariance(parse_invariance_spec(j, "spec.json"), 1);
+  EXPECT_EQ(r.status, ObligationStatus::kInconclusive);
+  for (const Obligation& c : r.conditions) {
+    EXPECT_EQ(c.status, ObligationStatus::kInconclusive) << c.name;
+    EXPECT_NE(c.message.find("epsilon = ln(1/beta)/N = 1.15129 >= 1 bounds nothing: at least 7 samples"),
+              std::string::npos) << c.message;
+  }
+  j["samples"] = 7;  // epsilon 0.99 < 1 for the main claims, but the band claim draws ceil(0.5 * 7) = 4
+  const InvarianceReport r7 = run_invariance(parse_invariance_spec(j, "spec.json"), 1);
+  EXPECT_EQ(r7.conditions[0].status, ObligationStatus::kCertified) << r7.conditions[0].message;
+  EXPECT_EQ(r7.conditions[2].status, ObligationStatus::kInconclusive);
+  EXPECT_NE(r7.conditions[2].message.find("boundary band: all 4 samples pass, but epsilon"), std::string::npos)
+      << r7.conditions[2].message;
+}
+
+// A trajectory whose dynamics stop being finite names the expression, the operation and the state.
+TEST(InvarianceSpec, NonFiniteDynamicsNameTheExpressionAndTheState) {
+  Json j = Json::parse(R"({"states": ["x", "y"], "dynamics": {"x": "-1", "y": "sqrt(x) - y"},
+      "safety_index": "x - 10", "initial_set": {"type": "box", "lower": [0.5, 0], "upper": [1, 0]},
+      "unsafe_set": {"type": "box", "lower": [11, -1], "upper": [12, 1]}, "horizon": 3, "samples": 20,
+      "beta": 0.01, "seed": 1})");
+  const InvarianceSpec s = parse_invariance_spec(j, "spec.json");
+  const std::unique_ptr<ClosedLoop> loop = s.closed_loop();
+  TrajectoryIntegrator integrator(*loop, {}, IntegratorOptions{});
+  const TrajectoryResult r = integrator.run(Eigen::Vector2d(0.5, 0.0), 0.0, 3.0);
+  ASSERT_EQ(r.status, TrajectoryStatus::kFailed);
+  EXPECT_NE(r.message.find("dynamics \"y\" at [x = -"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("sqrt(x) = nan: square root of a negative number (x = -"), std::string::npos) << r.message;
+  EXPECT_NEAR(r.t_end, 0.5, 1e-3);  // x = 0.5 - t reaches 0 at t = 0.5
+
+  // Through the spec's conditions: the reach condition (from the initial set) is inconclusive with that text.
+  const InvarianceReport rep = run_invariance(s, 1);
+  EXPECT_EQ(rep.conditions[3].status, ObligationStatus::kInconclusive);
+  EXPECT_NE(rep.conditions[3].message.find("square root of a negative number"), std::string::npos)
+      << rep.conditions[3].message;
+
+  auto failure = [&](const char* y_dot) {
+    j["dynamics"]["y"] = y_dot;
+    const std::unique_ptr<ClosedLoop> l = parse_invariance_spec(j, "spec.json").closed_loop();
+    TrajectoryIntegrator in(*l, {}, IntegratorOptions{});
+    const TrajectoryResult f = in.run(Eigen::Vector2d(0.5, 0.0), 0.0, 3.0);
+    EXPECT_EQ(f.status, TrajectoryStatus::kFailed) << y_dot;
+    return f.message;
+  };
+  const std::string d = failure("1 / x");
+  EXPECT_NE(d.find("dynamics \"y\" at [x = "), std::string::npos) << d;
+  EXPECT_NE(d.find("1 / x = "), std::string::npos) << d;
+  const std::string l = failure("log(x)");
+  EXPECT_NE(l.find(": log(x) = "), std::string::npos) << l;  // log of 0 at x = 0, or of a negative x past it
+  EXPECT_NE(l.find("log of "), std::string::npos) << l;
+}
+
+// x' = x^2 from x0 = 1 escapes at t = 1: the failure says the state grew without bound.
+TEST(InvarianceSpec, FiniteEscapeTimeIsNamed) {
+  const Json j = Json::parse(R"({"states": ["x"], "dynamics": {"x": "x**2"}, "safety_index": "x - 1e300",
+      "initial_set": {"type": "box", "lower": [1], "upper": [1]},
+      "unsafe_set": {"type": "box", "lower": [2e300], "upper": [3e300]}, "horizon": 2, "samples": 20,
+      "beta": 0.01, "seed": 1})");
+  const std::unique_ptr<ClosedLoop> loop = parse_invariance_spec(j, "spec.json").closed_loop();
+  TrajectoryIntegrator integrator(*loop, {}, IntegratorOptions{});
+  const TrajectoryResult r = integrator.run(Eigen::VectorXd::Ones(1), 0.0, 2.0);
+  ASSERT_EQ(r.status, TrajectoryStatus::kFailed);
+  EXPECT_LT(r.t_end, 1.0 + 1e-6);
+  EXPECT_NE(r.message.find("the solution may escape to infinity in finite time"), std::string::npos) << r.message;
 }
 
 TEST(InvarianceSpec, SafetyFilterIsCertified) {
