@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 
@@ -112,6 +113,26 @@ TEST(Sampling, BoundFormulas) {
   EXPECT_TRUE(std::isnan(make_statistics(500, 499, 1, 1e-3).epsilon));
   EXPECT_THROW(sample_bound_epsilon(0, 0.1), InputError);
   EXPECT_THROW(sample_bound_epsilon(10, 1.5), InputError);
+}
+
+// A bound epsilon >= 1 says nothing: N <= ln(1/beta) passing samples certify nothing, and the reason says how
+// many would.
+TEST(Sampling, VacuousBoundsAreNamed) {
+  const SampleStatistics four = make_statistics(4, 4, 1, 0.01);  // ln(100)/4 = 1.151
+  EXPECT_FALSE(four.bounds_something());
+  EXPECT_EQ(four.vacuous_reason(),
+            "all 4 samples pass, but epsilon = ln(1/beta)/N = 1.15129 >= 1 bounds nothing: at least 5 samples are "
+            "needed at confidence 0.99");
+  EXPECT_TRUE(make_statistics(5, 5, 1, 0.01).bounds_something());  // 0.921
+  EXPECT_FALSE(make_statistics(100, 99, 1, 0.01).bounds_something());  // a failed sample: no bound at all
+  EXPECT_TRUE(make_statistics(4, 4, 1, 0.01).bounds_something(std::numeric_limits<double>::infinity()));
+}
+
+TEST(Sampling, ConfidenceAndBetaAreChecked) {
+  EXPECT_NEAR(beta_from_confidence(0.999, "f"), 1e-3, 1e-15);
+  EXPECT_DOUBLE_EQ(checked_beta(1e-6, "f"), 1e-6);
+  for (double bad : {0.5, 0.01, 0.0, 1.0, -1.0, 2.0, double(NAN)}) EXPECT_THROW(beta_from_confidence(bad, "f"), InputError) << bad;
+  for (double bad : {0.5, 0.99, 0.0, 1.0, double(NAN)}) EXPECT_THROW(checked_beta(bad, "f"), InputError) << bad;
 }
 
 TEST(Sampling, RejectsEmptySets) {
