@@ -2,10 +2,10 @@
 
 #include <curl/curl.h>
 
-#include <limits>
+#include <vector>
 
 #include "core/error.h"
-#include "synth/extract.h"
+#include "core/suggest.h"
 
 namespace mcv::synth {
 
@@ -61,16 +61,14 @@ std::string provider_names() {
 }
 
 const ProviderProfile& provider_profile(const std::string& name) {
-  const ProviderProfile* closest = nullptr;
-  std::size_t best = std::numeric_limits<std::size_t>::max();
+  std::vector<std::string> names;
   for (const ProviderProfile& p : provider_profiles()) {
     if (p.name == name) return p;
-    const std::size_t d = edit_distance(name, p.name);
-    if (d < best) best = d, closest = &p;
+    names.push_back(p.name);
   }
-  const std::string hint = closest && best <= 2 ? " (did you mean \"" + closest->name + "\"?)" : "";
-  throw InputError("LLM provider \"" + name + "\": expected one of " + provider_names() + hint +
-                   " (set MCVERIFY_LLM_PROVIDER or --llm-provider)");
+  const std::string hint = did_you_mean(name, names);
+  throw InputError("LLM provider \"" + name + "\": expected one of " + provider_names() +
+                   (hint.empty() ? "" : " (" + hint + ")") + " (set MCVERIFY_LLM_PROVIDER or --llm-provider)");
 }
 
 std::string provider_endpoint(const ProviderProfile& profile, const std::string& base_url, const std::string& model,
