@@ -1,5 +1,5 @@
 configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
-add_library(mcv_core hash.cpp io.cpp)
+add_library(mcv_core hash.cpp interrupt.cpp io.cpp output_folder.cpp)
 mcverify_module(mcv_core)
 target_include_directories(mcv_core PUBLIC ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(mcv_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto)

@@ -17,3 +17,7 @@ target_link_libraries(mcv_verify PRIVATE OpenSSL::Crypto)
 if(TARGET mcv_lang)
   target_link_libraries(mcv_verify PUBLIC mcv_lang)
 endif()
+# linear_systems.cpp: balancing (TB01ID) and the staircase form (AB01ND) of SLICOT (Debian libslicot-dev; Fortran,
+# no header: the prototypes are declared there).
+find_library(SLICOT_LIBRARY NAMES slicot REQUIRED)
+target_link_libraries(mcv_verify PRIVATE ${SLICOT_LIBRARY})

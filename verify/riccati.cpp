@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "verify/linear_systems.h"
 #include "verify/lyapunov.h"
 
@@ -179,7 +180,7 @@ TimeDomain domain_of(RiccatiKind k) {
 // Structural reason why no stabilizing solution exists, or "" when none is found.
 std::string diagnose(const Problem& p) {
   const TimeDomain d = domain_of(p.kind);
-  const PbhResult stab = is_stabilizable(p.A, p.B, d);
+  const StructureResult stab = is_stabilizable(p.A, p.B, d);
   if (!stab.holds)
     return "not stabilizable: (A, B) has the uncontrollable eigenvalue " + format_complex(stab.eigenvalue) +
            (d == TimeDomain::kContinuous ? " with Re >= 0" : " with |lambda| >= 1");
@@ -193,7 +194,7 @@ std::string diagnose(const Problem& p) {
     Qt -= p.S * RinvSt;
   }
   if (Qt.cwiseAbs().maxCoeff() == 0) Qt = MatrixXd::Zero(1, p.n);
-  const PbhResult obs = is_observable_on_boundary(At, Qt, d, kDiagnosisBoundaryTol);
+  const StructureResult obs = is_observable_on_boundary(At, Qt, d, kDiagnosisBoundaryTol);
   if (!obs.holds)
     return "not detectable: (Q, A) has the unobservable eigenvalue " + format_complex(obs.eigenvalue) +
            (d == TimeDomain::kContinuous ? " on the imaginary axis" : " on the unit circle");
@@ -409,7 +410,20 @@ Subspace extended_pencil_qz(const Problem& p, bool balance) {
   return s;
 }
 
-// Distance of the spectrum to the stability boundary: min |Re lambda| / max(1, max |lambda|) (CARE) or
+// Continuous time: the distance of an eigenvalue to the imaginary axis is measured relative to its own modulus,
+// or to this fraction of the spectral scale when it is smaller. A slow mode far below the fastest one is then
+// judged by itself ({A = [0 1; 0 1e5], B = [0; 1]}: closed-loop modes -1e-5 and -1e5, spread 1e10, each well off
+// the axis), while the floor boundary_tol * kAxisFloorFraction * scale (1e-12 of the scale at the default
+// boundary_tol, about 4500 eps) stays above the rounding of a backward-stable QZ or Schur form (eps * scale times
+// the eigenvalue's condition) that scatters modes at 0 around it. Modes at |lambda| ~ scale are judged as before:
+// CAREX 14 with eps 1e-6 (5e-13 from the axis at |lambda| = 1) stays refused.
+constexpr double kAxisFloorFraction = 1e-2;
+
+double axis_distance(double re, double im, double scale) {
+  return std::abs(re) / std::max(std::hypot(re, im), kAxisFloorFraction * scale);
+}
+
+// Distance of the spectrum to the stability boundary: min axis_distance (CARE; scale max(1, max |lambda|)) or
 // min ||lambda| - 1| (DARE), over finite eigenvalues.
 double boundary_distance(const Subspace& s, RiccatiKind kind) {
   double scale = 1.0, dist = std::numeric_limits<double>::infinity();
@@ -418,8 +432,19 @@ double boundary_distance(const Subspace& s, RiccatiKind kind) {
   for (Index i = 0; i < s.ar.size(); ++i) {
     if (s.beta(i) == 0) continue;
     const double re = s.ar(i) / s.beta(i), im = s.ai(i) / s.beta(i);
-    dist = std::min(dist, kind == RiccatiKind::kContinuous ? std::abs(re) / scale : std::abs(std::hypot(re, im) - 1));
+    dist = std::min(dist, kind == RiccatiKind::kContinuous ? axis_distance(re, im, scale)
+                                                           : std::abs(std::hypot(re, im) - 1));
   }
+  return dist;
+}
+
+// The same distance for the closed-loop eigenvalues (stable ones: Re < 0, |lambda| < 1).
+double closed_loop_distance(const Eigen::VectorXcd& lambda, RiccatiKind kind) {
+  const double scale = std::max(1.0, lambda.cwiseAbs().maxCoeff());
+  double dist = std::numeric_limits<double>::infinity();
+  for (Index i = 0; i < lambda.size(); ++i)
+    dist = std::min(dist, kind == RiccatiKind::kContinuous ? axis_distance(lambda(i).real(), lambda(i).imag(), scale)
+                                                           : 1.0 - std::abs(lambda(i)));
   return dist;
 }
 
@@ -573,6 +598,7 @@ RiccatiResult finish(const Problem& p, const Subspace& s, const RiccatiOptions& 
   };
   int steps = 0;
   for (int k = 0; k < o.max_newton_steps && !(e.norms.rel <= kNewtonTarget); ++k) {
+    check_interrupted("the Riccati refinement");
     std::optional<Candidate> c;
     if (schur_correction) {
       c = attempt(true);
@@ -623,13 +649,13 @@ RiccatiResult finish(const Problem& p, const Subspace& s, const RiccatiOptions& 
                             : why;
     return r;
   }
-  // The same boundary tolerance as for the pencil, on the closed loop (relative to its spectral scale for CARE).
-  const double cl_scale = care ? std::max(1.0, r.closed_loop_eigenvalues.cwiseAbs().maxCoeff()) : 1.0;
-  if (margin.margin <= o.boundary_tol * cl_scale) {
+  // The same boundary tolerance and distance as for the pencil, on the closed loop.
+  const double cl_dist = closed_loop_distance(r.closed_loop_eigenvalues, p.kind);
+  if (cl_dist <= o.boundary_tol) {
     r.status = RiccatiStatus::kNoStabilizingSolution;
-    r.message = std::string("the closed loop has eigenvalues too close to ") + boundary + " (margin " +
-                fmt("%.3g", margin.margin) + " <= options.boundary_tol " + fmt("%.3g", o.boundary_tol) +
-                (care ? " relative)" : ")");
+    r.message = std::string("the closed loop has eigenvalues too close to ") + boundary + " (" +
+                (care ? "relative distance " : "margin ") + fmt("%.3g", cl_dist) + " <= options.boundary_tol " +
+                fmt("%.3g", o.boundary_tol) + ")";
     return r;
   }
   if (!(r.residual_rel <= o.accept_residual_rel)) {

@@ -31,8 +31,9 @@ const char* to_string(RiccatiStatus s);  // "solved", "no_stabilizing_solution",
 struct RiccatiOptions {
   // Symmetry of Q and R is checked to this relative tolerance (|M - M'| <= tol * max(1, |M|)).
   double symmetry_tol = 1e-10;
-  // Pencil eigenvalues closer than this (relative to the pencil's scale) to the imaginary axis / unit circle mean
-  // no stabilizing solution can be computed reliably.
+  // Pencil (and closed-loop) eigenvalues closer than this to the imaginary axis / unit circle mean no stabilizing
+  // solution can be computed reliably. Continuous time: relative to the eigenvalue's modulus, or to 1% of the
+  // spectral scale when it is smaller (riccati.cpp, kAxisFloorFraction); discrete time: absolute.
   double boundary_tol = 1e-10;
   // Newton refinement: at most this many steps, each kept only when it lowers the residual.
   int max_newton_steps = 10;

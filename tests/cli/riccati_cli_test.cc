@@ -19,6 +19,11 @@ using mcv::cli_test::run;
 using mcv::cli_test::temp_dir;
 using mcv::cli_test::write_case;
 
+// Relative residual accepted for the badly scaled cases (measured: 2e-21 for +1e5, 9e-13 for -1e5 after one Newton
+// step): X spans 1e-5 to 1e5 there, so the terms of the residual cancel over ten orders; 1e-10 leaves two orders
+// above the measured value and is still four below the solver's own acceptance (1e-6).
+constexpr double kScaledResidualTol = 1e-10;
+
 TEST(CliRiccati, CartPoleExampleSolves) {
   const CliRun r = run("riccati --input tasks/examples/cartpole_care.json --repeat 5");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -46,6 +51,33 @@ TEST(CliRiccati, DareWithSingularRAndOutputFile) {
   EXPECT_EQ(j["status"], "solved");
   EXPECT_NEAR(j["X"][0][0].get<double>(), 1.0, 1e-12);
   EXPECT_NEAR(j["X"][1][1].get<double>(), 1.0, 1e-12);
+}
+
+// Issue 14: {A = [0 1; 0 +-1e5], B = [0; 1], Q = I, R = 1} is controllable; the former PBH diagnosis, relative
+// to ||[A B]||, called it "not stabilizable" (exit 3). Now solved, with a stabilizing gain, in both signs.
+TEST(CliRiccati, BadlyScaledControllablePairsSolve) {
+  for (const char* a : {"1e5", "-1e5"}) {
+    const std::string in = write_case(std::string("scaled") + a + ".json",
+                                      std::string(R"({"kind": "care", "A": [[0, 1], [0, )") + a +
+                                          R"(]], "B": [[0], [1]], "Q": [[1, 0], [0, 1]], "R": [[1]]})");
+    const CliRun r = run("riccati --input " + in);
+    ASSERT_EQ(r.code, 0) << a << ": " << r.out << r.err;
+    const Json j = Json::parse(r.out);
+    EXPECT_EQ(j["status"], "solved") << a;
+    EXPECT_LE(j["residual_rel"].get<double>(), kScaledResidualTol) << a;
+    for (const auto& ev : j["closed_loop_eigenvalues"]) EXPECT_LT(ev[0].get<double>(), 0.0) << a;
+  }
+}
+
+// The same spread with the unstable mode out of reach of the input: refused, naming that mode.
+TEST(CliRiccati, BadlyScaledUncontrollableUnstableModeRefused) {
+  const std::string in = write_case("scaled_unstab.json", R"({"kind": "care", "A": [[1e5, 0], [0, -1]],
+      "B": [[0], [1e-3]], "Q": [[1, 0], [0, 1]], "R": [[1]]})");
+  const CliRun r = run("riccati --input " + in);
+  EXPECT_EQ(r.code, 3) << r.out << r.err;
+  const Json j = Json::parse(r.out);
+  EXPECT_EQ(j["status"], "no_stabilizing_solution");
+  EXPECT_EQ(j["message"], "not stabilizable: (A, B) has the uncontrollable eigenvalue 100000 with Re >= 0");
 }
 
 TEST(CliRiccati, NoStabilizingSolutionExits3WithReport) {
