@@ -9,6 +9,7 @@
 
 #include "cli/command.h"
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "core/io.h"
 #include "verify/riccati.h"
 
@@ -31,7 +32,8 @@ Output (JSON, to stdout or --output):
   "closed_loop_eigenvalues": [[re, im], ...] of A - BK, "rcond" (of the subspace basis U1),
   "newton_steps", "seconds" (median wall time of one solve over --repeat solves, measured in-process).
 Exit codes: 0 solved; 2 bad input (file, field, shape, symmetry, definiteness); 3 no stabilizing solution or
-            numerical failure (the JSON report is still written).)";
+            numerical failure (the JSON report is still written); 130 interrupted by SIGINT or SIGTERM
+            (between solves and refinement steps; nothing is written).)";
 
 struct Options {
   std::string input, output;
@@ -78,6 +80,7 @@ int run(const Options& opt) {
   seconds.reserve(opt.repeat);
   try {
     for (int i = 0; i < opt.repeat; ++i) {
+      mcv::check_interrupted("solve " + std::to_string(i + 1) + " of " + std::to_string(opt.repeat));
       const auto t0 = std::chrono::steady_clock::now();
       result = kind == RiccatiKind::kContinuous ? mcv::verify::solve_care(A, B, Q, R, S)
                                                 : mcv::verify::solve_dare(A, B, Q, R, S);

@@ -3,13 +3,16 @@
 
 #include <unistd.h>
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
 
 #include "cli/command.h"
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "core/io.h"
+#include "core/output_folder.h"
 #include "exec/task_spec.h"
 #include "reports/synthesis_report.h"
 #include "synth/builtin_designer.h"
@@ -20,6 +23,26 @@
 #include "verify/signature.h"
 
 namespace {
+
+// Every file synthesize may write into --out; a previous run's file that this run does not write is removed.
+const std::vector<std::string> kOutputFiles = {"design.py",      "transcript.jsonl", "certificate.json",
+                                               "trajectory.csv", "report.md",        "report.html"};
+
+std::string join(const std::vector<std::string>& v, const char* sep) {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : sep) + x;
+  return s;
+}
+
+// Replaying the transcript that --out holds would replace the recording with the replay's own transcript.
+void refuse_replay_over_recording(const mcv::synth::ReplaySource* replay, const std::string& out) {
+  if (!replay) return;
+  std::error_code ec;
+  const std::filesystem::path recording = std::filesystem::path(out) / "transcript.jsonl";
+  if (std::filesystem::equivalent(replay->path(), recording, ec))
+    throw mcv::InputError("--designer replay:" + replay->path() + ": that transcript is " + recording.string() +
+                          ", which this run would replace with its own; give another --out");
+}
 
 struct SynthesizeArgs {
   std::string task, designer = "builtin", mode = "full", out, prompts;
@@ -57,9 +80,13 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
                          "designer; never an API key), certificate.json (with --certify; signed with --sign-key), "
                          "trajectory.csv (when the gate opened and the design ran), report.md and report.html "
                          "(obligations, counterexamples, success checks, plots, dialogues, what was not checked). "
-                         "Exit 0 only when the design is certified and its execution meets the task's success "
-                         "criterion; 1 when an obligation is refuted or the execution fails; 3 when an obligation "
-                         "is inconclusive.\n") +
+                         "All of them are written under temporary names and moved into --out at the end, so that an "
+                         "interrupted or failed run leaves the previous outputs (a previous run's file that this run "
+                         "does not write is removed); the transcript ends with an end record, without which replay "
+                         "refuses it. Exit 0 only when the design is certified and its execution meets the task's "
+                         "success criterion; 1 when an obligation is refuted or the execution fails, and always "
+                         "without --certify (nothing was verified, so nothing is certified); 3 when an obligation is "
+                         "inconclusive; 130 when interrupted (SIGINT, SIGTERM).\n") +
              mcv::cli::kExitCodesHelp);
   return [a]() -> int {
     using namespace mcv;
@@ -105,8 +132,11 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
       throw InputError("--designer: expected builtin, llm or replay:FILE, found \"" + a->designer + "\"");
     }
 
-    make_directories(out);
-    synth::TranscriptWriter transcript(out + "/transcript.jsonl", synth::TranscriptWriter::Mode::kTruncate);
+    refuse_replay_over_recording(replay.get(), out);
+    // Everything is written into a staging folder and moved into `out` at the end: an interruption or an error
+    // leaves `out` with its previous outputs (core/output_folder.h).
+    OutputFolder folder(out, kOutputFiles);
+    synth::TranscriptWriter transcript(folder.staged("transcript.jsonl"), synth::TranscriptWriter::Mode::kTruncate);
     std::unique_ptr<synth::LlmClient> llm;
     std::unique_ptr<synth::RecordingSource> recording;
     synth::ChatSource* source = nullptr;
@@ -127,26 +157,35 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
       options.progress = [](const std::string& what) { std::cerr << "\r\033[K  " << what << std::flush; };
     }
 
-    const synth::SynthesisResult result = synth::synthesize(task, task_text, *source, options);
-    if (options.progress) std::cerr << "\r\033[K";
-
+    synth::SynthesisResult result;
     std::vector<std::string> files = {"design.py", "transcript.jsonl"};
-    write_file_atomic(out + "/design.py", result.design_text);
-    if (result.certificate) {
-      Json cert_json = result.certificate->to_json();
-      if (key) verify::sign_certificate(cert_json, *key);
-      write_file_atomic(out + "/certificate.json", cert_json.dump(2) + "\n");  // as verify::write_certificate
-      files.push_back("certificate.json");
+    try {
+      result = synth::synthesize(task, task_text, *source, options);
+      if (options.progress) std::cerr << "\r\033[K";
+      write_file_atomic(folder.staged("design.py"), result.design_text);
+      if (result.certificate) {
+        Json cert_json = result.certificate->to_json();
+        if (key) verify::sign_certificate(cert_json, *key);
+        write_file_atomic(folder.staged("certificate.json"), cert_json.dump(2) + "\n");  // as verify::write_certificate
+        files.push_back("certificate.json");
+      }
+      if (result.run) {
+        result.run->trajectory.write_csv(folder.staged("trajectory.csv"));
+        files.push_back("trajectory.csv");
+      }
+      reports::SynthesisReport report = synth::make_report(task, result, options);
+      files.push_back("report.md");
+      files.push_back("report.html");
+      report.files = files;
+      reports::write_synthesis_report(folder.staging_dir(), report);
+      check_interrupted("the writing of the outputs");
+      transcript.finish();
+      folder.commit(files);
+    } catch (const Interrupted& e) {
+      if (options.progress) std::cerr << "\r\033[K";
+      throw Interrupted(std::string(e.what()) + "; nothing of this run was written (" + out +
+                        "/ keeps its previous outputs, if any)");
     }
-    if (result.run) {
-      result.run->trajectory.write_csv(out + "/trajectory.csv");
-      files.push_back("trajectory.csv");
-    }
-    reports::SynthesisReport report = synth::make_report(task, result, options);
-    files.push_back("report.md");
-    files.push_back("report.html");
-    report.files = files;
-    reports::write_synthesis_report(out, report);
 
     if (a->json) {
       Json j{{"task", task.name},
@@ -185,8 +224,7 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
       if (result.success)
         std::cout << "  execution: " << exec::to_string(result.success->status) << "\n" << result.success->summary();
       std::cout << "verdict: " << result.verdict << "\n"
-                << "reports in " << out << "/ (report.html, report.md, certificate.json, design.py, "
-                << "transcript.jsonl)\n";
+                << "written to " << out << "/: " << join(files, ", ") << "\n";
     }
     return result.exit_code;
   };

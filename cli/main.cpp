@@ -7,10 +7,12 @@
 
 #include "cli/command.h"
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "core/version.h"
 
 int main(int argc, char** argv) {
   using mcv::ExitCode;
+  mcv::install_interrupt_handlers();  // SIGINT / SIGTERM: stop at the next safe point, exit 130
   CLI::App app{"mcverify: certified hierarchical controllers for robot skills"};
   app.footer(mcv::cli::kExitCodesHelp);
   app.set_version_flag("--version", std::string("mcverify ") + mcv::kVersion);
@@ -37,6 +39,9 @@ int main(int argc, char** argv) {
     if (!sub->parsed()) continue;
     try {
       return run();
+    } catch (const mcv::Interrupted& e) {
+      std::cerr << "mcverify " << sub->get_name() << ": " << e.what() << "\n";
+      return e.code();
     } catch (const mcv::Error& e) {
       std::cerr << "mcverify " << sub->get_name() << ": error: " << e.what() << "\n";
       return static_cast<int>(e.code());

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/interrupt.h"
 
 namespace mcv::exec {
 namespace {
@@ -112,6 +113,7 @@ RunResult run(const ControlSystem& system, models::Plant& plant, const RunOption
   // One measurement bundle for the whole run: Plant::measurements(Measurements&) refills its maps in place.
   models::Measurements y;
   for (long k = 0; k < ticks; ++k) {
+    check_interrupted("a simulated run");
     plant.measurements(y);
     ControlStep step = system.step(y, state, ws);
 

@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/format.h"
 #include "core/hash.h"
+#include "core/interrupt.h"
 #include "exec/plant_closed_loop.h"
 #include "verify/linearize.h"
 
@@ -303,6 +304,7 @@ std::vector<verify::Obligation> certify(CertificationContext& context) {
   std::vector<verify::Obligation> out;
   for (const std::string& name : required_obligations(context.design, context.task)) {
     if (context.settings.progress) context.settings.progress("obligation " + name);
+    check_interrupted("the certification, before obligation " + name);
     const ObligationProcedure* p = find_obligation(name);
     if (!p) {
       out.push_back(unregistered(name));

@@ -62,10 +62,15 @@ std::string describe_difference(const std::vector<Message>& recorded, const std:
 }
 
 ReplaySource::ReplaySource(const std::string& path) : path_(path) {
-  for (TranscriptEntry& e : read_transcript(path)) {
+  bool complete = false;
+  for (TranscriptEntry& e : read_transcript(path, &complete)) {
     if (e.ok) answers_.push_back(std::move(e));
   }
   if (answers_.empty()) throw InputError(path + ": transcript holds no answered exchange (no line with \"ok\": true)");
+  if (!complete)
+    throw InputError(path + ": incomplete transcript (no end record \"transcript_end\"): the run that wrote it was "
+                     "interrupted or failed before it finished, so it does not hold the whole conversation; replay "
+                     "needs the transcript of a finished run");
 }
 
 std::string ReplaySource::describe() const {

@@ -15,7 +15,8 @@ namespace mcv::synth {
 
 class ReplaySource : public ChatSource {
  public:
-  // Reads `path` (read_transcript: InputError on malformed lines). Throws InputError when it holds no answer.
+  // Reads `path` (read_transcript: InputError on malformed lines). Throws InputError when it holds no answer or
+  // lacks the end record (the recording run was interrupted or failed: its conversation is not the whole one).
   explicit ReplaySource(const std::string& path);
 
   // The recorded answer of the next exchange. Throws ServiceError when the transcript is exhausted or when
@@ -26,6 +27,7 @@ class ReplaySource : public ChatSource {
   std::string name() const override { return "replay"; }
   std::string describe() const override;  // "replay: PATH (n recorded answers, recorded from <source> model M)"
 
+  const std::string& path() const { return path_; }
   std::size_t consumed() const { return next_; }
   std::size_t size() const { return answers_.size(); }
   // True when every recorded answer was used.

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "controllers/template.h"
+#include "core/interrupt.h"
 #include "core/error.h"
 #include "core/format.h"
 #include "core/hash.h"
@@ -110,6 +111,7 @@ reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& syst
   std::vector<Message> messages = {{"system", system}, {"user", text.opening}};
   for (int round = 1; round <= max_answers; ++round) {
     if (progress) progress(text.name + ": answer " + std::to_string(round));
+    check_interrupted(text.name + " dialogue (before answer " + std::to_string(round) + ")");
     const std::string answer = source.complete(messages);
     messages.push_back({"assistant", answer});
     rec.rounds = round;
@@ -138,6 +140,7 @@ reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& syst
   rec.accepted_steps.erase(std::unique(rec.accepted_steps.begin(), rec.accepted_steps.end()), rec.accepted_steps.end());
   messages.push_back({"user", text.summary(design)});
   if (progress) progress(text.name + ": summary");
+  check_interrupted(text.name + " dialogue (before its summary)");
   rec.summary = source.complete(messages);
   return rec;
 }

@@ -9,6 +9,11 @@
 
 namespace mcv::synth {
 
+namespace {
+// The key of the end record that completes a transcript.
+constexpr const char* kEndRecord = "transcript_end";
+}  // namespace
+
 Json transcript_entry_to_json(const TranscriptEntry& e) {
   return Json{{"exchange", e.exchange},
               {"attempt", e.attempt},
@@ -93,6 +98,8 @@ TranscriptWriter::TranscriptWriter(const std::string& path, Mode mode) : path_(p
     std::string line;
     while (std::getline(in, line)) {
       const Json j = Json::parse(line, nullptr, false);
+      if (j.is_object() && j.contains(kEndRecord))
+        throw InputError(path + ": the transcript is complete (it ends with its end record); record into a new file");
       if (j.is_object() && j.contains("exchange") && j["exchange"].is_number_unsigned()) {
         last_exchange_ = std::max(last_exchange_, j["exchange"].get<std::size_t>());
       }
@@ -112,15 +119,27 @@ std::size_t TranscriptWriter::next_exchange() {
 void TranscriptWriter::append(const TranscriptEntry& entry) {
   const std::string line = canonical_json(transcript_entry_to_json(entry));
   std::lock_guard<std::mutex> lock(mutex_);
+  if (finished_) throw InputError(path_ + ": transcript already finished (no entry may follow its end record)");
   out_ << line << '\n';
   out_.flush();
   if (!out_) throw InputError(path_ + ": write to transcript failed");
 }
 
-std::vector<TranscriptEntry> read_transcript(const std::string& path) {
+void TranscriptWriter::finish() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (finished_) return;
+  const Json end{{kEndRecord,
+                  {{"exchanges", last_exchange_}, {"finished_at", utc_timestamp(std::chrono::system_clock::now())}}}};
+  out_ << canonical_json(end) << '\n';
+  out_.close();
+  if (!out_) throw InputError(path_ + ": write to transcript failed");
+  finished_ = true;
+}
+
+std::vector<TranscriptEntry> read_transcript(const std::string& path, bool* complete) {
   const std::string text = read_text_file(path);
   std::vector<TranscriptEntry> out;
-  std::size_t start = 0, line_no = 0;
+  std::size_t start = 0, line_no = 0, end_line = 0;
   while (start < text.size()) {
     std::size_t end = text.find('\n', start);
     if (end == std::string::npos) end = text.size();
@@ -135,8 +154,16 @@ std::vector<TranscriptEntry> read_transcript(const std::string& path) {
     } catch (const Json::parse_error& e) {
       throw InputError(where + ": malformed JSON (" + std::string(e.what()) + ")");
     }
+    if (end_line != 0)
+      throw InputError(where + ": a record after the end record of line " + std::to_string(end_line) +
+                       " (two transcripts in one file?)");
+    if (j.is_object() && j.contains(kEndRecord)) {
+      end_line = line_no;
+      continue;
+    }
     out.push_back(transcript_entry_from_json(j, where));
   }
+  if (complete) *complete = end_line != 0;
   return out;
 }
 

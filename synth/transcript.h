@@ -1,7 +1,9 @@
 #pragma once
 // JSONL transcripts: one JSON object per line for every exchange with a chat source (and, for the LLM client,
 // every HTTP attempt), appended and flushed line by line so that an interrupted run keeps everything up to the
-// last complete line. Transcripts never hold credentials: no API key, no Authorization header, and endpoints
+// last complete line. A run that finishes ends the file with one end record, {"transcript_end": {"exchanges": N,
+// "finished_at": "..."}}: a transcript without it is recognisably incomplete (its run was interrupted or failed),
+// and replay refuses it. Transcripts never hold credentials: no API key, no Authorization header, and endpoints
 // are written without user-info.
 
 #include <chrono>
@@ -58,8 +60,12 @@ class TranscriptWriter {
   // Reserves the next exchange number (1-based).
   std::size_t next_exchange();
 
-  // Writes one line and flushes. Throws InputError naming the path when the write fails.
+  // Writes one line and flushes. Throws InputError naming the path when the write fails or after finish().
   void append(const TranscriptEntry& entry);
+
+  // Writes the end record and closes the file: the transcript is complete. Call once, when the run that records
+  // has finished (never on an error or interruption path). Throws InputError naming the path when the write fails.
+  void finish();
 
   const std::string& path() const { return path_; }
 
@@ -68,11 +74,13 @@ class TranscriptWriter {
   std::ofstream out_;
   std::mutex mutex_;
   std::size_t last_exchange_ = 0;
+  bool finished_ = false;
 };
 
 // Every entry of a transcript, in file order. Blank lines are skipped. Throws InputError
-// "<path>: line N: ..." on malformed lines.
-std::vector<TranscriptEntry> read_transcript(const std::string& path);
+// "<path>: line N: ..." on malformed lines and on any line after the end record. `complete` (nullable): whether
+// the file ends with the end record.
+std::vector<TranscriptEntry> read_transcript(const std::string& path, bool* complete = nullptr);
 
 // A ChatSource that forwards to `inner` and writes one transcript line per complete() call (ok with the answer,
 // or the error text before rethrowing). For sources that do not write transcripts themselves (the builtin

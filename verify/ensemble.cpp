@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/interrupt.h"
 
 namespace mcv::verify {
 
@@ -154,6 +155,7 @@ struct TrajectoryIntegrator::Impl {
 
   static int rhs_cb(realtype t, N_Vector yv, N_Vector ydot, void* ud) {
     auto* s = static_cast<Impl*>(ud);
+    if (interrupt_requested()) return -1;  // unrecoverable: CVode returns and run() throws Interrupted
     const double* x = N_VGetArrayPointer(yv);
     double* xd = N_VGetArrayPointer(ydot);
     try {
@@ -377,6 +379,7 @@ TrajectoryResult TrajectoryIntegrator::run(const Eigen::Ref<const Eigen::VectorX
       Eigen::VectorXd xn(n);
       for (long j = 1; j <= steps; ++j) {
         const double tj = t0 + static_cast<double>(j) * T;
+        check_interrupted("the iteration of a discrete loop");
         s.loop.step(t0 + static_cast<double>(j - 1) * T, x.data(), xn.data());
         ++r.steps;
         if (!xn.allFinite()) return fail(CvodeCode::kRhsFailure, "next-state map returned non-finite values", tj);
@@ -440,6 +443,7 @@ TrajectoryResult TrajectoryIntegrator::run(const Eigen::Ref<const Eigen::VectorX
       r.x_end = x;
       r.t_end = tret;
       if (outcome == -1) {
+        check_interrupted("a CVODE integration");
         std::string msg = to_string(cvode_code_from_flag(flag));
         if (!s.callback_error.empty()) msg += ": " + s.callback_error;
         else if (!s.cvode_message.empty()) msg += ": " + s.cvode_message;
@@ -459,6 +463,8 @@ TrajectoryResult TrajectoryIntegrator::run(const Eigen::Ref<const Eigen::VectorX
     // it moves away: check the end state too.
     const int e = s.active_event(r.t_end, x.data(), &g);
     if (e >= 0) return event_at(e, g, r.t_end);
+  } catch (const Interrupted&) {
+    throw;
   } catch (const std::exception& ex) {
     return fail(CvodeCode::kRhsFailure, ex.what(), r.t_end);
   }
@@ -484,6 +490,7 @@ int parallel_for(std::size_t count, int threads, const std::function<void(int)>&
   std::vector<std::size_t> error_index(static_cast<std::size_t>(w), none);
   auto work = [&](int k) {
     for (;;) {
+      if (interrupt_requested()) break;  // every worker stops at its next sample
       const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
       if (i >= count) break;
       if (skip && skip(i)) continue;
@@ -505,6 +512,7 @@ int parallel_for(std::size_t count, int threads, const std::function<void(int)>&
     for (int k = 0; k < w; ++k) pool.emplace_back(work, k);
     for (auto& t : pool) t.join();
   }
+  check_interrupted("a sampled computation");
   std::size_t best = none;
   std::exception_ptr first;
   for (int k = 0; k < w; ++k)

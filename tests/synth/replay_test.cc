@@ -26,8 +26,9 @@ std::vector<Message> second_turn() {
   return m;
 }
 
-// Records a two-exchange conversation (with one failed attempt in between) through the real client.
-void record(const std::string& path) {
+// Records a two-exchange conversation (with one failed attempt in between) through the real client; `finish`:
+// end the transcript with its end record, as a run that finished does.
+void record(const std::string& path, bool finish = true) {
   ScriptedServer server({{200, completion_body("answer one"), {}, 0ms},
                          {500, "oops", {}, 0ms},
                          {200, completion_body("answer two"), {}, 0ms}});
@@ -39,6 +40,7 @@ void record(const std::string& path) {
   LlmClient client(cfg, &transcript);
   ASSERT_EQ(client.complete(kFirst), "answer one");
   ASSERT_EQ(client.complete(second_turn()), "answer two");
+  if (finish) transcript.finish();
 }
 
 TEST(Replay, ReproducesRecordedAnswersInOrder) {
@@ -117,6 +119,7 @@ TEST(Replay, RecordingSourceRoundTrips) {
     recorder.complete(kFirst);
     recorder.complete(second_turn());
     expect_throw_containing<ServiceError>([&] { recorder.complete(kFirst); }, {"diverges at exchange 3"});
+    writer.finish();
   }
   const auto b = read_transcript(dir.file("b.jsonl"));
   ASSERT_EQ(b.size(), 3u);
@@ -141,9 +144,42 @@ TEST(Replay, MalformedTranscriptsNameTheLine) {
 
 TEST(Transcript, AppendContinuesExchangeNumbers) {
   TempDir dir;
-  record(dir.file("t.jsonl"));
+  record(dir.file("t.jsonl"), /*finish=*/false);
   TranscriptWriter writer(dir.file("t.jsonl"));
   EXPECT_EQ(writer.next_exchange(), 3u);
+}
+
+TEST(Transcript, EndRecordMarksCompletion) {
+  TempDir dir;
+  record(dir.file("done.jsonl"));
+  bool complete = false;
+  EXPECT_EQ(read_transcript(dir.file("done.jsonl"), &complete).size(), 3u);  // the end record is no entry
+  EXPECT_TRUE(complete);
+  // A finished transcript takes no more entries, in this process or by appending to the file.
+  expect_throw_containing<InputError>([&] { TranscriptWriter w(dir.file("done.jsonl")); },
+                                      {"done.jsonl", "transcript is complete"});
+  // A record after the end record (two runs in one file) is refused with its line.
+  const std::string text = read_text_file(dir.file("done.jsonl"));
+  const std::string first_line = text.substr(0, text.find('\n') + 1);
+  write_file_atomic(dir.file("two.jsonl"), text + first_line);
+  expect_throw_containing<InputError>([&] { read_transcript(dir.file("two.jsonl")); },
+                                      {"two.jsonl: line 5", "after the end record of line 4"});
+}
+
+TEST(Replay, RefusesAnIncompleteTranscript) {
+  TempDir dir;
+  // A run that stopped after its exchanges without finishing (interrupted, crashed): no end record.
+  record(dir.file("cut.jsonl"), /*finish=*/false);
+  bool complete = true;
+  EXPECT_EQ(read_transcript(dir.file("cut.jsonl"), &complete).size(), 3u);
+  EXPECT_FALSE(complete);
+  expect_throw_containing<InputError>([&] { ReplaySource r(dir.file("cut.jsonl")); },
+                                      {"cut.jsonl: incomplete transcript", "interrupted or failed"});
+  // The same with a finished transcript cut after its first line.
+  record(dir.file("whole.jsonl"));
+  const std::string text = read_text_file(dir.file("whole.jsonl"));
+  write_file_atomic(dir.file("head.jsonl"), text.substr(0, text.find('\n') + 1));
+  expect_throw_containing<InputError>([&] { ReplaySource r(dir.file("head.jsonl")); }, {"incomplete transcript"});
 }
 
 }  // namespace

@@ -142,6 +142,7 @@ TEST(Synthesize, ReplayOfATranscriptGivesTheIdenticalDesignAndCertificate) {
     TranscriptWriter writer(path, TranscriptWriter::Mode::kTruncate);
     RecordingSource source(designer, writer);
     recorded = synthesize(task(), task_text(), source, quick_options());
+    writer.finish();
   }
   std::string design[2], hash[2];
   for (int k = 0; k < 2; ++k) {
@@ -175,6 +176,7 @@ TEST(Synthesize, ReplayThatDivergesSaysWhere) {
     TranscriptWriter writer(path, TranscriptWriter::Mode::kTruncate);
     RecordingSource source(designer, writer);
     synthesize(task(), task_text(), source, quick_options());
+    writer.finish();
   }
   // The same transcript against another task description: the first request already differs.
   exec::TaskSpec other = task();

@@ -4,7 +4,11 @@
 
 #include <cmath>
 
+#include <atomic>
+#include <csignal>
+
 #include "core/error.h"
+#include "core/interrupt.h"
 
 namespace mcv::verify {
 namespace {
@@ -161,6 +165,37 @@ TEST(Ensemble, ParallelForRethrowsTheLowestIndexError) {
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), "bad 42");
   }
+}
+
+TEST(Ensemble, InterruptionStopsSamplesAndIntegrations) {
+  // parallel_for: a request during the loop stops every worker at its next sample and throws Interrupted.
+  std::atomic<int> ran{0};
+  try {
+    parallel_for(1000, 2, {}, [&](int, std::size_t i) {
+      ++ran;
+      if (i == 10) request_interrupt(SIGINT);
+    });
+    FAIL() << "expected Interrupted";
+  } catch (const Interrupted& e) {
+    EXPECT_STREQ(e.what(), "interrupted by SIGINT during a sampled computation");
+  }
+  EXPECT_LT(ran.load(), 1000);
+  clear_interrupt();
+  // CVODE: the right-hand side refuses to go on (it never throws through CVODE), and run() throws, rather than
+  // reporting a failed trajectory.
+  auto loop = make_continuous_loop(1, [](double t, const double* x, double* y) {
+    if (t > 1.0) request_interrupt(SIGTERM);
+    y[0] = -x[0];
+  });
+  TrajectoryIntegrator integ(*loop, {}, {});
+  try {
+    integ.run(Eigen::VectorXd::Constant(1, 1.0), 0.0, 1e3);
+    FAIL() << "expected Interrupted";
+  } catch (const Interrupted& e) {
+    EXPECT_STREQ(e.what(), "interrupted by SIGTERM during a CVODE integration");
+  }
+  clear_interrupt();
+  EXPECT_EQ(integ.run(Eigen::VectorXd::Constant(1, 1.0), 0.0, 0.5).status, TrajectoryStatus::kCompleted);
 }
 
 TEST(Ensemble, RejectsBadOptions) {
