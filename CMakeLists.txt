@@ -71,6 +71,30 @@ function(mcverify_test module name)
                        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endfunction()
 
+# Sanitizer builds (`make sanitize`): every target of this build instrumented, e.g. "address,undefined" or
+# "thread". Libraries from Debian (Simbody, SUNDIALS, ...) are not; see ASAN_OPTIONS in the Makefile.
+set(MCVERIFY_SANITIZE "" CACHE STRING "Sanitizers for every target (address,undefined | thread); empty: none")
+if(MCVERIFY_SANITIZE)
+  add_compile_options(-fsanitize=${MCVERIFY_SANITIZE} -fno-omit-frame-pointer -g1)
+  add_link_options(-fsanitize=${MCVERIFY_SANITIZE})
+  if(MCVERIFY_SANITIZE MATCHES "undefined")
+    # A UB report fails the test (it aborts) instead of printing and going on.
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+endif()
+
+# libFuzzer targets (fuzz/, `make fuzz`): clang only; the whole build gets coverage instrumentation and
+# AddressSanitizer + UndefinedBehaviorSanitizer.
+option(MCVERIFY_FUZZ "Build the libFuzzer targets (fuzz/); needs clang" OFF)
+if(MCVERIFY_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MCVERIFY_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -gline-tables-only)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Benchmarks are built by `make bench` (MCVERIFY_BUILD_BENCHMARKS=ON), not by `make test`, to keep CI short.
 option(MCVERIFY_BUILD_BENCHMARKS "Build the performance benchmarks (benchmarks/)" OFF)
 
@@ -82,4 +106,7 @@ endforeach()
 add_subdirectory(tests)
 if(MCVERIFY_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(MCVERIFY_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -5,8 +5,8 @@
 set -euo pipefail
 
 PACKAGES=(
-  # toolchain
-  g++ cmake make pkg-config
+  # toolchain (clang and its runtime libraries: libFuzzer and the sanitizers, for make fuzz)
+  g++ cmake make pkg-config clang libclang-rt-14-dev
   # numerics and robotics
   libeigen3-dev libsimbody-dev coinor-libipopt-dev libcgal-dev libfcl-dev
   libsundials-dev libsuitesparse-dev liblapacke-dev libslicot-dev

@@ -1,0 +1,2 @@
+
+< tracking model >

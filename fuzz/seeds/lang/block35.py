@@ -1,0 +1,2 @@
+<tracking_model>
+tracking_model = ArmModel()

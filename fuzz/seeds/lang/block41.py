@@ -1,0 +1,4 @@
+   A = np.array([[0, 1], [15.7, 0]])
+   B = np.array([[0], [-1.6]])
+   task_model = LinearModel(A=A, B=B, C=np.eye(2), D=np.zeros((2, 1)))
+   

@@ -1,0 +1,2 @@
+   tracking_model = ArmModel()
+   

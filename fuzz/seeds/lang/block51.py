@@ -1,0 +1,1 @@
+metrics = ["pole_angle", "cart_position", "task_control_force"]
