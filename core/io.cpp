@@ -53,6 +53,20 @@ Json read_json_file(const std::string& path) {
     const auto pos = msg.find(": ");
     throw InputError(path + ": line " + std::to_string(line) + ", column " + std::to_string(col) +
                      ": malformed JSON: " + (pos == std::string::npos ? msg : msg.substr(pos + 2)));
+  } catch (const Json::out_of_range& e) {
+    // A number beyond the range of double (1e400; found by fuzz/fuzz_certificate). nlohmann names the literal
+    // but not its position: locate its first occurrence.
+    const std::string msg = e.what();
+    const auto q0 = msg.find('\''), q1 = msg.rfind('\'');
+    const std::string literal = q0 < q1 && q1 != std::string::npos ? msg.substr(q0 + 1, q1 - q0 - 1) : "";
+    const std::size_t at = literal.empty() ? std::string::npos : text.find(literal);
+    std::string where = path;
+    if (at != std::string::npos) {
+      std::size_t line, col;
+      line_col(text, at, &line, &col);
+      where += ": line " + std::to_string(line) + ", column " + std::to_string(col);
+    }
+    throw InputError(where + ": number out of range: " + literal + ", expected a finite number (|x| < 1.8e308)");
   }
 }
 

@@ -52,7 +52,8 @@ void exercise(const mcv::verify::InvarianceSpec& spec) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static mcv::fuzz::InputFile file(".spec.json");
   try {
-    const mcv::verify::InvarianceSpec spec = mcv::verify::load_invariance_spec(file.write(mcv::fuzz::text_of(data, size)));
+    const std::string& path = file.write(mcv::fuzz::text_of(data, size));
+    const mcv::verify::InvarianceSpec spec = mcv::verify::load_invariance_spec(path);
     exercise(spec);
   } catch (const mcv::Error&) {
   }

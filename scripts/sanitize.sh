@@ -21,7 +21,8 @@ case "${1:?usage: scripts/sanitize.sh asan|tsan}" in
     #    instrumented (ASan registers no globals of theirs), so a report would be our own ODR bug: left on;
     #  - leaks: on; scripts/lsan.supp lists leaks inside Debian libraries (none of ours);
     #  - UBSan aborts on the first report (-fno-sanitize-recover=undefined), halt_on_error for the runtime too.
-    export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:detect_odr_violation=2:strict_string_checks=1:check_initialization_order=1:abort_on_error=1}
+    asan=detect_leaks=1:detect_odr_violation=2:strict_string_checks=1:check_initialization_order=1:abort_on_error=1
+    export ASAN_OPTIONS=${ASAN_OPTIONS:-$asan}
     export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
     export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0}
     (cd "$build" && ctest --output-on-failure -j "$jobs" --timeout 1800 ${ASAN_TESTS:+-R "$ASAN_TESTS"})

@@ -1,2 +1,4 @@
 mcverify_test(core core_test io_test.cc)
 target_link_libraries(core_test PRIVATE mcv_core)
+mcverify_test(core core_fuzz_regression_test fuzz_regression_test.cc)
+target_link_libraries(core_fuzz_regression_test PRIVATE mcv_core)
