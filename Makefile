@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS  ?= 2
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: deps configure build test demo bench fuzz sanitize sanitize-asan sanitize-tsan clean
+.PHONY: deps configure build test demo bench fuzz sanitize sanitize-asan sanitize-tsan sanitize-ci clean
 
 deps:
 	@bash scripts/install-deps.sh
@@ -44,6 +44,10 @@ sanitize-asan: deps
 
 sanitize-tsan: deps
 	@bash scripts/sanitize.sh tsan
+
+# The part of `make sanitize` that fits in .ci/run after `make test` (measured: benchmarks/RESULTS.md).
+sanitize-ci: deps
+	@bash scripts/sanitize.sh ci
 
 clean:
 	@rm -rf $(BUILD)

@@ -12,7 +12,10 @@ bool ControllerOutput::any_saturated() const {
 
 void Controller::check_inputs(const PortValues& inputs) const {
   const std::vector<ResolvedPort> ports = input_ports();
-  for (const auto& [name, value] : inputs) {
+  for (const auto& entry : inputs) {
+    // Not a structured binding: C++17 does not let a lambda capture one (clang rejects it, g++ allows it).
+    const std::string& name = entry.first;
+    const auto& value = entry.second;
     const auto it = std::find_if(ports.begin(), ports.end(), [&](const ResolvedPort& p) { return p.name == name; });
     if (it == ports.end()) {
       std::string names;

@@ -83,7 +83,7 @@ Certificate make_certificate(const std::string& design_text, const std::string& 
 
 std::string certificate_content_sha256(const Json& certificate) {
   Json c = certificate;
-  c.erase("created");
+  if (c.is_object()) c.erase("created");  // any JSON value has a hash (fuzz_certificate: erase threw on a number)
   if (c.contains("obligations") && c["obligations"].is_array())
     for (Json& o : c["obligations"])
       if (o.is_object()) o.erase("seconds");
