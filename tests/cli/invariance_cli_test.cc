@@ -72,7 +72,8 @@ TEST(CliInvariance, PendulumWithAHalfPlaneAndNoRegionIsCertified) {
   EXPECT_EQ(c["status"], "certified") << c["message"];
   EXPECT_EQ(c["sampled_set"], "i.i.d. uniform on {x in region : phi <= 0}");
   EXPECT_EQ(c["samples"], 1000);
-  EXPECT_NEAR(c["epsilon"].get<double>(), std::log(1e6) / 1000.0, 1e-15);
+  // The spec states "confidence": 0.999999, so beta = 1 - 0.999999 (1e-6 up to its rounding).
+  EXPECT_NEAR(c["epsilon"].get<double>(), std::log(1.0 / (1.0 - 0.999999)) / 1000.0, 1e-15);
   EXPECT_GT(c["cover_boxes"].get<int>(), 0);
   EXPECT_GT(c["acceptance_rate"].get<double>(), 0.5);
   EXPECT_EQ(c["boundary_band"]["status"], "certified");
