@@ -79,8 +79,8 @@ StructureResult is_detectable(const Eigen::Ref<const Eigen::MatrixXd>& A,
                               const Eigen::Ref<const Eigen::MatrixXd>& C, TimeDomain domain,
                               double tol = kStaircaseDefaultTol);
 
-// No unobservable mode of (C, A) lies on or within `boundary_tol` (relative to |lambda|, continuous; absolute,
-// discrete; plus the slack above) of the stability boundary (imaginary axis or unit circle): with stabilizability, what a Riccati
+// No unobservable mode of (C, A) lies within `boundary_tol` (relative to |lambda| in continuous time, absolute in
+// discrete time; plus the slack above) of the imaginary axis or unit circle: with stabilizability, what a Riccati
 // equation with a semidefinite weight C'C needs for a stabilizing solution. Same conventions as is_detectable.
 StructureResult is_observable_on_boundary(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                           const Eigen::Ref<const Eigen::MatrixXd>& C, TimeDomain domain,
