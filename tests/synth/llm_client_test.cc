@@ -544,6 +544,7 @@ TEST(LlmClient, RejectedParametersAreAdjustedOnceAndSaidPlainly) {
   EXPECT_EQ(lines[3]["parameters"], (Json{{"model", "test-model"}, {"max_completion_tokens", 1000}}));
   expect_no_key(dir.file("t.jsonl"));
   // Replay takes the two answers and skips the rejected attempts.
+  transcript.finish();  // a finished run's transcript ends with its end record (replay requires it)
   ReplaySource replay(dir.file("t.jsonl"));
   EXPECT_EQ(replay.size(), 2u);
   EXPECT_EQ(replay.complete(kConversation), "first");

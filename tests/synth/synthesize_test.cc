@@ -346,6 +346,7 @@ TEST(Synthesize, TodaysRequestAgainstAReasoningModelCompletesAndTheReportSaysWha
     config.max_attempts = 1;
     LlmClient client(config, &writer);
     r = synthesize(task(), task_text(), client, without_certify());
+    writer.finish();  // a finished run's transcript ends with its end record (replay requires it)
   }
   EXPECT_EQ(server.requests(), 8) << "two rejections, then the six answers";
   ASSERT_EQ(r.dialogues.size(), 3u);
