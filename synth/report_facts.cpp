@@ -69,6 +69,16 @@ std::vector<std::string> component_labels(const std::vector<std::string>& declar
   return out;
 }
 
+std::string samples_drawn_note(const Json& certificate, const std::string& obligation, std::size_t drawn) {
+  const Json* ob = certificate_obligation(certificate, obligation);
+  const Json* settings = ob && ob->contains("settings") ? &(*ob)["settings"] : nullptr;
+  if (!settings || !settings->contains("samples") || !(*settings)["samples"].is_number_integer())
+    return std::to_string(drawn) + " sampled trajectories drawn";
+  const long total = (*settings)["samples"].get<long>();
+  return (static_cast<long>(drawn) == total ? "all " : "") + std::to_string(drawn) + " of " + std::to_string(total) +
+         " samples drawn";
+}
+
 std::vector<std::complex<double>> neutral_eigenvalues(const Json& certificate) {
   std::vector<std::complex<double>> out;
   const Json* ob = certificate_obligation(certificate, "plant_stability");

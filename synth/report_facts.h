@@ -34,6 +34,10 @@ std::string generalisation_note(const exec::TaskSpec& task);
 std::vector<std::string> component_labels(const std::vector<std::string>& declared, const std::string& symbol,
                                           long n);
 
+// "all 20 of 20 samples drawn" / "20 of 30 samples drawn": `drawn` against the sample count of `obligation` in
+// the certificate ("20 sampled trajectories drawn" when it states none).
+std::string samples_drawn_note(const Json& certificate, const std::string& obligation, std::size_t drawn);
+
 // The neutral-mode eigenvalues in the certificate's plant_stability evidence (empty when there are none).
 std::vector<std::complex<double>> neutral_eigenvalues(const Json& certificate);
 

@@ -633,19 +633,6 @@ void add_run_plots(const exec::TaskSpec& task, const exec::RunResult& run, const
   if (task.success_kind == "balance") add_pole_plot(task, tr, prefix, r);
 }
 
-// "all 20 of 20 samples drawn" / "20 of 30 samples drawn", from the certificate's task_convergence sample count.
-std::string drawn_note(const reports::SynthesisReport& r, std::size_t drawn) {
-  long total = -1;
-  if (r.certificate.is_object() && r.certificate.contains("obligations"))
-    for (const Json& ob : r.certificate["obligations"])
-      if (ob.value("name", std::string()) == "task_convergence" && ob.contains("settings") &&
-          ob["settings"].contains("samples") && ob["settings"]["samples"].is_number_integer())
-        total = ob["settings"]["samples"].get<long>();
-  if (total < 0) return std::to_string(drawn) + " sampled trajectories drawn";
-  return (static_cast<long>(drawn) == total ? "all " : "") + std::to_string(drawn) + " of " + std::to_string(total) +
-         " samples drawn";
-}
-
 void add_certification_plots(const SynthesisResult& result, const controllers::LinearModel* lin,
                              reports::SynthesisReport& r) {
   const CertificationOutcome& c = result.evaluation->certification;
@@ -656,7 +643,7 @@ void add_certification_plots(const SynthesisResult& result, const controllers::L
                              neutral_eigenvalues(r.certificate)});
   const exec::SampledTaskTrajectories& st = c.sampled;
   if (st.states.empty()) return;
-  const std::string note = drawn_note(r, st.states.size());
+  const std::string note = samples_drawn_note(r.certificate, "task_convergence", st.states.size());
   const std::vector<std::string> none;
   const std::vector<std::string> labels = component_labels(lin ? lin->state_names : none, "z", st.states.front().rows());
   for (Eigen::Index k = 0; k < st.states.front().rows(); ++k) {
