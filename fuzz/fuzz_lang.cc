@@ -1,49 +1,17 @@
 // Fuzzer of the design language: lexer, parser, checker (compile) and evaluator (run, call) on arbitrary text.
-// The builtins are a small registry like the real one (a native constructor with keywords, an enum constant, an
-// object with an attribute); the step limit is small so that every input is cheap.
+// The builtins are the small registry of tests/lang/fuzz_fixture.h (shared with the fuzz test); the step limit is
+// small so that every input is cheap.
 
 #include "fuzz/fuzz_util.h"
 #include "lang/evaluator.h"
+#include "tests/lang/fuzz_fixture.h"
 
 namespace {
 
 using namespace mcv::lang;
 
-class Gain : public Object {
- public:
-  std::string type_name() const override { return "Gain"; }
-  std::optional<Value> attribute(const std::string& name) const override {
-    if (name == "k") return Value::number(2.0);
-    return std::nullopt;
-  }
-};
-
-Builtins registry() {
-  Builtins b;
-  NativeFunction lqr;
-  lqr.name = "LQR";
-  lqr.min_args = 2;
-  lqr.max_args = 4;
-  lqr.params = {"A", "B", "Q", "R"};
-  lqr.fn = [](const CallArgs& a) {
-    const Eigen::MatrixXd A = a.positional[0].to_matrix("LQR argument A");
-    if (A.rows() != A.cols()) throw mcv::InputError("LQR: A must be square");
-    return Value::object(std::make_shared<Gain>());
-  };
-  b.functions["LQR"] = lqr;
-  b.constants["ControlMode.FORCE"] = Value::object(std::make_shared<EnumValue>("ControlMode", "FORCE"));
-  b.constants["gain"] = Value::object(std::make_shared<Gain>());
-  return b;
-}
-
-Value measurements() {
-  Value::Dict pole = {{"positions", Value::vector(Eigen::VectorXd::Constant(1, 0.1))},
-                      {"velocities", Value::vector(Eigen::VectorXd::Constant(1, -0.2))}};
-  Value::Dict m = {{"measured_joint_states", Value::dict({{"PolePin", Value::dict(pole, true)}}, true)},
-                   {"measured_ee_pose", Value::vector(Eigen::VectorXd::LinSpaced(6, 0.0, 0.5))},
-                   {"task_u", Value::vector(Eigen::VectorXd::Constant(1, 2.5))}};
-  return Value::dict(m, true);
-}
+using fuzz_fixture::measurements;
+using fuzz_fixture::registry;
 
 void call_all(const Program& p, const Environment& env, const Limits& limits) {
   for (const auto& fn : p.functions()) {

@@ -11,6 +11,7 @@
 
 #include "lang/evaluator.h"
 #include "lang/expression.h"
+#include "tests/lang/fuzz_fixture.h"
 
 namespace mcv::lang {
 namespace {
@@ -27,41 +28,8 @@ int pick(Rng& rng, int n) { return static_cast<int>(rng() % static_cast<std::uin
 template <typename T>
 const T& one_of(Rng& rng, const std::vector<T>& v) { return v[pick(rng, static_cast<int>(v.size()))]; }
 
-class Enum : public Object {
- public:
-  std::string type_name() const override { return "Gain"; }
-  std::optional<Value> attribute(const std::string& name) const override {
-    if (name == "k") return Value::number(2.0);
-    return std::nullopt;
-  }
-};
-
-Builtins registry() {
-  Builtins b;
-  NativeFunction lqr;
-  lqr.name = "LQR";
-  lqr.min_args = 2;
-  lqr.max_args = 4;
-  lqr.params = {"A", "B", "Q", "R"};
-  lqr.fn = [](const CallArgs& a) {
-    const Eigen::MatrixXd A = a.positional[0].to_matrix("LQR argument A");
-    if (A.rows() != A.cols()) throw InputError("LQR: A must be square");
-    return Value::object(std::make_shared<Enum>());
-  };
-  b.functions["LQR"] = lqr;
-  b.constants["ControlMode.FORCE"] = Value::object(std::make_shared<EnumValue>("ControlMode", "FORCE"));
-  b.constants["gain"] = Value::object(std::make_shared<Enum>());
-  return b;
-}
-
-Value measurements() {
-  Value::Dict pole = {{"positions", Value::vector(Eigen::VectorXd::Constant(1, 0.1))},
-                      {"velocities", Value::vector(Eigen::VectorXd::Constant(1, -0.2))}};
-  Value::Dict m = {{"measured_joint_states", Value::dict({{"PolePin", Value::dict(pole, true)}}, true)},
-                   {"measured_ee_pose", Value::vector(Eigen::VectorXd::LinSpaced(6, 0.0, 0.5))},
-                   {"task_u", Value::vector(Eigen::VectorXd::Constant(1, 2.5))}};
-  return Value::dict(m, true);
-}
+using fuzz_fixture::measurements;
+using fuzz_fixture::registry;
 
 // ---- a generator of plausible programs ----
 class Gen {
