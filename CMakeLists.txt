@@ -98,7 +98,8 @@ endif()
 # Benchmarks are built by `make bench` (MCVERIFY_BUILD_BENCHMARKS=ON), not by `make test`, to keep CI short.
 option(MCVERIFY_BUILD_BENCHMARKS "Build the performance benchmarks (benchmarks/)" OFF)
 
-foreach(dir core lang verify models controllers exec synth reports cli)
+# benchmarks/harness is the benchmark harness library (`mcverify bench`), always built, before the CLI that links it.
+foreach(dir core lang verify models controllers exec synth reports benchmarks/harness cli)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

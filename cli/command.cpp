@@ -78,7 +78,7 @@ std::string unknown_argument(CLI::App& app, const std::vector<std::string>& args
     if (std::find(subs.begin(), subs.end(), a) != subs.end()) {
       current = current->get_subcommand(a);
       path += " " + a;
-    } else if (current == &app) {
+    } else if (current == &app || !subs.empty()) {  // a command with subcommands takes no positional values
       return path + ": error: " + unknown("subcommand", a, subs, "subcommands");
     }
   }

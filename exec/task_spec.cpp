@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/format.h"
 #include "core/io.h"
+#include "controllers/template.h"
 #include "core/suggest.h"
 #include "exec/obligation.h"
 #include "verify/certificate.h"
@@ -215,6 +216,56 @@ void read_generalisation(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   }
 }
 
+// A name or a list of names, each one of `known` (with "did you mean" for another).
+std::vector<std::string> read_names(const Reader& r, const YAML::Node& parent, const std::string& key,
+                                    const std::string& field, const std::vector<std::string>& known) {
+  const YAML::Node n = parent[key];
+  if (!n.IsDefined() || n.IsNull()) r.fail(parent, field, "expected a name or a list of names, found nothing");
+  std::vector<YAML::Node> items;
+  if (n.IsScalar()) items.push_back(n);
+  else if (n.IsSequence() && n.size() > 0) for (const auto& x : n) items.push_back(x);
+  else r.fail(n, field, "expected a name or a non-empty list of names, found " + r.found(n));
+  std::vector<std::string> names;
+  for (const YAML::Node& x : items) {
+    if (!x.IsScalar()) r.fail(x, field, "expected a name, found " + r.found(x));
+    if (std::find(known.begin(), known.end(), x.Scalar()) == known.end()) {
+      const std::string hint = did_you_mean(x.Scalar(), known);
+      r.fail(x, field, "unknown name \"" + x.Scalar() + "\"" + (hint.empty() ? "" : "; " + hint) + " (known: " +
+                           join_names(known) + ")");
+    }
+    names.push_back(x.Scalar());
+  }
+  return names;
+}
+
+std::vector<std::string> controller_template_names(bool with_none) {
+  std::vector<std::string> names;
+  if (with_none) names.push_back("none");
+  for (const controllers::TemplateInfo& t : controllers::template_registry())
+    if (t.category == controllers::TemplateCategory::kController) names.push_back(t.name);
+  return names;
+}
+
+void read_admissible_strategies(const Reader& r, const YAML::Node& root, TaskSpec& t) {
+  const YAML::Node n = root["admissible_strategies"];
+  if (!n.IsDefined() || n.IsNull()) return;
+  if (!n.IsSequence()) r.fail(n, "admissible_strategies", "expected a list of strategies, found " + r.found(n));
+  const std::vector<std::string> kinds = {"linear", "arm", "arm_with_objects", "placeholder", "none"};
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string f = "admissible_strategies[" + std::to_string(i) + "]";
+    const YAML::Node s = n[i];
+    if (!s.IsMap()) r.fail(s, f, "expected a mapping, found " + r.found(s));
+    r.known_keys(s, f, {"task_model", "task_controller", "tracking_controller", "why"});
+    AdmissibleStrategy a;
+    a.task_model = read_names(r, s, "task_model", f + ".task_model", kinds);
+    a.task_controller = read_names(r, s, "task_controller", f + ".task_controller", controller_template_names(true));
+    a.tracking_controller =
+        read_names(r, s, "tracking_controller", f + ".tracking_controller", controller_template_names(false));
+    if (s["why"].IsDefined()) a.why = r.string(s, "why", f + ".why");
+    t.admissible_strategies.push_back(std::move(a));
+  }
+}
+
 std::map<std::string, std::pair<double, double>> read_ranges(const Reader& r, const YAML::Node& parent,
                                                               const std::string& key, const std::string& field) {
   std::map<std::string, std::pair<double, double>> out;
@@ -302,6 +353,16 @@ void read_obligations(const Reader& r, const YAML::Node& root, TaskSpec& t) {
 
 }  // namespace
 
+bool AdmissibleStrategy::admits(const std::string& task_model_kind, const std::string& task_controller_name,
+                                const std::string& tracking_controller_name) const {
+  const auto in = [](const std::vector<std::string>& v, const std::string& x) {
+    return std::find(v.begin(), v.end(), x) != v.end();
+  };
+  return in(task_model, task_model_kind.empty() ? "none" : task_model_kind) &&
+         in(task_controller, task_controller_name.empty() ? "none" : task_controller_name) &&
+         in(tracking_controller, tracking_controller_name);
+}
+
 models::PlantSpec TaskSpec::plant_spec() const {
   models::PlantSpec spec;
   spec.arm = robot;
@@ -387,7 +448,7 @@ TaskSpec load_task_spec(const std::string& path) {
   const Reader r(path);
   if (!root.IsMap()) r.fail(root, "(top level)", "expected a mapping, found " + r.found(root));
   r.known_keys(root, "", {"name", "description", "robot", "scene", "initial_state", "control_rate", "duration",
-                          "success", "generalisation", "initial_set", "obligations"});
+                          "success", "generalisation", "initial_set", "obligations", "admissible_strategies"});
   TaskSpec t;
   t.source = path;
   t.sha256 = verify::canonical_sha256(read_text_file(path));
@@ -414,6 +475,7 @@ TaskSpec load_task_spec(const std::string& path) {
   read_generalisation(r, root, t);
   read_initial_set(r, root, t);
   read_obligations(r, root, t);
+  read_admissible_strategies(r, root, t);
   return t;
 }
 

@@ -21,6 +21,10 @@
 //     joints: {JointName: [lo, hi]}        (object joint positions; default [-|q0|, |q0|] with q0 the joint's
 //                                           initial position, or [-0.01, 0.01] when q0 = 0)
 //     joint_velocities: {JointName: [lo, hi]}   (object joint rates; default [-0.01, 0.01])
+//   admissible_strategies:                 (optional; the benchmark harness's design stage, `mcverify bench`)
+//     - {task_model: [model kinds], task_controller: [template names | none], tracking_controller: [names],
+//        why: words}                      (kinds: linear, arm, arm_with_objects, placeholder, none; names must be
+//                                           registered controller templates; a list may be a single name)
 //   obligations: {obligation_name: {samples: N, confidence: 1 - beta, horizon: s, tolerance: x}}   (optional)
 //     names must be registered obligations (exec/obligation.h); samples (1 .. verify::kMaxSampleCount) and
 //     confidence (1 - beta, in (0.5, 1): verify::beta_from_confidence) are the minimum a certificate must use
@@ -71,6 +75,19 @@ struct InitialSetSpec {
   std::map<std::string, std::pair<double, double>> joint_velocities;  // object joint rate ranges
 };
 
+// One strategy an expert accepts for the task: a design's task model kind, task controller and tracking controller
+// must each be one of the listed ones ("none": no task model / no task controller). An expert's judgement made
+// explicit, so that the harness's design stage is mechanical.
+struct AdmissibleStrategy {
+  std::vector<std::string> task_model;           // model kinds (controllers::model_kind) or "none"
+  std::vector<std::string> task_controller;      // controller template names or "none"
+  std::vector<std::string> tracking_controller;  // controller template names
+  std::string why;                               // the judgement in words (reports)
+
+  bool admits(const std::string& task_model_kind, const std::string& task_controller_name,
+              const std::string& tracking_controller_name) const;
+};
+
 struct TaskSpec {
   std::string source;        // path it was loaded from
   std::string sha256;        // verify::canonical_sha256 of the file's text (the certificate's task_sha256)
@@ -89,6 +106,7 @@ struct TaskSpec {
   std::vector<GeneralisationRange> generalisation;
   std::map<std::string, ObligationSettings> obligations;
   InitialSetSpec initial_set;
+  std::vector<AdmissibleStrategy> admissible_strategies;  // empty: the task names none
 
   double control_period() const { return 1.0 / control_rate; }
   // The plant this task runs on: robot, scene, default options except the integrator, which is the explicit

@@ -14,7 +14,9 @@ PACKAGES=(
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libfmt-dev liburdfdom-dev
   libcurl4-openssl-dev libssl-dev libcpp-httplib-dev
   # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev libopenmpi-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # MPI ranks of `mcverify bench` (mpirun comes with openmpi-bin)
+  libopenmpi-dev openmpi-bin
   # reference solvers for benchmarks only (never linked into the product)
   python3-scipy octave octave-control
 )

@@ -52,3 +52,17 @@ obligations:
   model_fidelity: {samples: 30, confidence: 0.99, horizon: 1.0, tolerance: 0.3}
   task_convergence: {samples: 30, confidence: 0.99, horizon: 3}
   task_success: {samples: 20, confidence: 0.99}
+# The strategies an expert accepts: the benchmark harness's design stage (mcverify bench ablation).
+admissible_strategies:
+  - task_model: linear
+    task_controller: LQRController
+    tracking_controller: PoseForceController
+    why: >-
+      a linear cart-pole model about the upright pole with a stabilizing LQR on it, and a tracking controller
+      that applies the LQR's cart force along y while holding the rest of the end-effector pose
+  - task_model: placeholder
+    task_controller: none
+    tracking_controller: PoseForceController
+    why: >-
+      template mode (no task level): the balancing law lives in the tracking converter, and what the strategy must
+      get right is a force-capable tracking controller along y

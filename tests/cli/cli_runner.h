@@ -39,10 +39,12 @@ class ScratchCleanup : public ::testing::Environment {
 };
 inline const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
 
-// Runs `mcverify <args>` through the shell from the working directory (ctest runs tests at the repo root).
-inline CliRun run(const std::string& args) {
+// Runs `mcverify <args>` through the shell from the working directory (ctest runs tests at the repo root);
+// `launcher` goes before the executable (environment assignments, `mpirun -np 2`).
+inline CliRun run(const std::string& args, const std::string& launcher = "") {
   const auto out = temp_dir() / "stdout.txt", err = temp_dir() / "stderr.txt";
-  const std::string cmd = std::string(MCVERIFY_BIN) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const std::string cmd = (launcher.empty() ? "" : launcher + " ") + std::string(MCVERIFY_BIN) + " " + args + " >" +
+                          out.string() + " 2>" + err.string();
   const int status = std::system(cmd.c_str());
   CliRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -1,0 +1,118 @@
+// mcverify bench ablation --tasks T,... --modes M,... --trials N --designer D --seed S --out DIR [--jobs J]:
+// the benchmark harness (benchmarks/harness/ablation.h). Under `mpirun -np K mcverify bench ...` the trials are
+// shared across the K ranks and rank 0 writes the same files one process writes.
+
+#include <unistd.h>
+
+#include <iostream>
+#include <memory>
+
+#include "benchmarks/harness/ablation.h"
+#include "benchmarks/harness/tables.h"
+#include "cli/command.h"
+#include "cli/llm_options.h"
+#include "core/error.h"
+
+namespace {
+
+struct AblationArgs {
+  std::vector<std::string> tasks, modes = {"api", "hierarchy", "template", "full"};
+  std::string designer = "builtin", out, prompts, tasks_dir = "tasks";
+  int trials = 10, jobs = 1, max_reflections = 3, max_parameter_rounds = 4;
+  std::uint64_t seed = 1;
+  mcv::cli::LlmFlags llm;
+  bool json = false;
+};
+
+void print_summary(const mcv::bench::AblationSummary& s, const mcv::bench::AblationOptions& o, int ranks, bool json) {
+  const std::vector<mcv::bench::AblationRow> rows = mcv::bench::aggregate(s.records);
+  if (json) {
+    mcv::Json j{{"out", o.settings.out}, {"planned", s.planned}, {"skipped", s.skipped}, {"ranks", ranks},
+                {"table", mcv::Json::array()}};
+    for (const auto& r : rows)
+      j["table"].push_back({{"task", r.task}, {"mode", r.mode}, {"trials", r.trials}, {"design", r.design},
+                            {"design_judged", r.design_judged}, {"implementation", r.implementation},
+                            {"execution", r.execution}, {"certified", r.certified},
+                            {"unsafe_stopped", r.unsafe_stopped}, {"designer_failures", r.errors}});
+    mcv::cli::emit_json(j, "");
+    return;
+  }
+  std::cout << "bench ablation: " << s.planned << " trial(s) planned, " << s.skipped
+            << " already in " << o.settings.out << "/ (skipped), the rest run on " << ranks << " process(es)\n";
+  for (const auto& r : rows)
+    std::cout << "  " << r.task << " / " << r.mode << ": design "
+              << (r.design_judged ? std::to_string(r.design) + "/" + std::to_string(r.design_judged) : "n/a")
+              << ", implementation " << r.implementation << "/" << r.trials << ", execution " << r.execution << "/"
+              << r.trials << ", unsafe stopped by the gate " << r.unsafe_stopped << "\n";
+  std::cout << "written to " << o.settings.out << "/: results.jsonl, table.md, table.csv, index.html, bench.json, "
+            << "trials/\n";
+}
+
+mcv::cli::RunFn setup_ablation(CLI::App& sub) {
+  auto a = std::make_shared<AblationArgs>();
+  sub.add_option("--tasks", a->tasks, "tasks, comma-separated: names in --tasks-dir (balance) or task files")
+      ->required()->delimiter(',');
+  sub.add_option("--modes", a->modes, "prompt modes, comma-separated (default api,hierarchy,template,full)")
+      ->delimiter(',');
+  sub.add_option("--trials", a->trials, "trials per task and mode (default 10, at most 1000)");
+  sub.add_option("--designer", a->designer,
+                 "builtin (default), llm (the --llm-* flags and MCVERIFY_LLM_* environment), or replay:DIR (the "
+                 "transcripts of a previous benchmark's --out)");
+  sub.add_option("--seed", a->seed, "benchmark seed (default 1): every trial's seed derives from it");
+  sub.add_option("--out", a->out, "output folder (resumable: trials already recorded there are skipped)")->required();
+  sub.add_option("--jobs", a->jobs, "trials at once on this process (threads; default 1); results do not depend on it");
+  sub.add_option("--tasks-dir", a->tasks_dir, "folder of task files for --tasks names (default tasks)");
+  sub.add_option("--prompts", a->prompts, "folder of the prompt texts (default: the installed prompts/)");
+  sub.add_option("--max-reflections", a->max_reflections, "reflection rounds of the strategy and data-flow dialogues");
+  sub.add_option("--max-parameter-rounds", a->max_parameter_rounds, "evaluated answers of the parameter dialogue");
+  mcv::cli::add_llm_options(sub, a->llm);
+  sub.add_flag("--json", a->json, "print the summary as JSON");
+  sub.footer(std::string("Writes into --out: results.jsonl (one record per trial, plan order), table.md, table.csv, "
+                         "index.html (the tables), bench.json (designer, settings, seed, version, task hashes) and "
+                         "trials/<task>/<mode>/<trial>/ (transcript.jsonl, design.py, certificate.json). Completed "
+                         "trials are appended to results.part-<rank>.jsonl as they end, so an interrupted run "
+                         "resumes. Under mpirun the ranks share the trials; rank 0 writes the same files. Exit 0 "
+                         "when every planned trial has a record, whatever its outcome (the tables are the result; a "
+                         "trial whose designer service failed is recorded with the error and run again by the next "
+                         "run); 2 for bad input; 130 when interrupted (completed trials are kept).\n") +
+             mcv::cli::kExitCodesHelp);
+  return [a]() -> int {
+    mcv::bench::AblationOptions o;
+    o.tasks = a->tasks;
+    o.modes = a->modes;
+    o.trials = a->trials;
+    o.seed = a->seed;
+    o.jobs = a->jobs;
+    o.tasks_dir = a->tasks_dir;
+    o.settings.designer = mcv::bench::DesignerSpec::parse(a->designer);
+    if (o.settings.designer.kind == mcv::bench::DesignerSpec::Kind::kLlm) o.settings.designer.llm = mcv::cli::llm_config_from(a->llm);
+    o.settings.prompts_dir = a->prompts;
+    o.settings.out = a->out;
+    o.settings.max_reflections = a->max_reflections;
+    o.settings.max_parameter_rounds = a->max_parameter_rounds;
+    const mcv::bench::Ranks ranks;
+    if (ranks.rank() == 0 && isatty(STDERR_FILENO))
+      o.progress = [](const std::string& what) { std::cerr << "\r\033[K  bench: " << what << std::flush; };
+    const mcv::bench::AblationSummary s = mcv::bench::run_ablation(o, ranks);
+    if (o.progress) std::cerr << "\r\033[K";
+    if (ranks.rank() == 0) print_summary(s, o, ranks.size(), a->json);
+    return 0;
+  };
+}
+
+mcv::cli::RunFn setup_bench(CLI::App& sub) {
+  sub.require_subcommand(1, 1);
+  CLI::App* ablation = sub.add_subcommand("ablation", "the ablation table: every task x prompt mode x trial, synthesized, "
+                                                      "certified and executed");
+  ablation->footer(mcv::cli::kExitCodesHelp);
+  mcv::cli::RunFn run_ablation = setup_ablation(*ablation);
+  return [ablation, run_ablation]() -> int {
+    if (ablation->parsed()) return run_ablation();
+    throw mcv::InputError("bench: expected a subcommand (ablation)");
+  };
+}
+
+}  // namespace
+
+MCV_REGISTER_COMMAND("bench", "benchmark harness: the ablation study's table over tasks, prompt modes and trials",
+                     setup_bench);

@@ -1,0 +1,142 @@
+// `mcverify bench ablation` end to end on real syntheses (tests/bench/data/balance_quick.yaml: the balance task
+// with small sample counts and a 5 s run): a 2-trial ablation, resumption after SIGINT giving the same
+// results.jsonl, `mpirun -np 2` giving it byte for byte, replay of the recorded transcripts, and bad input.
+
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <sstream>
+
+#include "cli_runner.h"
+#include "core/io.h"
+
+namespace mcv::cli_test {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kTask = "tests/bench/data/balance_quick.yaml";
+
+std::string ablation_args(const std::string& out, const std::string& extra = "") {
+  return std::string("bench ablation --tasks ") + kTask + " --modes full --trials 2 --seed 5 --out " + out + " " + extra;
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);)
+    if (!l.empty()) lines.push_back(l);
+  return lines;
+}
+
+// One uninterrupted single-process run, shared by the tests that compare against it.
+const std::string& reference_results() {
+  static const std::string results = [] {
+    const std::string out = (temp_dir() / "reference").string();
+    const CliRun r = run(ablation_args(out, "--jobs 2"));
+    EXPECT_EQ(r.code, 0) << r.err;
+    return read_text_file(out + "/results.jsonl");
+  }();
+  return results;
+}
+
+TEST(BenchCli, TwoTrialAblationRecordsEveryStageAndWritesTheTables) {
+  const std::string& results = reference_results();
+  const std::vector<std::string> lines = lines_of(results);
+  ASSERT_EQ(lines.size(), 2u) << results;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const Json j = Json::parse(lines[i]);
+    EXPECT_EQ(j["trial"], static_cast<int>(i));
+    EXPECT_EQ(j["mode"], "full");
+    EXPECT_EQ(j["designer"], "builtin");
+    // The builtin designer's design is the admissible LQR strategy, certified and successful.
+    EXPECT_EQ(j["stages"]["design"], true) << lines[i];
+    EXPECT_EQ(j["stages"]["implementation"], true);
+    EXPECT_EQ(j["stages"]["execution"], true);
+    EXPECT_EQ(j["obligations"]["plant_stability"], "certified");
+    EXPECT_EQ(j["strategy"]["task_controller"], "LQRController");
+  }
+  EXPECT_NE(Json::parse(lines[0])["seed"], Json::parse(lines[1])["seed"]);
+  const fs::path out = temp_dir() / "reference";
+  const std::string md = read_text_file((out / "table.md").string());
+  EXPECT_NE(md.find("| balance_quick | full | 2 | 2/2 | 2/2 | 2/2 | 2/2 | none | 0/2 |"), std::string::npos) << md;
+  const Json manifest = parse_json(read_text_file((out / "bench.json").string()), "bench.json");
+  EXPECT_EQ(manifest["designer"], "builtin");
+  EXPECT_EQ(manifest["seed"], 5);
+  EXPECT_EQ(manifest["tasks"]["balance_quick"].get<std::string>().size(), 64u);
+  EXPECT_TRUE(fs::exists(out / "index.html"));
+  EXPECT_TRUE(fs::exists(out / "table.csv"));
+  for (const char* f : {"transcript.jsonl", "design.py", "certificate.json"})
+    EXPECT_TRUE(fs::exists(out / "trials" / "balance_quick" / "full" / "1" / f)) << f;
+  EXPECT_FALSE(fs::exists(out / "results.part-0.jsonl"));
+}
+
+TEST(BenchCli, ResumesAfterSigintWithTheSameResults) {
+  const std::string out = (temp_dir() / "interrupted").string();
+  const Child c = spawn(ablation_args(out, "--jobs 1"), "interrupted");
+  const fs::path part = fs::path(out) / "results.part-0.jsonl";
+  // Interrupt once the first trial's record is on disk (a synchronisation with the child, not a timing bound).
+  ASSERT_TRUE(wait_until(c, [&] { return fs::exists(part) && lines_of(read_text_file(part.string())).size() >= 1; },
+                         std::chrono::seconds(600)));
+  ::kill(c.pid, SIGINT);
+  const CliRun stopped = wait_for(c);
+  if (stopped.code == 0) GTEST_SKIP() << "the second trial finished before the signal arrived";
+  EXPECT_EQ(stopped.code, 130) << stopped.err;
+  EXPECT_FALSE(fs::exists(fs::path(out) / "results.jsonl"));
+  const CliRun resumed = run(ablation_args(out));
+  EXPECT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_NE(resumed.out.find("1 already in"), std::string::npos) << resumed.out;
+  EXPECT_EQ(read_text_file(out + "/results.jsonl"), reference_results());
+}
+
+TEST(BenchCli, MpirunWithTwoRanksWritesTheSameResultsByteForByte) {
+  const std::string out = (temp_dir() / "mpi").string();
+  // Open MPI refuses to start as root unless told; CI runs tests as root (set for this command only).
+  const CliRun r = run(ablation_args(out), "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+                                          "mpirun --oversubscribe -np 2");
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  EXPECT_NE(r.out.find("on 2 process(es)"), std::string::npos) << r.out;
+  EXPECT_EQ(read_text_file(out + "/results.jsonl"), reference_results());
+}
+
+TEST(BenchCli, ReplayOfTheRecordedTranscriptsGivesTheSameDesigns) {
+  reference_results();
+  const std::string recorded = (temp_dir() / "reference").string(), out = (temp_dir() / "replayed").string();
+  const CliRun r = run(ablation_args(out, "--designer replay:" + recorded));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<std::string> a = lines_of(reference_results()), b = lines_of(read_text_file(out + "/results.jsonl"));
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(Json::parse(a[i])["design_sha256"], Json::parse(b[i])["design_sha256"]);
+    EXPECT_EQ(Json::parse(b[i])["designer"], "replay:" + recorded);
+  }
+  // Resuming into a folder of another designer's results would mix two runs.
+  const CliRun mixed = run(ablation_args(out));
+  EXPECT_EQ(mixed.code, 2);
+  EXPECT_NE(mixed.err.find("resuming would mix two runs"), std::string::npos) << mixed.err;
+}
+
+TEST(BenchCli, BadInputIsExit2WithTheFlagNamed) {
+  const std::string out = (temp_dir() / "bad").string();
+  struct Case {
+    std::string args, expect;
+  };
+  const std::string file = write_case("not_a_folder", "x");
+  for (const Case& c : std::vector<Case>{
+           {"bench ablation --tasks balanse --out " + out, "did you mean \"balance\""},
+           {"bench ablation --tasks balance --modes full,ful --out " + out, "--modes: unknown mode \"ful\""},
+           {"bench ablation --tasks balance --designer faulty:x --out " + out, "--designer: expected"},
+           {"bench ablation --tasks balance --trials 0 --out " + out, "--trials: expected 1 to 1000"},
+           {"bench ablation --tasks balance --designer replay:/no/such/dir --out " + out, "not a folder"},
+           {"bench ablation --tasks balance --out " + file + "/sub", "--out"},
+           {"bench ablaton --tasks balance --out " + out, "did you mean \"ablation\""}}) {
+    const CliRun r = run(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\n" << r.err;
+  }
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace mcv::cli_test
