@@ -22,8 +22,8 @@ void expect_bad_input(const CliRun& r, const std::string& fragment) {
 
 TEST(CliInputs, UnknownSubcommandNamesTheClosestOne) {
   expect_bad_input(run("verfy --task tasks/balance.yaml"),
-                   "mcverify: error: unknown subcommand \"verfy\"; did you mean \"verify\"? (subcommands: check,");
-  expect_bad_input(run("frobnicate"), "mcverify: error: unknown subcommand \"frobnicate\" (subcommands: check,");
+                   "mcverify: error: unknown subcommand \"verfy\"; did you mean \"verify\"? (subcommands: bench, check,");
+  expect_bad_input(run("frobnicate"), "mcverify: error: unknown subcommand \"frobnicate\" (subcommands: bench, check,");
 }
 
 TEST(CliInputs, MisspelledOptionNamesTheClosestOne) {
