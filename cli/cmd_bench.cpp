@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "benchmarks/harness/ablation.h"
+#include "benchmarks/harness/generalise.h"
 #include "benchmarks/harness/tables.h"
 #include "cli/command.h"
 #include "cli/llm_options.h"
@@ -100,19 +101,53 @@ mcv::cli::RunFn setup_ablation(CLI::App& sub) {
   };
 }
 
+mcv::cli::RunFn setup_generalise(CLI::App& sub) {
+  auto o = std::make_shared<mcv::bench::GeneraliseOptions>();
+  sub.add_option("--task", o->task_file, "task file with generalisation.ranges (tasks/NAME.yaml)")->required();
+  sub.add_option("--design", o->design_file, "design file of a certified design of the task (design.py)")->required();
+  sub.add_option("--trials", o->trials, "trials per range (default: the task file's generalisation.trials)");
+  sub.add_option("--seed", o->seed, "seed of the parameter draws and the gate's audits (default 1)");
+  sub.add_option("--jobs", o->jobs, "trials at once (threads; default 1); results do not depend on it");
+  sub.add_option("--out", o->out, "output folder")->required();
+  sub.footer(std::string("Per range and trial: the task with that parameter drawn uniformly from its range (written "
+                         "as trials/<parameter>/<trial>/task.yaml), the design certified afresh on it "
+                         "(certificate.json beside it), the certificate checked by the gate, and only then the "
+                         "design executed on the perturbed plant. Writes results.jsonl, table.md, table.csv and "
+                         "bench.json into --out. Exit 0 when every trial ran, whatever its outcome (the table is the "
+                         "result); 2 for bad input; 130 when interrupted.\n") +
+             mcv::cli::kExitCodesHelp);
+  return [o]() -> int {
+    if (o->trials < 0) throw mcv::InputError("--trials: expected a positive number, found " + std::to_string(o->trials));
+    const mcv::bench::GeneraliseSummary s = mcv::bench::run_generalise(*o);
+    std::cout << "bench generalise: " << s.records.size() << " trial(s)\n";
+    for (const auto& r : s.rows)
+      std::cout << "  " << r.parameter << " in [" << r.lower << ", " << r.upper << "]: certified " << r.certified << "/"
+                << r.trials << ", executed " << r.executed << "/" << r.trials << ", succeeded " << r.succeeded << "/"
+                << r.trials << (r.original.empty() ? "" : " (original study: " + r.original + ")") << "\n";
+    std::cout << "written to " << o->out << "/: results.jsonl, table.md, table.csv, bench.json, trials/\n";
+    return 0;
+  };
+}
+
 mcv::cli::RunFn setup_bench(CLI::App& sub) {
   sub.require_subcommand(1, 1);
   CLI::App* ablation = sub.add_subcommand("ablation", "the ablation table: every task x prompt mode x trial, synthesized, "
                                                       "certified and executed");
   ablation->footer(mcv::cli::kExitCodesHelp);
   mcv::cli::RunFn run_ablation = setup_ablation(*ablation);
-  return [ablation, run_ablation]() -> int {
+  CLI::App* generalise = sub.add_subcommand("generalise", "one certified design over the task's generalisation "
+                                                          "ranges: each trial re-certified, gated, then executed");
+  generalise->footer(mcv::cli::kExitCodesHelp);
+  mcv::cli::RunFn run_generalise = setup_generalise(*generalise);
+  return [ablation, run_ablation, generalise, run_generalise]() -> int {
     if (ablation->parsed()) return run_ablation();
-    throw mcv::InputError("bench: expected a subcommand (ablation)");
+    if (generalise->parsed()) return run_generalise();
+    throw mcv::InputError("bench: expected a subcommand (ablation, generalise)");
   };
 }
 
 }  // namespace
 
-MCV_REGISTER_COMMAND("bench", "benchmark harness: the ablation study's table over tasks, prompt modes and trials",
+MCV_REGISTER_COMMAND("bench", "benchmark harness: the ablation table (tasks x prompt modes x trials) and the "
+                              "generalisation sweep of a certified design",
                      setup_bench);

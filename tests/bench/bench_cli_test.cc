@@ -117,6 +117,35 @@ TEST(BenchCli, ReplayOfTheRecordedTranscriptsGivesTheSameDesigns) {
   EXPECT_NE(mixed.err.find("resuming would mix two runs"), std::string::npos) << mixed.err;
 }
 
+TEST(BenchCli, GeneraliseExecutesOnlyWhatItCertifiedOnThePerturbedTask) {
+  reference_results();
+  const std::string design = (temp_dir() / "reference/trials/balance_quick/full/0/design.py").string();
+  const std::string out = (temp_dir() / "generalise").string();
+  const CliRun r = run(std::string("bench generalise --task ") + kTask + " --design " + design +
+                       " --trials 1 --seed 3 --jobs 2 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<std::string> lines = lines_of(read_text_file(out + "/results.jsonl"));
+  ASSERT_EQ(lines.size(), 3u);  // pole_mass, cart_mass, initial_pole_angle: one trial each
+  int executed = 0;
+  for (const std::string& l : lines) {
+    const Json j = Json::parse(l);
+    if (j["executed"].get<bool>()) {
+      ++executed;
+      EXPECT_TRUE(j["certified"].get<bool>()) << l;  // nothing uncertified ran
+      EXPECT_TRUE(j["gate_open"].get<bool>()) << l;
+    } else {
+      EXPECT_TRUE(j["succeeded"].is_null()) << l;
+    }
+    const fs::path trial = fs::path(out) / "trials" / j["parameter"].get<std::string>() / "0";
+    EXPECT_TRUE(fs::exists(trial / "task.yaml"));
+    EXPECT_TRUE(fs::exists(trial / "certificate.json"));
+  }
+  // The cart mass changes what the LQR pushes against only a little: the nominal design certifies there.
+  EXPECT_GE(executed, 1) << read_text_file(out + "/table.md");
+  EXPECT_NE(read_text_file(out + "/table.md").find("| cart_mass | [0.05, 0.5] | 1 | 1/1 | 1/1 | 1/1 |"),
+            std::string::npos);
+}
+
 TEST(BenchCli, BadInputIsExit2WithTheFlagNamed) {
   const std::string out = (temp_dir() / "bad").string();
   struct Case {
@@ -130,7 +159,8 @@ TEST(BenchCli, BadInputIsExit2WithTheFlagNamed) {
            {"bench ablation --tasks balance --trials 0 --out " + out, "--trials: expected 1 to 1000"},
            {"bench ablation --tasks balance --designer replay:/no/such/dir --out " + out, "not a folder"},
            {"bench ablation --tasks balance --out " + file + "/sub", "--out"},
-           {"bench ablaton --tasks balance --out " + out, "did you mean \"ablation\""}}) {
+           {"bench ablaton --tasks balance --out " + out, "did you mean \"ablation\""},
+           {"bench generalise --task tasks/balance.yaml --design /no/such/design.py --out " + out, "design.py"}}) {
     const CliRun r = run(c.args);
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\n" << r.err;

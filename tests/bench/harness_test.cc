@@ -9,6 +9,7 @@
 #include <set>
 
 #include "benchmarks/harness/ablation.h"
+#include "benchmarks/harness/generalise.h"
 #include "benchmarks/harness/results_store.h"
 #include "benchmarks/harness/tables.h"
 #include "core/error.h"
@@ -180,6 +181,22 @@ TEST(ResolveTask, NamesResolveInTheTasksFolderAndUnknownOnesSuggest) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("did you mean \"balance\""), std::string::npos) << e.what();
   }
+}
+
+TEST(Generalise, PerturbedTaskSetsTheParameterExactlyAndWidensTheInitialSet) {
+  const fs::path dir = scratch("perturbed");
+  const std::string text = read_text_file("tasks/balance.yaml");
+  write_file_atomic((dir / "mass.yaml").string(), perturbed_task_text(text, "pole_mass", 0.123456789012345678));
+  const exec::TaskSpec mass = exec::load_task_spec((dir / "mass.yaml").string());
+  ASSERT_TRUE(mass.scene.has_cart_pole);
+  EXPECT_EQ(mass.scene.cart_pole.pole_mass, 0.123456789012345678);  // bit for bit (%.17g)
+  EXPECT_EQ(mass.admissible_strategies.size(), 2u);                 // everything else kept
+  write_file_atomic((dir / "angle.yaml").string(), perturbed_task_text(text, "initial_pole_angle", -0.4));
+  const exec::TaskSpec angle = exec::load_task_spec((dir / "angle.yaml").string());
+  EXPECT_EQ(angle.initial_joints.at("PolePin"), -0.4);
+  // balance.yaml's sampled claims draw PolePin from [-0.1, 0.1]; the perturbed start must be inside the set.
+  EXPECT_EQ(angle.initial_set.joints.at("PolePin"), std::make_pair(-0.4, 0.4));
+  EXPECT_THROW(perturbed_task_text(text, "gravity", 1.0), InputError);
 }
 
 }  // namespace

@@ -1,0 +1,282 @@
+#include "benchmarks/harness/generalise.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include "benchmarks/harness/trial.h"
+#include "core/error.h"
+#include "core/format.h"
+#include "core/interrupt.h"
+#include "core/version.h"
+#include "exec/task_run.h"
+#include "exec/task_spec.h"
+#include "synth/certify.h"
+#include "synth/design.h"
+#include "synth/design_compiler.h"
+#include "verify/certificate.h"
+
+namespace mcv::bench {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string exact(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// The original study's generalisation figures (../shared/data/robots-and-scenes.md: "10 trials each, all
+// succeeded in the original study" for balance); other tasks: none bundled.
+std::string original_figure(const std::string& task, const std::string& parameter) {
+  if (task == "balance" && (parameter == "pole_mass" || parameter == "cart_mass" || parameter == "initial_pole_angle"))
+    return "10/10 succeeded";
+  return "";
+}
+
+// A seeded uniform draw from [lower, upper] (53 random bits; independent of the library's distributions).
+double draw(std::uint64_t seed, const exec::GeneralisationRange& r) {
+  std::mt19937_64 rng(seed);
+  const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+  return r.lower + (r.upper - r.lower) * u;
+}
+
+struct Trial {
+  exec::GeneralisationRange range;
+  int index = 0;
+  std::uint64_t seed = 0;
+  double value = 0.0;
+};
+
+struct Fixed {
+  exec::TaskSpec task;
+  std::string task_text, design_text, out;
+  synth::Design design;
+  int threads = 0;
+};
+
+std::string first_problems(const verify::Certificate& cert) {
+  std::string s;
+  for (const auto& o : cert.obligations)
+    if (o.status != verify::ObligationStatus::kCertified)
+      s += (s.empty() ? "" : ", ") + o.name + " " + verify::to_string(o.status);
+  return s;
+}
+
+void execute(const Fixed& f, const exec::TaskSpec& spec, const std::string& text, const verify::Certificate& cert,
+             const std::string& where, std::uint64_t seed, GeneraliseRecord& rec) {
+  synth::GateOptions g;
+  g.audit.seed = seed | 1u;
+  g.audit.threads = f.threads;
+  synth::GateReport gate = synth::check_design_certificate(cert.to_json(), where, f.design_text, spec, text, g);
+  rec.gate_open = gate.ok();
+  if (!rec.gate_open) {
+    rec.verdict = "certified, but the gate's checker refused the certificate";
+    return;
+  }
+  const exec::RunResult run = exec::run_task(*gate.compiled->system, spec);
+  const exec::SuccessReport success = exec::evaluate_task(run, spec);
+  rec.executed = true;
+  rec.run_status = exec::to_string(run.status);
+  rec.succeeded = success.status == exec::SuccessStatus::kSucceeded;
+  rec.verdict = *rec.succeeded ? "certified and succeeded" : "certified, executed, failed";
+  if (!*rec.succeeded)
+    for (const auto& c : success.checks)
+      if (!c.passed) rec.verdict += "; " + c.name + " " + c.detail;
+}
+
+GeneraliseRecord run_one(const Fixed& f, const Trial& t) {
+  GeneraliseRecord rec;
+  rec.parameter = t.range.parameter;
+  rec.trial = t.index;
+  rec.value = t.value;
+  rec.seed = t.seed;
+  const fs::path dir = fs::path(f.out) / "trials" / t.range.parameter / std::to_string(t.index);
+  fs::create_directories(dir);
+  const std::string path = (dir / "task.yaml").string();
+  const std::string text = perturbed_task_text(f.task_text, t.range.parameter, t.value);
+  write_file_atomic(path, text);
+  const exec::TaskSpec spec = exec::load_task_spec(path);
+  rec.task_sha256 = spec.sha256;
+  const synth::CompileContext ctx = synth::make_compile_context(spec);
+  std::optional<synth::CompiledDesign> compiled;
+  try {
+    compiled = synth::compile_design(f.design, ctx);
+  } catch (const Error& e) {
+    rec.verdict = std::string("the design does not compile on this task: ") + e.what();
+    return rec;
+  }
+  synth::CertifyOptions co;
+  co.threads = f.threads;
+  const synth::CertificationOutcome outcome = synth::certify_design(*compiled, spec, ctx, co);
+  const verify::Certificate cert = verify::make_certificate(f.design_text, text, "bench generalise",
+                                                            outcome.obligations, synth::certificate_extra(outcome, spec));
+  write_file_atomic((dir / "certificate.json").string(), cert.to_json().dump(2) + "\n");
+  rec.certified = cert.status() == verify::ObligationStatus::kCertified;
+  rec.refuted = first_problems(cert);
+  if (!rec.certified) {
+    rec.verdict = "not certified (" + rec.refuted + "): nothing executed";
+    return rec;
+  }
+  execute(f, spec, text, cert, path, t.seed, rec);
+  return rec;
+}
+
+std::vector<Trial> plan(const Fixed& f, int trials, std::uint64_t seed) {
+  std::vector<Trial> plan;
+  for (const exec::GeneralisationRange& r : f.task.generalisation)
+    for (int i = 0; i < trials; ++i) {
+      Trial t{r, i, trial_seed(seed, {f.task.name, "generalise:" + r.parameter, i}), 0.0};
+      t.value = draw(t.seed, r);
+      plan.push_back(t);
+    }
+  return plan;
+}
+
+std::vector<GeneraliseRecord> run_all(const Fixed& f, const std::vector<Trial>& trials, const GeneraliseOptions& o) {
+  std::vector<GeneraliseRecord> records(trials.size());
+  std::atomic<std::size_t> next{0}, done{0};
+  std::exception_ptr error;
+  std::mutex m;
+  const auto worker = [&] {
+    for (std::size_t i; (i = next++) < trials.size();) {
+      try {
+        check_interrupted("the generalisation benchmark, between trials");
+        records[i] = run_one(f, trials[i]);
+        ++done;
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(m);
+        if (!error) error = std::current_exception();
+        next = trials.size();
+        return;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 1; j < std::min<int>(o.jobs, static_cast<int>(trials.size())); ++j) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  return records;
+}
+
+std::vector<GeneraliseRow> rows_of(const Fixed& f, const std::vector<GeneraliseRecord>& records) {
+  std::vector<GeneraliseRow> rows;
+  for (const exec::GeneralisationRange& r : f.task.generalisation) {
+    GeneraliseRow row{r.parameter, r.lower, r.upper, 0, 0, 0, 0, original_figure(f.task.name, r.parameter)};
+    for (const GeneraliseRecord& rec : records) {
+      if (rec.parameter != r.parameter) continue;
+      ++row.trials;
+      row.certified += rec.certified;
+      row.executed += rec.executed;
+      row.succeeded += rec.succeeded.value_or(false);
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::string table_markdown(const Fixed& f, const std::vector<GeneraliseRow>& rows, const Json& m) {
+  std::string s = "# Generalisation of one certified design (mcverify bench generalise)\n\nTask " + f.task.name +
+                  " (sha256 " + f.task.sha256 + "), design " + m["design"].get<std::string>() + " (sha256 " +
+                  m["design_sha256"].get<std::string>() + "), seed " + std::to_string(m["seed"].get<std::uint64_t>()) +
+                  ", mcverify " + kVersion + ". Each trial: the task with one parameter drawn uniformly from its "
+                  "range, the design certified afresh on it, the certificate checked by the gate, and only then "
+                  "executed.\n\n| parameter | range | trials | certified | executed | succeeded | original study |\n"
+                  "|---|---|---:|---:|---:|---:|---|\n";
+  for (const GeneraliseRow& r : rows)
+    s += "| " + r.parameter + " | [" + format_number(r.lower) + ", " + format_number(r.upper) + "] | " +
+         std::to_string(r.trials) + " | " + std::to_string(r.certified) + "/" + std::to_string(r.trials) + " | " +
+         std::to_string(r.executed) + "/" + std::to_string(r.trials) + " | " + std::to_string(r.succeeded) + "/" +
+         std::to_string(r.trials) + " | " + (r.original.empty() ? "not bundled" : r.original) + " |\n";
+  return s + "\nThe original study's column is its reported outcome (robots-and-scenes.md), from its own design and "
+             "GPT-4, labelled as such; it certified nothing, so only its success count compares.\n";
+}
+
+std::string table_csv(const std::vector<GeneraliseRow>& rows) {
+  std::string s = "parameter,lower,upper,trials,certified,executed,succeeded,original\n";
+  for (const GeneraliseRow& r : rows)
+    s += r.parameter + "," + exact(r.lower) + "," + exact(r.upper) + "," + std::to_string(r.trials) + "," +
+         std::to_string(r.certified) + "," + std::to_string(r.executed) + "," + std::to_string(r.succeeded) + "," +
+         r.original + "\n";
+  return s;
+}
+
+Fixed load(const GeneraliseOptions& o) {
+  Fixed f;
+  f.task = exec::load_task_spec(o.task_file);
+  f.task_text = read_text_file(o.task_file);
+  if (f.task.generalisation.empty())
+    throw InputError(o.task_file + ": the task has no generalisation.ranges, so there is nothing to sweep");
+  f.design_text = read_text_file(o.design_file);
+  f.design = synth::Design::from_canonical_text(f.design_text, o.design_file);
+  f.out = o.out;
+  f.threads = o.jobs > 1 ? 1 : 0;
+  return f;
+}
+
+}  // namespace
+
+Json GeneraliseRecord::to_json() const {
+  return Json{{"parameter", parameter}, {"trial", trial},         {"value", value},
+              {"seed", seed},           {"task_sha256", task_sha256}, {"certified", certified},
+              {"not_certified", refuted}, {"gate_open", gate_open}, {"executed", executed},
+              {"run_status", run_status}, {"succeeded", succeeded ? Json(*succeeded) : Json(nullptr)},
+              {"verdict", verdict}};
+}
+
+std::string perturbed_task_text(const std::string& task_text, const std::string& parameter, double value) {
+  YAML::Node root = YAML::Load(task_text);
+  if (parameter == "initial_pole_angle") {
+    const std::string pole = root["success"]["pole_joint"] ? root["success"]["pole_joint"].as<std::string>() : "PolePin";
+    root["initial_state"]["joints"][pole] = exact(value);
+    if (YAML::Node range = root["initial_set"]["joints"][pole]; range && range.IsSequence() && range.size() == 2) {
+      // The sampled claims must draw from a set that contains the new start.
+      range[0] = exact(std::min(range[0].as<double>(), -std::abs(value)));
+      range[1] = exact(std::max(range[1].as<double>(), std::abs(value)));
+    }
+  } else if (std::find(exec::kGeneralisationParameters.begin(), exec::kGeneralisationParameters.end(), parameter) !=
+             exec::kGeneralisationParameters.end()) {
+    root["scene"]["cart_pole"][parameter] = exact(value);
+  } else {
+    throw InputError("generalisation parameter \"" + parameter + "\" is not one mcverify can vary");
+  }
+  YAML::Emitter e;
+  e << root;
+  return "# Generated by mcverify bench generalise: " + parameter + " = " + exact(value) + "\n" + e.c_str() + "\n";
+}
+
+GeneraliseSummary run_generalise(const GeneraliseOptions& o) {
+  if (o.jobs < 1 || o.jobs > 256) throw InputError("--jobs: expected 1 to 256, found " + std::to_string(o.jobs));
+  if (o.out.empty()) throw InputError("--out: expected a folder");
+  const Fixed f = load(o);
+  const int trials = o.trials > 0 ? o.trials : f.task.generalisation_trials;
+  if (trials > kMaxGeneraliseTrials)
+    throw InputError("--trials: expected at most " + std::to_string(kMaxGeneraliseTrials) + ", found " +
+                     std::to_string(trials));
+  make_directories(o.out);
+  GeneraliseSummary s;
+  s.records = run_all(f, plan(f, trials, o.seed), o);
+  s.rows = rows_of(f, s.records);
+  const Json m{{"kind", "generalise"}, {"task", o.task_file}, {"task_sha256", f.task.sha256},
+               {"design", o.design_file}, {"design_sha256", verify::canonical_sha256(f.design_text)},
+               {"seed", o.seed}, {"trials", trials}, {"version", kVersion}};
+  std::string results;
+  for (const GeneraliseRecord& r : s.records) results += r.to_json().dump() + "\n";
+  write_file_atomic(o.out + "/results.jsonl", results);
+  write_file_atomic(o.out + "/table.md", table_markdown(f, s.rows, m));
+  write_file_atomic(o.out + "/table.csv", table_csv(s.rows));
+  write_file_atomic(o.out + "/bench.json", m.dump(2) + "\n");
+  return s;
+}
+
+}  // namespace mcv::bench
