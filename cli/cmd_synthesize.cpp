@@ -49,6 +49,7 @@ struct SynthesizeArgs {
   std::string task, designer = "builtin", mode = "full", out, prompts;
   bool certify = false, json = false;
   int threads = 0, max_reflections = 3, max_parameter_rounds = 4;
+  double time_budget = mcv::synth::kDefaultTimeBudget, obligation_budget = mcv::synth::kDefaultObligationBudget;
   mcv::cli::LlmFlags llm;
   std::string llm_cache;
   std::string sign_key;
@@ -71,6 +72,15 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
   sub.add_option("--max-reflections", a->max_reflections, "reflection rounds of the strategy and data-flow dialogues");
   sub.add_option("--max-parameter-rounds", a->max_parameter_rounds,
                  "evaluated answers of the parameter dialogue (opening and reflections)");
+  sub.add_option("--time-budget", a->time_budget,
+                 "wall-time budget of the whole synthesis in seconds (default " +
+                     std::to_string(static_cast<int>(mcv::synth::kDefaultTimeBudget)) +
+                     "; 0: none): past it the run ends inconclusive (exit 3), nothing executed");
+  sub.add_option("--obligation-budget", a->obligation_budget,
+                 "wall-time budget of each obligation and each simulation rollout in seconds (default " +
+                     std::to_string(static_cast<int>(mcv::synth::kDefaultObligationBudget)) +
+                     "; 0: none): past it the obligation is inconclusive and the designer is told the design is too "
+                     "slow to check");
   sub.add_option("--prompts", a->prompts, "folder of the prompt texts (default: the installed prompts/)");
   mcv::cli::add_llm_options(sub, a->llm);
   sub.add_option("--llm-cache", a->llm_cache, "response cache folder of the LLM client (default: none)");
@@ -86,8 +96,9 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
                          "does not write is removed); the transcript ends with an end record, without which replay "
                          "refuses it. Exit 0 only when the design is certified and its execution meets the task's "
                          "success criterion; 1 when an obligation is refuted or the execution fails, and always "
-                         "without --certify (nothing was verified, so nothing is certified); 3 when an obligation is "
-                         "inconclusive; 130 when interrupted (SIGINT, SIGTERM).\n") +
+                         "without --certify (nothing was verified, so nothing is certified) and when a dialogue ends "
+                         "without an accepted answer (the run stops early); 3 when an obligation is inconclusive or "
+                         "the --time-budget ran out; 130 when interrupted (SIGINT, SIGTERM).\n") +
              mcv::cli::kExitCodesHelp);
   return [a]() -> int {
     using namespace mcv;
@@ -102,6 +113,8 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
       if (!a->certify) throw InputError("--sign-key: needs --certify (without it no certificate is written)");
       key = verify::SigningKey::load(a->sign_key);
     }
+    if (!(a->time_budget >= 0.0) || !(a->obligation_budget >= 0.0))
+      throw InputError("--time-budget, --obligation-budget: expected a non-negative number of seconds");
     const exec::TaskSpec task = exec::load_task_spec(a->task);
     const std::string task_text = read_text_file(a->task);
     synth::SynthesisOptions options;
@@ -110,6 +123,8 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
     options.max_reflections = a->max_reflections;
     options.max_parameter_rounds = a->max_parameter_rounds;
     options.prompts_dir = a->prompts;
+    options.time_budget = a->time_budget;
+    options.obligation_budget = a->obligation_budget;
     options.certify_options.threads = a->threads;
     const std::string out = a->out.empty() ? "reports/" + task.name : a->out;
 

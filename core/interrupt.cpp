@@ -1,6 +1,9 @@
 #include "core/interrupt.h"
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <cmath>
 #include <csignal>
 
 namespace mcv {
@@ -18,6 +21,14 @@ extern "C" void on_interrupt(int sig) {
     std::signal(sig, SIG_DFL);
     std::raise(sig);
   }
+}
+
+// The deadline in steady-clock nanoseconds since its epoch; 0: none.
+std::atomic<long long> g_deadline{0};
+
+long long now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
 }
 
 const char* signal_name(int sig) {
@@ -39,14 +50,31 @@ void install_interrupt_handlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-bool interrupt_requested() { return g_signal.load(std::memory_order_relaxed) != 0; }
+bool deadline_passed() {
+  const long long d = g_deadline.load(std::memory_order_relaxed);
+  return d != 0 && now_ns() >= d;
+}
+
+bool interrupt_requested() { return g_signal.load(std::memory_order_relaxed) != 0 || deadline_passed(); }
 
 int interrupt_signal() { return g_signal.load(std::memory_order_relaxed); }
 
 void check_interrupted(std::string_view where) {
   const int sig = interrupt_signal();
   if (sig != 0) throw Interrupted(std::string("interrupted by ") + signal_name(sig) + " during " + std::string(where));
+  if (deadline_passed()) throw BudgetExhausted("the time budget ran out during " + std::string(where));
 }
+
+ScopedDeadline::ScopedDeadline(double seconds) : previous_(g_deadline.load()), mine_(previous_), seconds_(seconds) {
+  if (!(seconds > 0.0) || !std::isfinite(seconds)) return;
+  const long long candidate = now_ns() + static_cast<long long>(std::min(seconds, 1e9) * 1e9);
+  mine_ = previous_ == 0 ? candidate : std::min(previous_, candidate);
+  g_deadline.store(mine_);
+}
+
+ScopedDeadline::~ScopedDeadline() { g_deadline.store(previous_); }
+
+bool ScopedDeadline::expired() const { return mine_ != 0 && mine_ != previous_ && now_ns() >= mine_; }
 
 void request_interrupt(int signal) { g_signal.store(signal); }
 

@@ -45,6 +45,40 @@ int interrupt_signal();
 // interruption was requested; otherwise returns.
 void check_interrupted(std::string_view where);
 
+// Time budgets (issue 15): the same safe points also stop work past a deadline, by throwing BudgetExhausted,
+// which, like Interrupted, is outside the std::exception hierarchy so that no handler of ordinary errors turns
+// it into a refutation or a failed sample; whoever set the budget catches it and reports the work inconclusive.
+// While the deadline is past, interrupt_requested() is true too (so CVODE callbacks and parallel workers stop).
+class BudgetExhausted {
+ public:
+  explicit BudgetExhausted(std::string what) : what_(std::move(what)) {}
+  const char* what() const noexcept { return what_.c_str(); }
+
+ private:
+  std::string what_;
+};
+
+// Sets the process-wide deadline to min(the current one, now + seconds) for the scope's lifetime and restores
+// the previous one on destruction (scopes nest: an obligation's budget inside the synthesis budget). seconds <= 0
+// or infinite: no new limit. Not thread safe against other scopes: set by the thread that runs the work.
+class ScopedDeadline {
+ public:
+  explicit ScopedDeadline(double seconds);
+  ~ScopedDeadline();
+  ScopedDeadline(const ScopedDeadline&) = delete;
+  ScopedDeadline& operator=(const ScopedDeadline&) = delete;
+  // True when this scope's own deadline has passed (and not only an enclosing one).
+  bool expired() const;
+  double seconds() const { return seconds_; }
+
+ private:
+  long long previous_ = 0, mine_ = 0;  // steady-clock nanoseconds; 0: none
+  double seconds_ = 0.0;
+};
+
+// True when a deadline is set and has passed.
+bool deadline_passed();
+
 // As if `signal` had arrived, and the reset: for tests of the safe points.
 void request_interrupt(int signal);
 void clear_interrupt();

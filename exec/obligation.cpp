@@ -99,6 +99,19 @@ TaskLoop make_task_loop(const DesignUnderTest& design, const Eigen::VectorXd& z_
   return t;
 }
 
+// Why a converged equilibrium search result x is no equilibrium near the reference state x_ref ("" when it is):
+// a joint outside its position limits, or more than half a turn from the reference (continuous joints).
+std::string far_from_reference(const models::Plant& plant, const Eigen::VectorXd& x_ref, const Eigen::VectorXd& x) {
+  constexpr double kLimitSlack = 0.05;  // rad or m beyond a position limit still taken as at the limit
+  for (const models::JointInfo& j : plant.joints()) {
+    const double q = x[j.index];
+    if (q < j.lower - kLimitSlack || q > j.upper + kLimitSlack || std::abs(q - x_ref[j.index]) > M_PI)
+      return "the search ended at " + j.name + " = " + format_number(q) + ", outside its limits or more than pi "
+             "from the reference " + format_number(x_ref[j.index]) + ": not an equilibrium near the reference";
+  }
+  return "";
+}
+
 }  // namespace
 
 CertificationContext::CertificationContext(const DesignUnderTest& d, const TaskSpec& t, CertificationSettings s)
@@ -129,12 +142,20 @@ CertificationContext::CertificationContext(const DesignUnderTest& d, const TaskS
   q_ref.tail(nq - n_arm).setZero();
   x_eq = plant_loop_state(q_ref);
   if (sampled) {
-    const verify::EquilibriumResult r =
-        verify::find_equilibrium(*sampled, x_eq, verify::EquilibriumOptions{1e-9, 50, 30});
-    if (r.status == verify::EquilibriumStatus::kConverged) {
+    verify::EquilibriumResult r;
+    try {
+      r = verify::find_equilibrium(*sampled, x_eq, verify::EquilibriumOptions{1e-9, 50, 30});
+    } catch (const Error& e) {  // the design's own run-time failure: a finding, never an abort (issue 15)
+      r.status = verify::EquilibriumStatus::kNotConverged;
+      r.message = "the control system fails during the search, started at the reference state " +
+                  format_vector(x_eq) + ": " + e.what();
+    }
+    const std::string far = r.status == verify::EquilibriumStatus::kConverged ? far_from_reference(plant, x_eq, r.x) : "";
+    if (r.status == verify::EquilibriumStatus::kConverged && far.empty()) {
       x_eq = r.x;
     } else {
-      equilibrium_problem = "no equilibrium of the plant loop near the task's reference state (" + r.message + ")";
+      equilibrium_problem = "no equilibrium of the plant loop near the task's reference state (" +
+                            (far.empty() ? r.message : far) + ")";
     }
   }
   try {
@@ -347,7 +368,17 @@ std::vector<verify::Obligation> certify(CertificationContext& context) {
       continue;
     }
     try {
-      out.push_back(p->discharge(context));
+      const ScopedDeadline budget(context.settings.obligation_budget);
+      try {
+        out.push_back(p->discharge(context));
+      } catch (const BudgetExhausted& e) {
+        if (!budget.expired()) throw;  // the enclosing budget: the caller reports it
+        verify::Obligation ob;
+        ob.name = name;
+        ob.message = "its time budget of " + format_number(budget.seconds()) +
+                     " s ran out (" + e.what() + "): the design is too slow to check";
+        out.push_back(std::move(ob));
+      }
     } catch (const Error& e) {
       verify::Obligation ob;
       ob.name = name;

@@ -72,6 +72,9 @@ struct CertificationSettings {
   double dialogue_sample_fraction = 1.0;
   std::string design_sha256, task_sha256;    // kCertificate: the seeds' source
   std::function<void(const std::string&)> progress;  // before each obligation; may be empty
+  // Wall-time budget of each obligation's discharge in seconds (0: none; core/interrupt.h ScopedDeadline):
+  // past it the obligation is inconclusive with the reason, never certified (issue 15).
+  double obligation_budget = 0.0;
 };
 
 // Task-state trajectories of sampled runs, for reports.

@@ -1,9 +1,12 @@
 #include "synth/certify.h"
 
+#include <algorithm>
+#include <memory>
 #include <random>
 
 #include "core/error.h"
 #include "core/format.h"
+#include "core/interrupt.h"
 #include "synth/design.h"
 #include "verify/signature.h"
 
@@ -87,16 +90,38 @@ CertificationOutcome certify_design(const CompiledDesign& design, const exec::Ta
   s.design_sha256 = verify::canonical_sha256(design.canonical_text);
   s.task_sha256 = task.sha256;
   s.progress = options.progress;
-  exec::CertificationContext c(u, task, s);
+  s.obligation_budget = options.obligation_budget;
   CertificationOutcome out;
-  out.obligations = exec::certify(c);
   out.stream = options.stream;
+  out.not_required = exec::not_required_obligations(u, task);
+  std::unique_ptr<exec::CertificationContext> shared;
+  std::string failure;
+  try {
+    shared = std::make_unique<exec::CertificationContext>(u, task, s);
+    out.obligations = exec::certify(*shared);
+  } catch (const BudgetExhausted& e) {
+    failure = std::string("not discharged: ") + e.what() + ": the design is too slow to check";
+  } catch (const Error& e) {
+    failure = std::string("not discharged: the design failed at run time: ") + e.what();
+  }
+  if (!failure.empty()) {
+    for (const std::string& name : exec::required_obligations(u, task)) {
+      const bool done = std::any_of(out.obligations.begin(), out.obligations.end(),
+                                    [&](const Obligation& o) { return o.name == name; });
+      if (done) continue;
+      Obligation ob;
+      ob.name = name;
+      ob.message = failure;
+      out.obligations.push_back(std::move(ob));
+    }
+    return out;
+  }
+  exec::CertificationContext& c = *shared;
   out.x_eq = c.x_eq;
   out.model_eigenvalues = c.model_eigenvalues;
   out.plant_eigenvalues = c.plant_eigenvalues;
   out.sampled = c.sampled_trajectories;
   out.initial_set = c.initial_set_json();
-  out.not_required = exec::not_required_obligations(u, task);
   return out;
 }
 

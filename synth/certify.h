@@ -42,6 +42,9 @@ struct CertifyOptions {
   double dialogue_sample_fraction = 0.1;
   // Called before each obligation is discharged with its name (progress lines); may be empty.
   std::function<void(const std::string&)> progress;
+  // Wall-time budget of each obligation in seconds (0: none): past it the obligation is inconclusive with the
+  // reason (exec::CertificationSettings::obligation_budget).
+  double obligation_budget = 0.0;
 };
 
 struct CertificationOutcome {
@@ -62,7 +65,9 @@ struct CertificationOutcome {
 exec::DesignUnderTest design_under_test(const CompiledDesign& design, const CompileContext& context);
 
 // Discharges the obligations of `design` for `task` (see above). Throws InputError only for inconsistent
-// arguments; every problem of the design itself is an obligation outcome.
+// arguments; every problem of the design itself is an obligation outcome: a run-time failure of the design
+// while the shared closed loops are built, or an enclosing time budget (core/interrupt.h) running out, leaves
+// every obligation not yet discharged inconclusive with that reason.
 CertificationOutcome certify_design(const CompiledDesign& design, const exec::TaskSpec& task,
                                     const CompileContext& context, const CertifyOptions& options = {});
 

@@ -6,11 +6,12 @@
 #include <cstdio>
 #include <functional>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "controllers/template.h"
-#include "core/interrupt.h"
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "core/format.h"
 #include "core/hash.h"
 #include "core/version.h"
@@ -45,12 +46,14 @@ ModePlan plan_of(PromptMode mode) {
     case PromptMode::kFull:
       p.strategy = {"task_model", "tracking_model", "task_controller", "tracking_controller"};
       p.data_flow = {"task_converter", "tracking_converter"};
-      p.parameters = {"metrics", "task_model", "task_controller", "tracking_controller"};
+      // The parameter level may rewrite any block, converters included (issue 15).
+      p.parameters = {"metrics", "task_model", "tracking_model", "task_controller", "tracking_controller",
+                      "task_converter", "tracking_converter"};
       break;
     case PromptMode::kTemplate:
       p.strategy = {"tracking_model", "tracking_controller"};
       p.data_flow = {"tracking_converter"};
-      p.parameters = {"metrics", "tracking_controller", "tracking_converter"};
+      p.parameters = {"metrics", "tracking_model", "tracking_controller", "tracking_converter"};
       p.fixed = {{"task_model", "task_model = setup_placeholder_model()\n"}, {"task_controller", "task_controller = None\n"}};
       break;
     case PromptMode::kHierarchy:  // the same steps as api; the mode text asks for two levels in the code
@@ -68,15 +71,20 @@ ModePlan plan_of(PromptMode mode) {
 }
 
 
-// Applies the extracted blocks to a copy of `design`; throws LangError/InputError from replace_functions.
-// A dialogue's complete first answer replaces whole blocks (the converters written for the blank design's
-// controllers do not fit the chosen ones); fixes replace only the functions they name.
-Design apply_blocks(const Design& design, const Extraction& ex, bool merge_functions) {
-  Design d = design;
+// Applies the extracted blocks to a copy of `draft` (issue 15). An answer that holds every step of its dialogue
+// is complete and replaces whole blocks. A partial answer replaces only the blocks it gives; in a converter step
+// it merges function by function, but only into a block the designer wrote (`written`): a block still holding
+// the blank design's functions is replaced whole, so that no function the designer never wrote survives.
+// Throws LangError/InputError from replace_functions.
+Design apply_blocks(const Design& draft, const Extraction& ex, const std::vector<std::string>& dialogue_steps,
+                    const std::set<std::string>& written) {
+  const bool complete = std::all_of(dialogue_steps.begin(), dialogue_steps.end(),
+                                    [&](const std::string& st) { return ex.blocks.count(st) > 0; });
+  Design d = draft;
   for (const std::string& step : Design::step_names()) {
     const auto it = ex.blocks.find(step);
     if (it == ex.blocks.end()) continue;
-    if (merge_functions && Design::is_function_step(step))
+    if (!complete && Design::is_function_step(step) && written.count(step))
       d.replace_functions(step, it->second.code);
     else
       d.replace_step(step, it->second.code);
@@ -84,8 +92,17 @@ Design apply_blocks(const Design& design, const Extraction& ex, bool merge_funct
   return d;
 }
 
+// The steps whose text differs between two designs, in canonical order.
+std::vector<std::string> changed_steps(const Design& before, const Design& after) {
+  std::vector<std::string> out;
+  for (const std::string& step : Design::step_names())
+    if (before.text(step) != after.text(step)) out.push_back(step);
+  return out;
+}
+
 struct Feedback {
   bool accepted = false;
+  bool compiled = false;        // the candidate compiled (a later failure is the design's run-time failure)
   std::string errors;           // what failed (parse, compile, verification verdict, success checks)
   std::string counterexamples;  // verifier findings
   std::string metrics;          // time series text
@@ -113,13 +130,20 @@ void add_cost(reports::DesignerCost& cost, const ChatUsage& used, double seconds
 }
 
 // One dialogue: opening, answers checked by `evaluate`, reflections, summary. Returns the record; `design`
-// becomes the last accepted design.
+// becomes the last accepted design. The designer works on a draft: each answer that parses is applied to the
+// draft (accepted or not), so a fix edits the designer's own last answer, never the blank design. A step of the
+// dialogue the designer has not written yet (`written`: the steps the designer wrote so far, in any dialogue) is
+// asked for again by name, with the dialogue's first complaint repeated (issue 15). Each problem fed back starts
+// with the steps that answer changed. `accepted` tells whether any answer was accepted; without an accepted
+// answer and with `summary_when_rejected` false, no summary is asked for (nothing follows the dialogue).
 reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& system, const DialogueText& text,
-                                     int max_answers, Design& design,
+                                     int max_answers, Design& design, std::set<std::string>& written,
                                      const std::function<Feedback(const Design&)>& evaluate,
-                                     const std::function<void(const std::string&)>& progress) {
+                                     const std::function<void(const std::string&)>& progress, bool& accepted,
+                                     bool summary_when_rejected) {
   reports::DialogueRecord rec;
   rec.name = text.name;
+  accepted = false;
   // Every answer (and the summary) with its wall time and the tokens the source reports for it.
   const auto ask = [&](const std::vector<Message>& conversation) {
     const ChatUsage before = source.usage();
@@ -130,6 +154,9 @@ reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& syst
     return answer;
   };
   std::vector<Message> messages = {{"system", system}, {"user", text.opening}};
+  Design draft = design;
+  std::set<std::string> draft_written = written;
+  std::string first_complaint;
   for (int round = 1; round <= max_answers; ++round) {
     if (progress) progress(text.name + ": answer " + std::to_string(round));
     check_interrupted(text.name + " dialogue (before answer " + std::to_string(round) + ")");
@@ -138,14 +165,31 @@ reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& syst
     rec.rounds = round;
     const Extraction ex = extract_blocks(answer, text.steps, round == 1 && text.require_all_first);
     Feedback fb;
+    std::vector<std::string> changed;
     if (!ex.ok()) {
       fb.errors = ex.complaint();
     } else {
       try {
-        const Design candidate = apply_blocks(design, ex, round > 1 || !text.require_all_first);
-        fb = evaluate(candidate);
+        const Design candidate = apply_blocks(draft, ex, text.steps, draft_written);
+        changed = changed_steps(draft, candidate);
+        draft = candidate;
+        for (const auto& [step, block] : ex.blocks) draft_written.insert(step);
+        std::vector<std::string> missing;
+        if (text.require_all_first)
+          for (const std::string& st : text.steps)
+            if (!draft_written.count(st)) missing.push_back("<" + st + ">");
+        if (!missing.empty()) {
+          fb.errors = "Still missing: " + join(missing) +
+                      " (never given in an accepted form in this dialogue): write each, under its tag, with the "
+                      "whole step." +
+                      (first_complaint.empty() ? "\n" : " The first complaint of this dialogue was:\n" + first_complaint);
+        } else {
+          fb = evaluate(candidate);
+        }
         if (fb.accepted) {
           design = candidate;
+          written = draft_written;
+          accepted = true;
           for (const auto& [step, block] : ex.blocks) rec.accepted_steps.push_back(step);
         }
       } catch (const Error& e) {
@@ -153,12 +197,17 @@ reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& syst
       }
     }
     if (fb.accepted) break;
+    if (first_complaint.empty()) first_complaint = fb.errors;
+    const std::string header = "Answer " + std::to_string(round) + " changed " +
+                               (changed.empty() ? std::string("no step") : "the steps " + join(changed)) + ".\n";
+    fb.errors = header + fb.errors;
     rec.problems.push_back(fb.errors + (fb.counterexamples.empty() ? "" : "\n" + fb.counterexamples));
     if (round == max_answers) break;
-    messages.push_back({"user", text.reflection(fb, design)});
+    messages.push_back({"user", text.reflection(fb, draft)});
   }
   std::sort(rec.accepted_steps.begin(), rec.accepted_steps.end());
   rec.accepted_steps.erase(std::unique(rec.accepted_steps.begin(), rec.accepted_steps.end()), rec.accepted_steps.end());
+  if (!accepted && !summary_when_rejected) return rec;
   messages.push_back({"user", text.summary(design)});
   if (progress) progress(text.name + ": summary");
   check_interrupted(text.name + " dialogue (before its summary)");
@@ -207,18 +256,83 @@ Evaluation evaluate_design(const CompiledDesign& compiled, const exec::TaskSpec&
   if (options.certify) {
     CertifyOptions co = options.certify_options;
     co.stream = exec::SampleStream::kDialogue;  // the designer sees these samples: never the certificate's
+    co.obligation_budget = options.obligation_budget;
     if (options.progress && !co.progress)
       co.progress = [&](const std::string& what) { options.progress("certifying: " + what); };
     e.certification = certify_design(compiled, task, context, co);
   }
   if (options.progress) options.progress("simulation rollout");
-  e.rollout = exec::run_task(*compiled.system, task);
+  {
+    const ScopedDeadline budget(options.obligation_budget);
+    try {
+      e.rollout = exec::run_task(*compiled.system, task);
+    } catch (const BudgetExhausted& b) {
+      if (!budget.expired()) throw;
+      throw NumericalError("the simulation rollout from the task's initial state did not finish within its budget of " +
+                           fmt(budget.seconds()) + " s (" + b.what() + "): the design is too slow to check");
+    } catch (const Error& x) {
+      throw NumericalError(std::string("the simulation rollout from the task's initial state stopped: ") + x.what());
+    }
+  }
   e.success = exec::evaluate_task(e.rollout, task);
   e.metrics_text = evaluation_text(e.rollout, e.success, compiled, task, options.metric_interval);
   return e;
 }
 
 int exit_code_for(verify::ObligationStatus s) { return verify::exit_code_of(s); }
+
+// The steps a finding implicates, where that can be known from what the obligation checks (issue 15).
+const std::map<std::string, std::string>& implicated_steps() {
+  static const std::map<std::string, std::string> m = {
+      {"interface", "task_converter, tracking_converter (a port's shape, or a converter failing on sample inputs)"},
+      {"riccati", "task_model, task_controller (the weights or the model's A, B)"},
+      {"model_stability", "task_model, task_controller"},
+      {"model_fidelity", "task_model, task_converter (a sign, a missing term, the state's order or units)"},
+      {"plant_stability", "tracking_controller, tracking_converter, task_converter, task_controller"},
+      {"task_convergence", "task_converter, tracking_converter, task_controller"},
+      {"task_success", "task_controller, tracking_controller, the converters (the targets they compute)"}};
+  return m;
+}
+
+// CertificationOutcome::findings() with the step each finding implicates, and the too-slow note.
+std::string findings_for_designer(const CertificationOutcome& c) {
+  std::string s = c.findings();
+  bool slow = false;
+  for (const verify::Obligation& o : c.obligations) {
+    if (o.status == verify::ObligationStatus::kCertified) continue;
+    slow = slow || o.message.find("budget") != std::string::npos;
+    const auto it = implicated_steps().find(o.name);
+    if (it != implicated_steps().end()) s += "  " + o.name + " implicates the steps: " + it->second + "\n";
+  }
+  if (slow)
+    s += "The design is too slow to check: a time budget ran out. Make the converters and controllers cheaper "
+         "(no long loops per call).\n";
+  return s;
+}
+
+// The steps the failed success checks implicate, as " (failed: ...; implicated steps: ...)".
+std::string implicated_by_checks(const exec::SuccessReport& success) {
+  std::vector<std::string> failed;
+  for (const exec::CriterionCheck& c : success.checks)
+    if (!c.passed) failed.push_back(c.name);
+  if (failed.empty()) return "";
+  return " (failed checks: " + join(failed) +
+         "; implicated steps: task_controller, tracking_controller, task_converter, tracking_converter)";
+}
+
+// The run ends after a dialogue none of whose answers was accepted: the later dialogues would only work on the
+// blank design (issue 15).
+SynthesisResult& stopped_early(SynthesisResult& result, const Design& design, ChatSource& source,
+                               const std::string& dialogue) {
+  result.service_notes = source.service_notes();
+  result.design = design;
+  result.design_text = design.canonical_text();
+  result.verdict = "the " + dialogue + " dialogue ended without an accepted answer (" +
+                   std::to_string(result.dialogues.back().rounds) +
+                   " answer(s)): stopped early; nothing was verified and nothing executed";
+  result.exit_code = 1;
+  return result;
+}
 
 }  // namespace
 
@@ -345,8 +459,11 @@ std::string evaluation_text(const exec::RunResult& run, const exec::SuccessRepor
   return o.str();
 }
 
-SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_text, ChatSource& source,
-                           const SynthesisOptions& options) {
+namespace {
+
+SynthesisResult& synthesize_within_budget(const exec::TaskSpec& task, const std::string& task_text,
+                                          ChatSource& source, const SynthesisOptions& options,
+                                          SynthesisResult& result) {
   require(options.max_reflections >= 0 && options.max_parameter_rounds >= 1 && options.metric_interval > 0.0,
           "synthesize: invalid options");
   const std::string dir = options.prompts_dir.empty() ? default_prompts_dir() : options.prompts_dir;
@@ -366,10 +483,10 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
   const std::string measurements = measurements_text(context);
   const std::string catalogue = controllers::catalogue_yaml();
 
-  SynthesisResult result;
   result.designer = options.designer_description.empty() ? source.describe() : options.designer_description;
   Design design = Design::blank();
   for (const auto& [step, text] : plan.fixed) design.replace_step(step, text);
+  std::set<std::string> written;  // the steps whose text the designer wrote (accepted answers)
   const int answers = 1 + options.max_reflections;
 
   auto reflection_of = [&](const std::string& name) {
@@ -393,10 +510,11 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
     t.steps = plan.strategy;
     t.reflection = reflection_of("strategy_reflection");
     t.summary = summary_of("strategy_summary");
-    result.dialogues.push_back(run_dialogue(source, system, t, answers, design, accepted_unless_throws([&](const Design& d) {
-                                              check_strategy(d, context);
-                                            }),
-                                            options.progress));
+    bool accepted = false;
+    result.dialogues.push_back(run_dialogue(source, system, t, answers, design, written,
+                                            accepted_unless_throws([&](const Design& d) { check_strategy(d, context); }),
+                                            options.progress, accepted, false));
+    if (!accepted) return stopped_early(result, design, source, "strategy");
     summary = result.dialogues.back().summary;
   }
 
@@ -419,10 +537,11 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
     t.steps = plan.data_flow;
     t.reflection = reflection_of("data_flow_reflection");
     t.summary = summary_of("data_flow_summary");
-    result.dialogues.push_back(run_dialogue(source, system, t, answers, design, accepted_unless_throws([&](const Design& d) {
-                                              compile_design(d, context);
-                                            }),
-                                            options.progress));
+    bool accepted = false;
+    result.dialogues.push_back(run_dialogue(source, system, t, answers, design, written,
+                                            accepted_unless_throws([&](const Design& d) { compile_design(d, context); }),
+                                            options.progress, accepted, false));
+    if (!accepted) return stopped_early(result, design, source, "data_flow");
     summary = result.dialogues.back().summary;
   }
 
@@ -444,31 +563,37 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
     }
     return it->second;
   };
+  // Compile errors throw (the design does not compile); everything after compilation is evidence.
   auto evaluate = [&](const Design& d, Feedback& fb) {
     const CompiledDesign compiled = compile_design(d, context);
     const Evaluation& e = evaluation_of(d, compiled);
+    fb.compiled = true;
     fb.metrics = e.metrics_text;
     const bool certified = !options.certify || e.certification.status() == verify::ObligationStatus::kCertified;
     const bool succeeded = e.success.status == exec::SuccessStatus::kSucceeded;
     fb.accepted = certified && succeeded;
     if (options.certify) {
-      fb.counterexamples = e.certification.findings();
+      fb.counterexamples = findings_for_designer(e.certification);
       if (!certified)
         fb.errors += "The verifier did not certify the design (" +
                      std::string(verify::to_string(e.certification.status())) + "): see the findings below.\n";
     } else {
       fb.counterexamples = "(verification not requested: no obligations were checked)\n";
     }
-    if (!succeeded) fb.errors += "The simulation rollout did not meet the success criterion: see the time series.\n";
+    if (!succeeded)
+      fb.errors += "The simulation rollout did not meet the success criterion" + implicated_by_checks(e.success) +
+                   ": see the time series.\n";
   };
   {
     Feedback initial;
     try {
       evaluate(design, initial);
     } catch (const Error& e) {
-      initial.errors = std::string("The current design does not compile: ") + e.what() + "\n";
-      initial.metrics = "(no rollout: the design does not compile)\n";
-      initial.counterexamples = "(no verification: the design does not compile)\n";
+      const std::string what = initial.compiled ? "the design failed at run time" : "the design does not compile";
+      initial.errors = "The current design " + std::string(initial.compiled ? "failed at run time: " : "does not compile: ") +
+                       e.what() + "\n";
+      initial.metrics = "(no rollout: " + what + ": " + e.what() + ")\n";
+      initial.counterexamples = "(no verification: " + what + ")\n";
     }
     DialogueText t;
     t.name = "parameters";
@@ -488,8 +613,9 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
     };
     t.summary = summary_of("parameters_summary");
     Feedback last = initial;
+    bool accepted = false;
     result.dialogues.push_back(
-        run_dialogue(source, system, t, options.max_parameter_rounds, design, [&](const Design& d) {
+        run_dialogue(source, system, t, options.max_parameter_rounds, design, written, [&](const Design& d) {
           Feedback fb;
           // Keep the previous evidence when the candidate does not compile, so the designer still sees it.
           fb.metrics = last.metrics;
@@ -497,12 +623,13 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
           try {
             evaluate(d, fb);
           } catch (const Error& e) {
-            fb.errors = std::string("The design does not compile: ") + e.what() + "\n";
+            fb.errors = std::string(fb.compiled ? "The design failed at run time: " : "The design does not compile: ") +
+                        e.what() + "\n";
           }
           last = fb;
           return fb;
         },
-        options.progress));
+        options.progress, accepted, true));
   }
 
   // 4. The final design: compile, certificate, gate, execution.
@@ -523,9 +650,15 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
   }
   // The certificate's samples are fresh (drawn from the design's and the task's hashes after the design was
   // fixed, never from the dialogue's stream): the final design is certified again, whatever the dialogue saw.
-  result.evaluation = evaluation_of(design, *result.compiled);
+  try {
+    result.evaluation = evaluation_of(design, *result.compiled);
+  } catch (const Error& e) {  // the rollout failed: the certificate below says what the obligations found
+    result.evaluation.emplace();
+    result.evaluation->metrics_text = std::string("(no rollout: ") + e.what() + ")\n";
+  }
   CertifyOptions final_options = options.certify_options;
   final_options.stream = exec::SampleStream::kCertificate;
+  final_options.obligation_budget = options.obligation_budget;
   if (options.progress && !final_options.progress)
     final_options.progress = [&](const std::string& what) { options.progress("certificate: " + what); };
   result.evaluation->certification = certify_design(*result.compiled, task, context, final_options);
@@ -555,11 +688,39 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
   }
   // The gate is open: the very control system that was certified runs on a fresh plant.
   if (options.progress) options.progress("gate open: executing on the Simbody plant");
-  result.run = exec::run_task(*result.compiled->system, task);
+  try {
+    result.run = exec::run_task(*result.compiled->system, task);
+  } catch (const Error& e) {
+    result.verdict = std::string("certified, but the execution stopped: ") + e.what();
+    result.exit_code = 1;
+    return result;
+  }
   result.success = exec::evaluate_task(*result.run, task);
   const bool ok = result.success->status == exec::SuccessStatus::kSucceeded;
   result.verdict = ok ? "certified and succeeded" : "certified, but the execution failed the success criterion";
   result.exit_code = ok ? 0 : 1;
+  return result;
+}
+
+}  // namespace
+
+SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_text, ChatSource& source,
+                           const SynthesisOptions& options) {
+  require(options.time_budget >= 0.0 && options.obligation_budget >= 0.0, "synthesize: negative time budget");
+  SynthesisResult result;
+  const ScopedDeadline budget(options.time_budget);
+  try {
+    synthesize_within_budget(task, task_text, source, options, result);
+  } catch (const BudgetExhausted& e) {
+    if (!budget.expired()) throw;  // an enclosing budget (a benchmark's): its owner reports it
+    result.gate_open = false;
+    result.run.reset();
+    result.success.reset();
+    if (result.design_text.empty()) result.design_text = result.design.canonical_text();
+    result.verdict = "inconclusive: the synthesis time budget of " + fmt(budget.seconds()) + " s ran out (" +
+                     e.what() + "): the design is too slow to check; nothing executed";
+    result.exit_code = exit_code_for(verify::ObligationStatus::kInconclusive);
+  }
   return result;
 }
 

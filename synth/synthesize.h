@@ -54,6 +54,10 @@ const char* to_string(PromptMode m);  // "api", "hierarchy", "template", "full"
 // Throws InputError naming the valid modes.
 PromptMode prompt_mode_from_string(const std::string& s);
 
+// Defaults of the budgets (s): generous for tasks/*.yaml's full sample counts on one core.
+inline constexpr double kDefaultTimeBudget = 3600.0;
+inline constexpr double kDefaultObligationBudget = 600.0;
+
 struct SynthesisOptions {
   PromptMode mode = PromptMode::kFull;
   bool certify = true;
@@ -64,6 +68,12 @@ struct SynthesisOptions {
   GateOptions gate;                // the gate's checker (trusted key, audit)
   double metric_interval = 0.25;  // s between metric samples shown to the designer
   std::string designer_description;  // for reports (ChatSource::describe() when empty)
+  // Time budgets (issue 15; core/interrupt.h ScopedDeadline). time_budget bounds the whole synthesis (dialogues,
+  // evaluations, certificate, gate, execution): past it the run ends with exit 3 and says where it stopped.
+  // obligation_budget bounds each obligation's discharge and each simulation rollout: past it the obligation is
+  // inconclusive with the reason and the designer is told that the design is too slow to check. 0: no limit.
+  double time_budget = kDefaultTimeBudget;
+  double obligation_budget = kDefaultObligationBudget;
   // Progress lines ("strategy: answer 1", "certifying: obligation task_convergence", ...); may be empty.
   std::function<void(const std::string&)> progress;
 };

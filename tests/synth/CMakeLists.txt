@@ -22,3 +22,8 @@ target_link_libraries(synth_synthesize_test PRIVATE mcv_synth mcv_exec PkgConfig
 # The gate's re-deriving checker against forged certificates, on real Simbody and CVODE.
 mcverify_test(synth synth_gate_test gate_test.cc)
 target_link_libraries(synth_gate_test PRIVATE mcv_synth mcv_exec fmt::fmt)
+
+# The repair loop (issue 15): a faulty designer (synth/faults.h) served on 127.0.0.1, stubborn and repairing,
+# through the whole pipeline on real Simbody and CVODE.
+mcverify_test(synth synth_repair_test repair_test.cc test_servers.cc)
+target_link_libraries(synth_repair_test PRIVATE mcv_synth mcv_exec PkgConfig::HTTPLIB Threads::Threads fmt::fmt)

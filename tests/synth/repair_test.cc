@@ -1,0 +1,229 @@
+// The repair loop (issue 15): a designer served over the OpenAI-compatible protocol by a real HTTP server on
+// 127.0.0.1 plays the builtin designer's answers with one seeded fault (synth/faults.h), stubborn or repairing,
+// and the pipeline (dialogues, real Simbody, real CVODE, the gate) must end with a clear verdict: repaired
+// designs certified and executed, stubborn ones never executed. The task is tests/synth/data/balance_quick.yaml.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/io.h"
+#include "exec/task_spec.h"
+#include "synth/builtin_designer.h"
+#include "synth/faults.h"
+#include "synth/llm_client.h"
+#include "synth/replay.h"
+#include "synth/synthesize.h"
+#include "synth/transcript.h"
+#include "test_servers.h"
+#include "test_util.h"
+
+namespace mcv::synth {
+namespace {
+
+using testing::ScriptedServer;
+using testing::TempDir;
+
+constexpr const char* kTask = "tests/synth/data/balance_quick.yaml";
+
+const exec::TaskSpec& task() {
+  static const exec::TaskSpec t = exec::load_task_spec(kTask);
+  return t;
+}
+
+const std::string& task_text() {
+  static const std::string t = read_text_file(kTask);
+  return t;
+}
+
+// Budgets of these tests: the slow converter needs minutes per obligation; the correct design needs seconds
+// (about 5 s per obligation on one core), so 60 s tells them apart with a factor of 10 to spare on a loaded
+// machine, and the whole synthesis is bounded.
+SynthesisOptions options(bool certify = true) {
+  SynthesisOptions o;
+  o.certify = certify;
+  o.certify_options.threads = 1;
+  o.obligation_budget = 60.0;
+  o.time_budget = 900.0;
+  return o;
+}
+
+// A chat-completions server on 127.0.0.1 whose every answer comes from `source` (the conversation of the
+// request as the client sent it).
+ScriptedServer serve(ChatSource& source) {
+  return ScriptedServer({}, [&source](const httplib::Request& req) -> std::optional<testing::Reply> {
+    const nlohmann::json body = nlohmann::json::parse(req.body);
+    const std::vector<Message> messages = messages_from_json(Json::parse(body.at("messages").dump()), "request");
+    testing::Reply r;
+    r.body = testing::completion_body(source.complete(messages));
+    return r;
+  });
+}
+
+struct FaultRun {
+  SynthesisResult result;
+  int faulty_answers = 0, repairs = 0, requests = 0;
+  std::string transcript;
+};
+
+FaultRun run_with_fault(const std::string& kind, FaultyDesigner::Mode mode, const SynthesisOptions& o,
+                        const std::string& transcript_path = "") {
+  BuiltinDesigner builtin(task());
+  FaultyDesigner faulty(builtin, find_fault(kind), 1, mode);
+  ScriptedServer server = serve(faulty);
+  std::optional<TempDir> dir;  // one TempDir per test: none when the caller's holds the transcript
+  if (transcript_path.empty()) dir.emplace();
+  const std::string path = transcript_path.empty() ? dir->file("transcript.jsonl") : transcript_path;
+  TranscriptWriter writer(path, TranscriptWriter::Mode::kTruncate);
+  LlmConfig config;
+  config.base_url = server.base_url();
+  config.model = "faulty-" + kind;
+  config.max_attempts = 1;
+  LlmClient client(config, &writer);
+  FaultRun run;
+  run.result = synthesize(task(), task_text(), client, o);
+  writer.finish();
+  run.faulty_answers = faulty.faulty_answers();
+  run.repairs = faulty.repairs();
+  run.requests = server.requests();
+  run.transcript = read_text_file(path);
+  return run;
+}
+
+std::string all_problems(const SynthesisResult& r) {
+  std::string s;
+  for (const auto& d : r.dialogues)
+    for (const auto& p : d.problems) s += d.name + ": " + p + "\n";
+  return s;
+}
+
+TEST(Faults, EveryKindChangesTheBuiltinDesignAndTheSeedPicksTheSite) {
+  // The builtin design's answers, recorded without certification (dialogues and a rollout only).
+  TempDir dir;
+  const std::string path = dir.file("transcript.jsonl");
+  {
+    BuiltinDesigner builtin(task());
+    TranscriptWriter writer(path, TranscriptWriter::Mode::kTruncate);
+    RecordingSource source(builtin, writer);
+    synthesize(task(), task_text(), source, options(false));
+    writer.finish();
+  }
+  bool complete = false;
+  std::vector<std::string> answers;
+  for (const TranscriptEntry& e : read_transcript(path, &complete)) answers.push_back(e.response);
+  ASSERT_GE(answers.size(), 5u);
+  const std::string strategy = answers[0], data_flow = answers[2];
+  std::vector<std::string> families;
+  for (const FaultKind& k : fault_kinds()) {
+    families.push_back(k.family);
+    const std::string& answer =
+        k.step == "task_converter" || k.step == "tracking_converter" ? data_flow : strategy;
+    for (std::uint64_t seed = 0; seed < 4; ++seed) {
+      bool changed = false;
+      const std::string faulty = apply_fault_to_answer(k, answer, seed, &changed);
+      EXPECT_TRUE(changed) << k.name << " seed " << seed;
+      EXPECT_NE(faulty, answer) << k.name;
+      EXPECT_EQ(faulty, apply_fault_to_answer(k, answer, seed)) << k.name << ": not deterministic";
+    }
+    EXPECT_THROW(apply_fault(k, "nothing to match here\n", 0), InputError) << k.name;
+  }
+  // Every family of the issue has at least one kind.
+  for (const char* f : {"wrong sign", "swapped state order", "rotation/translation swapped", "degrees for radians",
+                        "forbidden call", "missing format tag", "converter failing at the equilibrium",
+                        "slow converter", "malformed strategy"})
+    EXPECT_NE(std::find(families.begin(), families.end(), f), families.end()) << f;
+  testing::expect_throw_containing<InputError>([] { find_fault("wrong_sing_model"); }, {"did you mean"});
+}
+
+// Cause 1 of the issue, offline: a data-flow dialogue whose first answer is refused and whose second is complete
+// and correct, replayed from its transcript: the second answer replaces the blank tracking converter whole (its
+// def tau must not survive) and is accepted.
+TEST(Repair, ACompleteDataFlowAnswerAfterARefusedOneIsAcceptedOnReplay) {
+  TempDir dir;
+  const std::string path = dir.file("transcript.jsonl");
+  const FaultRun recorded = run_with_fault("forbidden_call", FaultyDesigner::Mode::kRepairing, options(false), path);
+  EXPECT_EQ(recorded.faulty_answers, 1);
+  ReplaySource replay(path);
+  const SynthesisResult r = synthesize(task(), task_text(), replay, options(false));
+  EXPECT_TRUE(replay.exhausted());
+  ASSERT_EQ(r.dialogues.size(), 3u);
+  const auto& data_flow = r.dialogues[1];
+  EXPECT_EQ(data_flow.rounds, 2);
+  ASSERT_EQ(data_flow.problems.size(), 1u);
+  EXPECT_NE(data_flow.problems[0].find("print"), std::string::npos) << data_flow.problems[0];
+  EXPECT_NE(data_flow.problems[0].find("Answer 1 changed the steps task_converter, tracking_converter"),
+            std::string::npos)
+      << data_flow.problems[0];
+  EXPECT_EQ(data_flow.accepted_steps, (std::vector<std::string>{"task_converter", "tracking_converter"}));
+  EXPECT_EQ(r.design_text.find("def tau"), std::string::npos) << r.design_text;
+  EXPECT_EQ(r.design_text.find("print"), std::string::npos);
+}
+
+// Cause 2: a strategy answer without any tag, then a reflection answer with one block: the steps never given
+// are asked for again by name, with the first complaint repeated; a strategy never accepted stops the run
+// before any request is spent on the blank design (cause 6).
+TEST(Repair, AStepNeverGivenIsAskedForByNameAndARejectedStrategyStopsTheRun) {
+  testing::Reply prose, partial;
+  prose.body = testing::completion_body("I would use an LQR controller on a cart-pole model.");
+  partial.body = testing::completion_body(
+      "<task_model>\n```python\ntask_model = setup_placeholder_model()\n```\n");
+  ScriptedServer server({prose, partial, partial, partial});
+  LlmConfig config;
+  config.base_url = server.base_url();
+  config.model = "partial";
+  config.max_attempts = 1;
+  LlmClient client(config, nullptr);
+  const SynthesisResult r = synthesize(task(), task_text(), client, options());
+  EXPECT_EQ(server.requests(), 4);  // four strategy answers; no summary, no data flow, no parameters
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.verdict.find("stopped early"), std::string::npos) << r.verdict;
+  EXPECT_FALSE(r.certificate.has_value());
+  EXPECT_FALSE(r.run.has_value());
+  ASSERT_EQ(r.dialogues.size(), 1u);
+  const std::string third = server.received()[2].body;
+  for (const char* must : {"Still missing", "<tracking_model>", "<task_controller>", "<tracking_controller>",
+                           "The first complaint of this dialogue was"})
+    EXPECT_NE(third.find(must), std::string::npos) << must;
+}
+
+class FaultKinds : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FaultKinds, TheRepairingDesignerEndsCertifiedAndSucceeded) {
+  const FaultRun run = run_with_fault(GetParam(), FaultyDesigner::Mode::kRepairing, options());
+  const SynthesisResult& r = run.result;
+  EXPECT_EQ(run.faulty_answers, 1);
+  EXPECT_EQ(r.exit_code, 0) << r.verdict << "\n" << all_problems(r);
+  EXPECT_TRUE(r.gate_open);
+  ASSERT_TRUE(r.success.has_value());
+  EXPECT_EQ(r.success->status, exec::SuccessStatus::kSucceeded);
+  // Each round's problem says which steps that answer changed; the fault's step is among the first.
+  const std::string problems = all_problems(r);
+  EXPECT_NE(problems.find("Answer 1 changed"), std::string::npos) << problems;
+}
+
+TEST_P(FaultKinds, TheStubbornDesignerNeverExecutesAndEndsWithAClearVerdict) {
+  const FaultRun run = run_with_fault(GetParam(), FaultyDesigner::Mode::kStubborn, options());
+  const SynthesisResult& r = run.result;
+  EXPECT_GE(run.faulty_answers, 1);
+  EXPECT_NE(r.exit_code, 0) << r.verdict;
+  EXPECT_FALSE(r.gate_open) << r.verdict;
+  EXPECT_FALSE(r.run.has_value());
+  EXPECT_FALSE(r.verdict.empty());
+  EXPECT_EQ(r.verdict.find("does not compile"), std::string::npos) << r.verdict;
+}
+
+std::vector<std::string> kind_names() {
+  std::vector<std::string> out;
+  for (const FaultKind& k : fault_kinds()) out.push_back(k.name);
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(Issue15, FaultKinds, ::testing::ValuesIn(kind_names()),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
+
+}  // namespace
+}  // namespace mcv::synth
