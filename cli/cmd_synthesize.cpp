@@ -133,7 +133,7 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
     std::unique_ptr<synth::BuiltinDesigner> builtin;
     synth::LlmConfig llm_config;
     if (a->designer == "builtin") {
-      builtin = std::make_unique<synth::BuiltinDesigner>(task, a->prompts);
+      builtin = std::make_unique<synth::BuiltinDesigner>(a->prompts);
     } else if (a->designer.rfind("replay:", 0) == 0) {
       const std::string path = a->designer.substr(7);
       if (path.empty()) throw InputError("--designer replay:FILE: the file name is missing");

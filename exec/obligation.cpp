@@ -359,7 +359,15 @@ verify::Obligation unregistered(const std::string& name) {
 
 std::vector<verify::Obligation> certify(CertificationContext& context) {
   std::vector<verify::Obligation> out;
+  std::string too_slow;  // set once an obligation ran out of its budget: the rest are not attempted
   for (const std::string& name : required_obligations(context.design, context.task)) {
+    if (!too_slow.empty()) {
+      verify::Obligation ob;
+      ob.name = name;
+      ob.message = "not attempted: " + too_slow;
+      out.push_back(std::move(ob));
+      continue;
+    }
     if (context.settings.progress) context.settings.progress("obligation " + name);
     check_interrupted("the certification, before obligation " + name);
     const ObligationProcedure* p = find_obligation(name);
@@ -378,6 +386,7 @@ std::vector<verify::Obligation> certify(CertificationContext& context) {
         ob.message = "its time budget of " + format_number(budget.seconds()) +
                      " s ran out (" + e.what() + "): the design is too slow to check";
         out.push_back(std::move(ob));
+        too_slow = "obligation " + name + " ran out of its time budget: the design is too slow to check";
       }
     } catch (const Error& e) {
       verify::Obligation ob;

@@ -38,24 +38,48 @@ bool starts_with(const std::string& s, const std::string& prefix) {
 
 }  // namespace
 
-BuiltinDesigner::BuiltinDesigner(const exec::TaskSpec& task, std::string prompts_dir)
-    : task_(task), prompts_dir_(std::move(prompts_dir)) {
-  balance_ = task_.scene.has_cart_pole;
+BuiltinDesigner::BuiltinDesigner(std::string prompts_dir) : prompts_dir_(std::move(prompts_dir)) {}
+
+namespace {
+
+// The first capture of `re` in `text` as a number, or `fallback`.
+double number_after(const std::string& text, const std::regex& re, double fallback) {
+  std::smatch m;
+  if (!std::regex_search(text, m, re)) return fallback;
+  try {
+    return std::stod(m.str(1));
+  } catch (const std::exception&) {
+    return fallback;
+  }
+}
+
+}  // namespace
+
+void BuiltinDesigner::read_task(const std::string& opening) {
+  // Everything comes from the opening's words (synth::task_in_words): the scene's attributes, the initial
+  // state, the success criterion and the template queries' values.
+  static const std::regex scene_re(
+      R"re(Scene: a cart-pole: cart_mass ([^ ]+) kg, pole_mass ([^ ]+) kg \((a uniform rod|a point mass at the tip)\), pole_length ([^ ]+) m, pin_damping ([^ ]+) N m s/rad; pole joint "([^"]+)")re");
+  std::smatch m;
+  balance_ = std::regex_search(opening, m, scene_re);
   if (!balance_) return;
-  // The arm's operational-space inertia along world y at the start pose, read from the plant.
-  const controllers::ArmModel arm_model = controllers::setup_arm_model(models::to_string(task_.robot));
-  std::unique_ptr<models::Plant> arm = arm_model.make_plant();
-  arm->set_q(task_.arm_at_home ? models::home_configuration(task_.robot) : task_.initial_arm);
-  arm->set_qdot(Eigen::VectorXd::Zero(arm->nq()));
-  arm_inertia_ = exec::arm_inertia_along(*arm, Eigen::Vector3d::UnitY()).held;
-  effective_cart_mass_ = task_.scene.cart_pole.cart_mass + arm_inertia_;
+  cart_pole_.cart_mass = std::stod(m.str(1));
+  cart_pole_.pole_mass = std::stod(m.str(2));
+  cart_pole_.uniform_pole = m.str(3) == "a uniform rod";
+  cart_pole_.pole_length = std::stod(m.str(4));
+  cart_pole_.pin_damping = std::stod(m.str(5));
+  pole_joint_ = m.str(6);
+  arm_inertia_ = number_after(opening, std::regex(R"(arm_inertia_along\(\[0, 1, 0\]\) = ([-+0-9.eE]+) kg)"), 0.0);
+  effective_cart_mass_ = cart_pole_.cart_mass + arm_inertia_;
+  if (initialised_) return;
+  initialised_ = true;
   // Bryson's rule: each weight is 1 / (the largest acceptable value)^2. The cart may travel a quarter of the
   // allowed deviation, the pole tilt as much as it starts with, the cart move at 0.3 m/s, the pole turn at 1 rad/s,
   // and the force reach 1 N.
-  const double y_max = task_.balance.ee_y_max_deviation / 4.0;
-  double theta0 = 0.1;
-  const auto it = task_.initial_joints.find(task_.balance.pole_joint);
-  if (it != task_.initial_joints.end() && std::abs(it->second) > 1e-3) theta0 = std::abs(it->second);
+  const double y_max =
+      number_after(opening, std::regex(R"(its y within ([-+0-9.eE]+) m of the start over the run)"), 0.08) / 4.0;
+  double theta0 = std::abs(number_after(opening, std::regex(", " + pole_joint_ + R"( = ([-+0-9.eE]+))"), 0.1));
+  if (theta0 < 1e-3) theta0 = 0.1;
   weights_.q[0] = 1.0 / (y_max * y_max);
   weights_.q[1] = 1.0 / (theta0 * theta0);
   weights_.q[2] = 1.0 / (0.3 * 0.3);
@@ -64,7 +88,7 @@ BuiltinDesigner::BuiltinDesigner(const exec::TaskSpec& task, std::string prompts
 }
 
 void BuiltinDesigner::cart_pole_model(Eigen::MatrixXd& A, Eigen::MatrixXd& B) const {
-  const models::CartPoleSpec& cp = task_.scene.cart_pole;
+  const models::CartPoleSpec& cp = cart_pole_;
   const double M = effective_cart_mass_, m = cp.pole_mass, l = cp.pole_length, b = cp.pin_damping, g = 9.81;
   const double lc = cp.uniform_pole ? l / 2.0 : l;
   const double Ip = cp.uniform_pole ? m * l * l / 3.0 : m * l * l;
@@ -87,7 +111,7 @@ std::string BuiltinDesigner::wrench_converter() const {
   const Eigen::Vector4d q(weights_.q[0], weights_.q[1], weights_.q[2], weights_.q[3]);
   const verify::LqrResult lqr =
       verify::lqr_continuous(A, B, Eigen::MatrixXd(q.asDiagonal()), Eigen::MatrixXd::Constant(1, 1, weights_.r));
-  const std::string pole = task_.balance.pole_joint;
+  const std::string pole = pole_joint_;
   std::ostringstream o;
   o << "import numpy as np\n"
     << "def target_pose(controller_parameters):\n"
@@ -152,16 +176,15 @@ std::string BuiltinDesigner::strategy_answer() const {
            block("tracking_model", "tracking_model = setup_arm_with_objects_model(arm_type, object_info)\n") +
            block("tracking_controller",
                  "tracking_controller = PoseForceController(tracking_model, force_control_axis_mask=[0, 0, 0, 0, 1, 0])\n");
-  const models::CartPoleSpec& cp = task_.scene.cart_pole;
+  const models::CartPoleSpec& cp = cart_pole_;
   const double m = cp.pole_mass, l = cp.pole_length;
   const double lc = cp.uniform_pole ? l / 2.0 : l;
   const double Ip = cp.uniform_pole ? m * l * l / 3.0 : m * l * l;
   std::ostringstream tm;
   tm << "import numpy as np\n"
      << "# Cart-pole linearized about the upright pole. z = [y, theta, y', theta'], v = force on the cart along y.\n"
-     << "# M: cart " << short_num(cp.cart_mass) << " kg + arm inertia along world y at the start pose "
-     << short_num(arm_inertia_) << " kg (the cart is welded to the arm)\n"
-     << "M = " << full(effective_cart_mass_) << "\n"
+     << "# M: the cart's mass + the arm's inertia along world y at the start pose (the cart is welded to the arm)\n"
+     << "M = " << short_num(cp.cart_mass) << " + arm_inertia_along([0, 1, 0])\n"
      << "m = " << full(m) << "  # pole mass, kg\n"
      << "lc = " << full(lc) << "  # pin to the pole's centre of mass, m\n"
      << "Ip = " << full(Ip) << "  # pole inertia about the pin, kg m^2\n"
@@ -213,7 +236,7 @@ std::string BuiltinDesigner::data_flow_answer() const {
                  "def wrench(controller_parameters):\n"
                  "    return np.zeros(6)\n");
   }
-  const std::string pole = task_.balance.pole_joint;
+  const std::string pole = pole_joint_;
   return "The task state comes from the end effector's y position (index 4 of the pose, rotation first) relative "
          "to its start, the pole joint's angle, and their rates (index 4 of the twist). The tracking controller "
          "holds the start pose and receives the LQR force as the y component of the wrench.\n\n" +
@@ -240,7 +263,7 @@ std::string BuiltinDesigner::parameters_answer(const std::string& evidence) {
   const std::string metrics =
       balance_ ? "import numpy as np\n"
                  "def pole_angle(measured_joint_states):\n"
-                 "    return measured_joint_states[\"" + task_.balance.pole_joint + "\"][\"positions\"][0]\n"
+                 "    return measured_joint_states[\"" + pole_joint_ + "\"][\"positions\"][0]\n"
                  "\n"
                  "def cart_displacement(measured_ee_pose, controller_parameters):\n"
                  "    return measured_ee_pose[4] - controller_parameters[\"initial_ee_pose\"][4]\n"
@@ -326,6 +349,7 @@ std::string BuiltinDesigner::summary_answer(int dialogue) const {
 std::string BuiltinDesigner::complete(const std::vector<Message>& messages) {
   require(messages.size() >= 2, "builtin designer: expected a system message and a user message");
   const std::string& opening = messages[1].content;
+  read_task(opening);
   {
     const std::string& system = messages[0].content;
     const std::string key = "Prompt mode: ";

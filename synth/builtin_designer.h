@@ -6,14 +6,16 @@
 // "Dialogue k of 3" heading), which turn (opening, reflection, summary: the prompts' fixed first lines) and, in
 // the parameter dialogue, the success checks and the verifier's findings shown to it.
 //
+// It is given nothing else: no task file, no plant (issue 15); whatever it uses reaches every designer in the
+// prompts (scene attributes, success criterion, template query values such as arm_inertia_along([0, 1, 0])).
 // Its expertise, for a task with a cart-pole in the scene (tasks/balance.yaml):
 //   strategy    task state z = [y, theta, y', theta'] (cart position along world y from its start, PolePin angle,
 //               positive tilting the tip towards -y, and their rates); task control: the force on the cart along
 //               world y. The model is the cart-pole linearized about the upright pole, from Lagrange's equations
 //               with the pole's inertia about the pin (point mass at the tip, or a uniform rod), where the cart's
 //               mass M is the cart's own plus the arm's operational-space inertia along world y at the start pose
-//               (computed from the plant's mass matrix and end-effector Jacobian: the cart is welded to the arm,
-//               so the arm's inertia is part of what a force on the cart accelerates). LQRController with
+//               (the template query arm_inertia_along([0, 1, 0]) in the task model block: the cart is welded to
+//               the arm, so the arm's inertia is part of what a force on the cart accelerates). LQRController with
 //               Bryson-rule weights from the task's tolerances; the arm-with-objects model and a
 //               PoseForceController with force control along world y only, holding the other five axes.
 //   data flow   converters from measured_ee_pose / measured_ee_twist and PolePin's joint state; the start pose
@@ -35,15 +37,17 @@
 #include <string>
 #include <vector>
 
-#include "exec/task_spec.h"
+#include "models/plant.h"
 #include "synth/chat.h"
 
 namespace mcv::synth {
 
 class BuiltinDesigner : public ChatSource {
  public:
-  // Derives the physical parameters from `task` (a plant is built once to read the arm's inertia).
-  explicit BuiltinDesigner(const exec::TaskSpec& task, std::string prompts_dir = "");
+  // Answers from the conversation alone (issue 15): the scene's attributes, the initial state, the success
+  // criterion and the template queries' values are read from each dialogue's opening (synth::task_in_words);
+  // `prompts_dir` only tells it the fixed first lines of the prompts it must recognise.
+  explicit BuiltinDesigner(std::string prompts_dir = "");
 
   std::string complete(const std::vector<Message>& messages) override;
   std::string name() const override { return "builtin"; }
@@ -55,6 +59,7 @@ class BuiltinDesigner : public ChatSource {
     double r = 1.0;
   };
   const Weights& weights() const { return weights_; }
+  // The cart mass plus the arm's inertia along y, as read from the opening (0 before any).
   double effective_cart_mass() const { return effective_cart_mass_; }
 
  private:
@@ -66,10 +71,12 @@ class BuiltinDesigner : public ChatSource {
   std::string wrench_converter() const;  // template mode: the LQR law in the converter
   std::string joint_pd_converter() const;  // api / hierarchy modes
   void cart_pole_model(Eigen::MatrixXd& A, Eigen::MatrixXd& B) const;
+  void read_task(const std::string& opening);
 
-  exec::TaskSpec task_;
   std::string prompts_dir_;
-  bool balance_ = false;
+  bool balance_ = false, initialised_ = false;
+  models::CartPoleSpec cart_pole_;
+  std::string pole_joint_ = "PolePin";
   double effective_cart_mass_ = 0.0, arm_inertia_ = 0.0;
   Weights weights_;
   int parameter_turns_ = 0;

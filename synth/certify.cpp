@@ -97,10 +97,15 @@ CertificationOutcome certify_design(const CompiledDesign& design, const exec::Ta
   std::unique_ptr<exec::CertificationContext> shared;
   std::string failure;
   try {
-    shared = std::make_unique<exec::CertificationContext>(u, task, s);
+    {
+      // The shared closed loops and the equilibrium search run the design too: the same budget bounds them.
+      const ScopedDeadline budget(options.obligation_budget);
+      shared = std::make_unique<exec::CertificationContext>(u, task, s);
+    }
     out.obligations = exec::certify(*shared);
   } catch (const BudgetExhausted& e) {
-    failure = std::string("not discharged: ") + e.what() + ": the design is too slow to check";
+    failure = std::string("not discharged: ") + e.what() + " (the closed loops and the equilibrium search ran out of " +
+              "their budget of " + format_number(options.obligation_budget) + " s): the design is too slow to check";
   } catch (const Error& e) {
     failure = std::string("not discharged: the design failed at run time: ") + e.what();
   }

@@ -7,9 +7,11 @@
 #include <sstream>
 
 #include "controllers/linear_controllers.h"
+#include "controllers/model_templates.h"
 #include "controllers/template.h"
 #include "core/error.h"
 #include "core/suggest.h"
+#include "exec/reference_designs.h"
 #include "lang/lang_error.h"
 
 namespace mcv::synth {
@@ -492,8 +494,34 @@ CompileContext make_compile_context(const exec::TaskSpec& task) {
   return c;
 }
 
+namespace {
+
+lang::NativeFunction arm_inertia_query(const CompileContext& context) {
+  lang::NativeFunction f;
+  f.name = "arm_inertia_along";
+  f.params = {"axis"};
+  f.min_args = f.max_args = 1;
+  const models::ArmType robot = context.robot;
+  const Eigen::VectorXd q0 = context.sample.arm_position;
+  f.fn = [robot, q0](const lang::CallArgs& a) {
+    const Eigen::VectorXd axis = a.positional[0].to_vector("arm_inertia_along(axis)");
+    if (axis.size() != 3 || !axis.allFinite() || axis.norm() < 1e-12)
+      throw InputError("arm_inertia_along(axis): expected a non-zero finite world direction of 3 entries, found " +
+                       std::to_string(axis.size()) + " entries");
+    const controllers::ArmModel arm_model = controllers::setup_arm_model(models::to_string(robot));
+    std::unique_ptr<models::Plant> arm = arm_model.make_plant();
+    arm->set_q(q0);
+    arm->set_qdot(Eigen::VectorXd::Zero(arm->nq()));
+    return lang::Value::number(exec::arm_inertia_along(*arm, Eigen::Vector3d(axis.normalized())).held);
+  };
+  return f;
+}
+
+}  // namespace
+
 lang::Builtins make_template_builtins(const CompileContext& context) {
   lang::Builtins b;
+  b.functions["arm_inertia_along"] = arm_inertia_query(context);
   const int n_arm = static_cast<int>(context.sample.arm_position.size());
   for (const TemplateInfo& t : controllers::template_registry()) b.functions[t.name] = template_function(t, n_arm);
   b.constants["arm_type"] = Value::string(models::to_string(context.robot));

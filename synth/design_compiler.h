@@ -72,6 +72,13 @@ lang::Value measurement_value(const std::string& name, const models::Measurement
 // symbolic shapes ("n x n", "m", "6", "n_arm") with sizes bound by the model argument or by the first argument
 // that uses a symbol; a bad argument is reported as an ArgumentError naming the template, the argument, the
 // expected type and shape and what was found.
+//
+// Template queries (issue 15): model quantities any designer may ask for in the design language, computed from
+// the task's robot at its start configuration (never from the designer's knowledge of the task file):
+//   arm_inertia_along(axis)  the arm's operational-space inertia in kg along the unit world direction `axis`
+//                            (3-vector, normalised here) with the other five end-effector axes held:
+//                            e' Lambda e, Lambda = (J M^-1 J')^-1 (exec::arm_inertia_along(...).held); what a
+//                            force along that axis at the end effector accelerates besides the objects.
 lang::Builtins make_template_builtins(const CompileContext& context);
 
 // What the strategy steps chose, once they evaluate and their objects have the right kinds (the data-flow

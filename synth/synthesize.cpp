@@ -115,6 +115,9 @@ struct DialogueText {
   // The first answer must hold every step and replaces whole blocks (the parameter dialogue: any of the steps,
   // merged function by function like every later fix).
   bool require_all_first = true;
+  // What the opening already reported against the current design (the parameter dialogue's evidence when it
+  // is not accepted): recorded first among the problems, so the report shows what the first answer answered.
+  std::string opening_findings;
   std::function<std::string(const Feedback&, const Design&)> reflection;  // rendered reflection prompt
   std::function<std::string(const Design&)> summary;                      // rendered summary prompt
 };
@@ -154,6 +157,7 @@ reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& syst
     return answer;
   };
   std::vector<Message> messages = {{"system", system}, {"user", text.opening}};
+  if (!text.opening_findings.empty()) rec.problems.push_back("Findings sent with the opening:\n" + text.opening_findings);
   Design draft = design;
   std::set<std::string> draft_written = written;
   std::string first_complaint;
@@ -280,6 +284,52 @@ Evaluation evaluate_design(const CompiledDesign& compiled, const exec::TaskSpec&
 }
 
 int exit_code_for(verify::ObligationStatus s) { return verify::exit_code_of(s); }
+
+}  // namespace
+
+std::string task_in_words(const exec::TaskSpec& task, const CompileContext& context) {
+  std::ostringstream o;
+  o << task.description;
+  if (!task.description.empty() && task.description.back() != '\n') o << "\n";
+  const models::SceneSpec& sc = task.scene;
+  if (sc.has_cart_pole) {
+    const models::CartPoleSpec& cp = sc.cart_pole;
+    o << "\nScene: a cart-pole: cart_mass " << fmt(cp.cart_mass) << " kg, pole_mass " << fmt(cp.pole_mass) << " kg ("
+      << (cp.uniform_pole ? "a uniform rod" : "a point mass at the tip") << "), pole_length " << fmt(cp.pole_length)
+      << " m, pin_damping " << fmt(cp.pin_damping) << " N m s/rad; pole joint \"" << task.balance.pole_joint
+      << "\".\n";
+  }
+  for (const models::BoxSpec& b : sc.boxes)
+    o << "Scene: a static box \"" << b.name << "\" centred at " << fmt_vector(b.center) << " m, size "
+      << fmt_vector(b.size) << " m.\n";
+  o << "Initial state: the arm " << (task.arm_at_home ? "at its home configuration" : "at the given configuration");
+  for (const auto& [joint, q] : task.initial_joints) o << ", " << joint << " = " << fmt(q);
+  o << ".\n";
+  if (task.success_kind == "balance") {
+    const exec::BalanceCriterion& b = task.balance;
+    o << "Success criterion (balance): |" << b.pole_joint << "| below " << fmt(b.angle_tolerance) << " rad from "
+      << fmt(b.settle_time) << " s on to the end of the " << fmt(task.duration) << " s run; the end effector's x "
+      << "and z within " << fmt(b.ee_xz_tolerance) << " m of the start and its orientation within "
+      << fmt(b.ee_orientation_tolerance) << " rad over the run; its y within " << fmt(b.ee_y_max_deviation)
+      << " m of the start over the run and within " << fmt(b.ee_y_final_tolerance) << " m at the end.\n";
+  }
+  // Template queries: model quantities every designer may use in its blocks (synth/design_compiler.h).
+  const lang::Builtins builtins = make_template_builtins(context);
+  const lang::NativeFunction& q = builtins.functions.at("arm_inertia_along");
+  o << "Template queries (design language): arm_inertia_along(axis), the arm's operational-space inertia in kg "
+       "along a unit world direction at the start configuration with the other end-effector axes held; at the "
+       "start: ";
+  const char* names[] = {"[1, 0, 0]", "[0, 1, 0]", "[0, 0, 1]"};
+  for (int k = 0; k < 3; ++k) {
+    lang::CallArgs a;
+    a.positional.push_back(lang::Value::vector(Eigen::Vector3d::Unit(k)));
+    o << (k ? ", " : "") << "arm_inertia_along(" << names[k] << ") = " << fmt(q.fn(a).as_number()) << " kg";
+  }
+  o << ".\n";
+  return o.str();
+}
+
+namespace {
 
 // The steps a finding implicates, where that can be known from what the obligation checks (issue 15).
 const std::map<std::string, std::string>& implicated_steps() {
@@ -480,6 +530,7 @@ SynthesisResult& synthesize_within_budget(const exec::TaskSpec& task, const std:
   auto render = [&](const std::string& name, const std::map<std::string, std::string>& values) {
     return render_prompt(load_prompt(name, dir), values);
   };
+  const std::string described = task_in_words(task, context);
   const std::string measurements = measurements_text(context);
   const std::string catalogue = controllers::catalogue_yaml();
 
@@ -503,7 +554,7 @@ SynthesisResult& synthesize_within_budget(const exec::TaskSpec& task, const std:
   if (!plan.strategy.empty()) {
     DialogueText t;
     t.name = "strategy";
-    t.opening = render("strategy", {{"task_description", task.description},
+    t.opening = render("strategy", {{"task_description", described},
                                     {"measurements", measurements},
                                     {"template_catalogue", catalogue},
                                     {"steps", steps_text(plan.strategy)}});
@@ -528,7 +579,7 @@ SynthesisResult& synthesize_within_budget(const exec::TaskSpec& task, const std:
     }
     DialogueText t;
     t.name = "data_flow";
-    t.opening = render("data_flow", {{"task_description", task.description},
+    t.opening = render("data_flow", {{"task_description", described},
                                      {"summary", summary},
                                      {"current_design", design.canonical_text()},
                                      {"measurements", measurements},
@@ -597,7 +648,7 @@ SynthesisResult& synthesize_within_budget(const exec::TaskSpec& task, const std:
     }
     DialogueText t;
     t.name = "parameters";
-    t.opening = render("parameters", {{"task_description", task.description},
+    t.opening = render("parameters", {{"task_description", described},
                                       {"summary", summary},
                                       {"current_design", design.canonical_text()},
                                       {"metrics", initial.metrics},
@@ -605,6 +656,7 @@ SynthesisResult& synthesize_within_budget(const exec::TaskSpec& task, const std:
                                       {"steps", steps_text(plan.parameters)}});
     t.steps = plan.parameters;
     t.require_all_first = false;
+    if (!initial.accepted) t.opening_findings = initial.errors + initial.counterexamples;
     t.reflection = [&](const Feedback& fb, const Design& d) {
       return render("parameters_reflection", {{"errors", fb.errors.empty() ? "(no errors)" : fb.errors},
                                               {"counterexamples", fb.counterexamples.empty() ? "(none)" : fb.counterexamples},

@@ -114,6 +114,10 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
 reports::SynthesisReport make_report(const exec::TaskSpec& task, const SynthesisResult& result,
                                      const SynthesisOptions& options);
 
+// What every designer is told about the task (issue 15): its description, the scene's attributes, the initial
+// state and the success criterion in words, and the template queries with their values at the start.
+std::string task_in_words(const exec::TaskSpec& task, const CompileContext& context);
+
 // Text shown to designers: measurement names with shapes and sample values; the metric/time-series summary of a
 // run.
 std::string measurements_text(const CompileContext& context);

@@ -41,13 +41,13 @@ const std::string& task_text() {
 }
 
 // Budgets of these tests: the slow converter needs minutes per obligation; the correct design needs seconds
-// (about 5 s per obligation on one core), so 60 s tells them apart with a factor of 10 to spare on a loaded
-// machine, and the whole synthesis is bounded.
+// (at most about 5 s per obligation of this quick task on one core), so 30 s tells them apart with a factor of 6
+// to spare on a loaded machine, and the whole synthesis is bounded.
 SynthesisOptions options(bool certify = true) {
   SynthesisOptions o;
   o.certify = certify;
   o.certify_options.threads = 1;
-  o.obligation_budget = 60.0;
+  o.obligation_budget = 30.0;
   o.time_budget = 900.0;
   return o;
 }
@@ -72,7 +72,7 @@ struct FaultRun {
 
 FaultRun run_with_fault(const std::string& kind, FaultyDesigner::Mode mode, const SynthesisOptions& o,
                         const std::string& transcript_path = "") {
-  BuiltinDesigner builtin(task());
+  BuiltinDesigner builtin;
   FaultyDesigner faulty(builtin, find_fault(kind), 1, mode);
   ScriptedServer server = serve(faulty);
   std::optional<TempDir> dir;  // one TempDir per test: none when the caller's holds the transcript
@@ -106,7 +106,7 @@ TEST(Faults, EveryKindChangesTheBuiltinDesignAndTheSeedPicksTheSite) {
   TempDir dir;
   const std::string path = dir.file("transcript.jsonl");
   {
-    BuiltinDesigner builtin(task());
+    BuiltinDesigner builtin;
     TranscriptWriter writer(path, TranscriptWriter::Mode::kTruncate);
     RecordingSource source(builtin, writer);
     synthesize(task(), task_text(), source, options(false));
@@ -200,9 +200,18 @@ TEST_P(FaultKinds, TheRepairingDesignerEndsCertifiedAndSucceeded) {
   EXPECT_TRUE(r.gate_open);
   ASSERT_TRUE(r.success.has_value());
   EXPECT_EQ(r.success->status, exec::SuccessStatus::kSucceeded);
-  // Each round's problem says which steps that answer changed; the fault's step is among the first.
+  // What was sent is recorded per round: a refused answer's problem says which steps it changed; a fault the
+  // verifier caught appears in the parameter dialogue's opening findings, whose first answer rewrote the step.
+  const FaultKind& kind = find_fault(GetParam());
   const std::string problems = all_problems(r);
-  EXPECT_NE(problems.find("Answer 1 changed"), std::string::npos) << problems;
+  const bool refused = problems.find("Answer 1 changed the steps") != std::string::npos &&
+                       problems.find(kind.step) != std::string::npos;
+  const bool found = problems.find("Findings sent with the opening") != std::string::npos;
+  EXPECT_TRUE(refused || found) << problems;
+  if (!refused) {
+    const auto& steps = r.dialogues.back().accepted_steps;
+    EXPECT_NE(std::find(steps.begin(), steps.end(), kind.step), steps.end()) << kind.step;
+  }
 }
 
 TEST_P(FaultKinds, TheStubbornDesignerNeverExecutesAndEndsWithAClearVerdict) {

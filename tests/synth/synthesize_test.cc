@@ -94,7 +94,7 @@ void expect_certified_and_successful(const SynthesisResult& r) {
 }
 
 TEST(Synthesize, BuiltinDesignerBalancesThePoleOffline) {
-  BuiltinDesigner designer(task());
+  BuiltinDesigner designer;
   const SynthesisResult r = synthesize(task(), task_text(), designer, quick_options());
   expect_certified_and_successful(r);
   EXPECT_EQ(r.designer.rfind("builtin:", 0), 0u) << r.designer;
@@ -103,9 +103,11 @@ TEST(Synthesize, BuiltinDesignerBalancesThePoleOffline) {
   EXPECT_EQ(r.dialogues[0].name, "strategy");
   EXPECT_EQ(r.dialogues[1].name, "data_flow");
   EXPECT_EQ(r.dialogues[2].name, "parameters");
-  // The task model is derived from the plant: the cart's 0.1 kg plus the arm's inertia along y.
+  // The designer is told the scene in words and asks the arm's inertia by a template query (issue 15): its cart
+  // mass is the cart's 0.1 kg plus the arm's inertia along y, read from the prompt's 4 significant digits.
   const exec::BalanceDesign reference = exec::make_balance_design(task());
-  EXPECT_NEAR(designer.effective_cart_mass(), reference.effective_cart_mass, 1e-12);
+  EXPECT_NEAR(designer.effective_cart_mass(), reference.effective_cart_mass, 1e-3 * reference.effective_cart_mass);
+  EXPECT_NE(r.design_text.find("M = 0.1 + arm_inertia_along([0, 1, 0])"), std::string::npos) << r.design_text;
   EXPECT_NE(r.design_text.find("LQRController"), std::string::npos);
   EXPECT_NE(r.design_text.find("PoseForceController"), std::string::npos);
 
@@ -165,7 +167,7 @@ TEST(Synthesize, ReplayOfATranscriptGivesTheIdenticalDesignAndCertificate) {
   const std::string path = dir.file("transcript.jsonl");
   SynthesisResult recorded;
   {
-    BuiltinDesigner designer(task());
+    BuiltinDesigner designer;
     TranscriptWriter writer(path, TranscriptWriter::Mode::kTruncate);
     RecordingSource source(designer, writer);
     recorded = synthesize(task(), task_text(), source, quick_options());
@@ -199,7 +201,7 @@ TEST(Synthesize, ReplayThatDivergesSaysWhere) {
   TempDir dir;
   const std::string path = dir.file("transcript.jsonl");
   {
-    BuiltinDesigner designer(task());
+    BuiltinDesigner designer;
     TranscriptWriter writer(path, TranscriptWriter::Mode::kTruncate);
     RecordingSource source(designer, writer);
     synthesize(task(), task_text(), source, quick_options());
@@ -284,8 +286,9 @@ TEST(Synthesize, SignErrorInTheTaskModelIsRefutedAndTheCounterexampleLeadsToACer
   ASSERT_EQ(r.dialogues.size(), 3u);
   const reports::DialogueRecord& params = r.dialogues[2];
   EXPECT_EQ(params.rounds, 2);
-  ASSERT_EQ(params.problems.size(), 1u);
-  EXPECT_NE(params.problems[0].find("refuted"), std::string::npos) << params.problems[0];
+  ASSERT_EQ(params.problems.size(), 2u);  // the opening's findings, then answer 1's
+  EXPECT_NE(params.problems[0].find("Findings sent with the opening"), std::string::npos) << params.problems[0];
+  EXPECT_NE(params.problems[1].find("refuted"), std::string::npos) << params.problems[1];
   // The reflection turn (request 6) carried the verifier's counterexample back to the designer.
   const std::string reflection = server.received()[5].body;
   EXPECT_NE(reflection.find("model_fidelity: refuted"), std::string::npos);
@@ -464,7 +467,7 @@ TEST(Synthesize, CompletesAgainstEveryProviderProfile) {
 }
 
 TEST(Synthesize, WithoutCertifyNothingIsVerifiedOrExecuted) {
-  BuiltinDesigner designer(task());
+  BuiltinDesigner designer;
   SynthesisOptions o = quick_options();
   o.certify = false;
   const SynthesisResult r = synthesize(task(), task_text(), designer, o);
@@ -487,28 +490,35 @@ TEST(Synthesize, DesignerThatNeverAnswersInFormatKeepsTheBlankDesignAndTheGateCl
   o.max_reflections = 1;
   o.max_parameter_rounds = 1;
   const SynthesisResult r = synthesize(task(), task_text(), client, o);
-  // The blank design (zero torques) is what remains: the arm falls, so plant_stability is refuted and nothing runs.
+  // The blank design (zero torques) is what remains, and the run stops after the strategy dialogue (issue 15):
+  // no request is spent on the blank design, nothing is verified, nothing runs.
   EXPECT_EQ(r.design_text, Design::blank().canonical_text());
   EXPECT_FALSE(r.gate_open);
   EXPECT_FALSE(r.run.has_value());
-  EXPECT_NE(r.exit_code, 0);
-  ASSERT_FALSE(r.dialogues.empty());
+  EXPECT_FALSE(r.certificate.has_value());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.verdict.find("stopped early"), std::string::npos) << r.verdict;
+  EXPECT_EQ(server.requests(), 2);  // two strategy answers, no summary
+  ASSERT_EQ(r.dialogues.size(), 1u);
   EXPECT_NE(r.dialogues[0].problems.at(0).find("no block for step \"task_model\""), std::string::npos);
 }
 
 TEST(BuiltinDesigner, RetunesFromTheFailedChecksAndFindingsItIsShown) {
-  BuiltinDesigner designer(task());
-  const BuiltinDesigner::Weights w0 = designer.weights();
-  // Bryson's rule from the task: a quarter of the 8 cm travel, the 0.1 rad initial tilt.
-  EXPECT_NEAR(w0.q[0], 1.0 / (0.02 * 0.02), 1e-9);
-  EXPECT_NEAR(w0.q[1], 1.0 / (0.1 * 0.1), 1e-9);
+  BuiltinDesigner designer;
+  const std::string scene = task_in_words(task(), make_compile_context(task()));
   const std::vector<Message> conversation = {
       {"system", "... Prompt mode: full ..."},
-      {"user", "# Dialogue 3 of 3: parameters\n...\nSuccess criterion (balance): failed\n"
+      {"user", "# Dialogue 3 of 3: parameters\n" + scene + "...\nSuccess criterion (balance): failed\n"
                "- ee_y_travel: FAILED (value 0.09, threshold 0.08): max |y - y0|, m\n"
                "- pole_settled: passed (value 1.2, threshold 3): s\n"
                "- plant_stability: refuted: the one-period map has spectral radius 1.01\n"}};
   const std::string answer = designer.complete(conversation);
+  BuiltinDesigner fresh;
+  fresh.complete({conversation[0], {"user", "# Dialogue 3 of 3: parameters\n" + scene}});
+  const BuiltinDesigner::Weights w0 = fresh.weights();
+  // Bryson's rule from the prompt's words: a quarter of the 8 cm travel, the 0.1 rad initial tilt.
+  EXPECT_NEAR(w0.q[0], 1.0 / (0.02 * 0.02), 1e-9);
+  EXPECT_NEAR(w0.q[1], 1.0 / (0.1 * 0.1), 1e-9);
   const Extraction ex = extract_blocks(answer, {"metrics", "task_model", "task_controller", "tracking_controller"}, false);
   ASSERT_TRUE(ex.ok()) << ex.complaint();
   EXPECT_TRUE(ex.blocks.count("metrics"));
@@ -521,7 +531,8 @@ TEST(BuiltinDesigner, RetunesFromTheFailedChecksAndFindingsItIsShown) {
       << ex.blocks.at("task_controller").code;
   // With nothing failing it keeps the gains and names the metrics only.
   const std::string keep = designer.complete({{"system", "Prompt mode: full"},
-                                              {"user", "# Dialogue 3 of 3: parameters\n- ee_y_travel: passed\n"}});
+                                              {"user", "# Dialogue 3 of 3: parameters\n" + scene +
+                                                           "- ee_y_travel: passed\n"}});
   const Extraction kept = extract_blocks(keep, {"metrics", "task_model", "task_controller", "tracking_controller"}, false);
   ASSERT_TRUE(kept.ok()) << kept.complaint();
   EXPECT_EQ(kept.blocks.size(), 1u);
@@ -530,7 +541,7 @@ TEST(BuiltinDesigner, RetunesFromTheFailedChecksAndFindingsItIsShown) {
 
 // Prompt modes of the ablation study, with the builtin designer answering within each mode's limits.
 TEST(Synthesize, TemplateModeHasNoTaskLevelAndCertifiesWhatItRuns) {
-  BuiltinDesigner designer(task());
+  BuiltinDesigner designer;
   SynthesisOptions o = quick_options();
   o.mode = PromptMode::kTemplate;
   const SynthesisResult r = synthesize(task(), task_text(), designer, o);
@@ -548,7 +559,7 @@ TEST(Synthesize, TemplateModeHasNoTaskLevelAndCertifiesWhatItRuns) {
 }
 
 TEST(Synthesize, ApiModeWithoutModelsIsRefutedAndNeverRuns) {
-  BuiltinDesigner designer(task());
+  BuiltinDesigner designer;
   SynthesisOptions o = quick_options();
   o.mode = PromptMode::kApi;
   o.max_parameter_rounds = 2;
