@@ -54,6 +54,10 @@ const char* to_string(PromptMode m);  // "api", "hierarchy", "template", "full"
 // Throws InputError naming the valid modes.
 PromptMode prompt_mode_from_string(const std::string& s);
 
+// Defaults of the budgets (s): generous for tasks/*.yaml's full sample counts on one core.
+inline constexpr double kDefaultTimeBudget = 3600.0;
+inline constexpr double kDefaultObligationBudget = 600.0;
+
 struct SynthesisOptions {
   PromptMode mode = PromptMode::kFull;
   bool certify = true;
@@ -64,6 +68,12 @@ struct SynthesisOptions {
   GateOptions gate;                // the gate's checker (trusted key, audit)
   double metric_interval = 0.25;  // s between metric samples shown to the designer
   std::string designer_description;  // for reports (ChatSource::describe() when empty)
+  // Time budgets (issue 15; core/interrupt.h ScopedDeadline). time_budget bounds the whole synthesis (dialogues,
+  // evaluations, certificate, gate, execution): past it the run ends with exit 3 and says where it stopped.
+  // obligation_budget bounds each obligation's discharge and each simulation rollout: past it the obligation is
+  // inconclusive with the reason and the designer is told that the design is too slow to check. 0: no limit.
+  double time_budget = kDefaultTimeBudget;
+  double obligation_budget = kDefaultObligationBudget;
   // Progress lines ("strategy: answer 1", "certifying: obligation task_convergence", ...); may be empty.
   std::function<void(const std::string&)> progress;
 };
@@ -103,6 +113,10 @@ SynthesisResult synthesize(const exec::TaskSpec& task, const std::string& task_t
 // The report of a synthesis (plots from the gated run or, when the gate stayed closed, nothing executed).
 reports::SynthesisReport make_report(const exec::TaskSpec& task, const SynthesisResult& result,
                                      const SynthesisOptions& options);
+
+// What every designer is told about the task (issue 15): its description, the scene's attributes, the initial
+// state and the success criterion in words, and the template queries with their values at the start.
+std::string task_in_words(const exec::TaskSpec& task, const CompileContext& context);
 
 // Text shown to designers: measurement names with shapes and sample values; the metric/time-series summary of a
 // run.
