@@ -32,11 +32,11 @@ std::string trial_dir(const std::string& out, const TrialKey& key) {
   return (std::filesystem::path(out) / "trials" / key.task / key.mode / std::to_string(key.index)).string();
 }
 
-TrialDesigner::TrialDesigner(const DesignerSpec& spec, const exec::TaskSpec& task, const TrialKey& key,
-                             synth::TranscriptWriter& transcript, const std::string& prompts_dir) {
+TrialDesigner::TrialDesigner(const DesignerSpec& spec, const TrialKey& key, synth::TranscriptWriter& transcript,
+                             const std::string& prompts_dir) {
   switch (spec.kind) {
     case DesignerSpec::Kind::kBuiltin:
-      inner_ = std::make_unique<synth::BuiltinDesigner>(task, prompts_dir);
+      inner_ = std::make_unique<synth::BuiltinDesigner>(prompts_dir);
       break;
     case DesignerSpec::Kind::kReplay:
       inner_ = std::make_unique<synth::ReplaySource>(trial_dir(spec.replay_dir, key) + "/transcript.jsonl");

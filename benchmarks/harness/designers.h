@@ -31,8 +31,9 @@ std::string trial_dir(const std::string& out, const TrialKey& key);
 // A trial's designer, recording into `transcript`.
 class TrialDesigner {
  public:
-  TrialDesigner(const DesignerSpec& spec, const exec::TaskSpec& task, const TrialKey& key,
-                synth::TranscriptWriter& transcript, const std::string& prompts_dir);
+  // The designer gets the conversation and nothing else (no task object): what it uses must reach any designer.
+  TrialDesigner(const DesignerSpec& spec, const TrialKey& key, synth::TranscriptWriter& transcript,
+                const std::string& prompts_dir);
   ~TrialDesigner();
   synth::ChatSource& source() { return *source_; }
 

@@ -120,7 +120,7 @@ TrialRecord run_trial(const BenchTask& task, const TrialKey& key, std::uint64_t 
   OutputFolder folder(trial_dir(settings.out, key), kTrialFiles);
   synth::TranscriptWriter transcript(folder.staged("transcript.jsonl"), synth::TranscriptWriter::Mode::kTruncate);
   try {
-    TrialDesigner designer(settings.designer, task.spec, key, transcript, settings.prompts_dir);
+    TrialDesigner designer(settings.designer, key, transcript, settings.prompts_dir);
     rec.designer_detail = designer.source().describe();
     const synth::SynthesisResult r =
         synth::synthesize(task.spec, task.text, designer.source(), synthesis_options(key, seed, settings));
