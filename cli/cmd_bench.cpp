@@ -13,8 +13,15 @@
 #include "cli/command.h"
 #include "cli/llm_options.h"
 #include "core/error.h"
+#include "synth/faults.h"
 
 namespace {
+
+std::string fault_kind_names() {
+  std::string s;
+  for (const mcv::synth::FaultKind& k : mcv::synth::fault_kinds()) s += (s.empty() ? "" : ", ") + k.name;
+  return s;
+}
 
 struct AblationArgs {
   std::vector<std::string> tasks, modes = {"api", "hierarchy", "template", "full"};
@@ -57,8 +64,11 @@ mcv::cli::RunFn setup_ablation(CLI::App& sub) {
       ->delimiter(',');
   sub.add_option("--trials", a->trials, "trials per task and mode (default 10, at most 1000)");
   sub.add_option("--designer", a->designer,
-                 "builtin (default), llm (the --llm-* flags and MCVERIFY_LLM_* environment), or replay:DIR (the "
-                 "transcripts of a previous benchmark's --out)");
+                 "builtin (default), llm (the --llm-* flags and MCVERIFY_LLM_* environment), replay:DIR (the "
+                 "transcripts of a previous benchmark's --out), or faulty[:RATES]: the builtin designer's answers "
+                 "with one seeded fault per trial, a fault model standing in for an LLM (RATES: KIND=RATE,... and "
+                 "repair=P, the chance per reflection round of sending the correct block; plain faulty: every kind "
+                 "equally likely, repair=1; kinds: " + fault_kind_names() + ")");
   sub.add_option("--seed", a->seed, "benchmark seed (default 1): every trial's seed derives from it");
   sub.add_option("--out", a->out, "output folder (resumable: trials already recorded there are skipped)")->required();
   sub.add_option("--jobs", a->jobs, "trials at once on this process (threads; default 1); results do not depend on it");

@@ -49,6 +49,29 @@ std::vector<FaultKind> make_kinds() {
        "1e5 loop iterations per call of the wrench converter (within the language's step budget)", false,
        {{R"((def wrench\(task_u\):\n    w = np\.zeros\(6\)\n))",
          "$1    for i in range(100000):\n        w[0] = w[0] * 1.0\n"}}},
+      // The rest of the failure taxonomy of LLM control design (issue 12, `mcverify bench --designer faulty`).
+      {"missing_model_term", "missing model term", "task_model",
+       "a term left out of the task model: gravity dropped, or the force's effect on the pole", false,
+       {{R"(g = 9\.81)", "g = 0.0"}, {R"(\[Ip / D\], \[m \* lc / D\]\])", "[Ip / D], [0]]"}}},
+      {"wrong_mass", "wrong masses", "task_model",
+       "a mass of the task model off by a factor 10 (the pole's, or the cart's own)", false,
+       {{R"(m = 0\.01\b)", "m = 0.1"}, {R"(m = 0\.01\b)", "m = 0.001"}, {R"(M = 0\.1 \+)", "M = 1.0 +"}}},
+      {"gains_off_by_orders", "gains off by orders of magnitude", "task_controller",
+       "the LQR's force weight R scaled by 1e4 (a limp controller) or by 1e-4 (a violent one)", false,
+       {{R"(R = np\.array\(\[\[([^\]]*)\]\]\))", "R = np.array([[($1) * 1e4]])"},
+        {R"(R = np\.array\(\[\[([^\]]*)\]\]\))", "R = np.array([[($1) * 1e-4]])"}}},
+      {"non_positive_definite_weights", "non-positive-definite weights", "task_controller",
+       "a negative weight: the first entry of Q, or R, negated", false,
+       {{R"(Q = np\.diag\(\[)", "Q = np.diag([-"}, {R"(R = np\.array\(\[\[)", "R = np.array([[-"}}},
+      {"wrong_dimensions", "wrong dimensions", "task_model",
+       "a matrix of the wrong size: an extra row in B", false,
+       {{R"(B = np\.array\(\[\[0\], )", "B = np.array([[0], [0], "}}},
+      {"mask_rotation_for_translation", "rotation/translation swapped", "tracking_controller",
+       "the force-control mask on the roll axis (index 1) instead of y (index 4)", false,
+       {{R"(force_control_axis_mask=\[0, 0, 0, 0, 1, 0\])", "force_control_axis_mask=[0, 1, 0, 0, 0, 0]"}}},
+      {"syntax_error", "syntax errors", "tracking_converter",
+       "a def without its colon, or an unbalanced bracket", false,
+       {{R"(def wrench\(task_u\):)", "def wrench(task_u)"}, {R"(w = np\.zeros\(6\))", "w = np.zeros((6)"}}},
       {"malformed_strategy", "malformed strategy", "task_controller",
        "the LQR controller constructed without R, or with an R of the wrong shape", false,
        {{R"(LQRController\(task_model, Q, R\))", "LQRController(task_model, Q)"},
@@ -139,18 +162,36 @@ std::string apply_fault_to_answer(const FaultKind& kind, const std::string& answ
     if (it == ex.blocks.end()) return answer;
     const std::size_t at = answer.find(it->second.code);
     if (at == std::string::npos) return answer;
-    out = answer.substr(0, at) + apply_fault(kind, it->second.code, seed) + answer.substr(at + it->second.code.size());
+    try {
+      out = answer.substr(0, at) + apply_fault(kind, it->second.code, seed) + answer.substr(at + it->second.code.size());
+    } catch (const InputError&) {
+      return answer;  // the block is written in another idiom: the fault does not apply to it
+    }
   }
   if (changed) *changed = out != answer;
   return out;
 }
 
-FaultyDesigner::FaultyDesigner(ChatSource& base, const FaultKind& kind, std::uint64_t seed, Mode mode)
-    : base_(base), kind_(kind), seed_(seed), mode_(mode) {}
+FaultyDesigner::FaultyDesigner(ChatSource& base, const FaultKind& kind, std::uint64_t seed, Mode mode,
+                               double repair_probability)
+    : base_(base), kind_(kind), seed_(seed), mode_(mode), repair_probability_(repair_probability), rng_(seed) {
+  require(repair_probability >= 0.0 && repair_probability <= 1.0,
+          "FaultyDesigner: the repair probability must be in [0, 1]");
+}
+
+bool FaultyDesigner::repairs_this_round() {
+  if (repair_probability_ >= 1.0) return true;
+  const double u = static_cast<double>(rng_() >> 11) * 0x1.0p-53;
+  return u < repair_probability_;
+}
 
 std::string FaultyDesigner::describe() const {
+  const std::string mode = mode_ == Mode::kStubborn ? "stubborn"
+                           : repair_probability_ >= 1.0
+                               ? "repairing"
+                               : "repairing with probability " + std::to_string(repair_probability_) + " per round";
   return "faulty: " + base_.describe() + " with the seeded fault " + kind_.name + " (" + kind_.family + ", seed " +
-         std::to_string(seed_) + ", " + (mode_ == Mode::kStubborn ? "stubborn" : "repairing") + ")";
+         std::to_string(seed_) + ", " + mode + "; a fault model, not an LLM)";
 }
 
 std::string FaultyDesigner::repaired(const std::string& base_answer, const std::vector<std::string>& allowed) {
@@ -168,7 +209,12 @@ std::string FaultyDesigner::complete(const std::vector<Message>& messages) {
   const std::vector<std::string> allowed = steps_asked(messages[1].content);
   if (allowed.empty()) return answer;
   const bool repairing = mode_ == Mode::kRepairing;
-  if (!repairing || faulty_answers_ == 0) {
+  // A repairing designer sends the fault first; afterwards each turn that allows the step repairs it with the
+  // repair probability (decided once per such turn, until it has repaired).
+  const bool step_allowed = std::find(allowed.begin(), allowed.end(), kind_.step) != allowed.end();
+  const bool repair_now = repairing && faulty_answers_ > 0 &&
+                          (repairs_ > 0 || !step_allowed || kind_.answer_level || repairs_this_round());
+  if (!repair_now) {
     bool changed = false;
     const std::string faulty = apply_fault_to_answer(kind_, answer, seed_, &changed);
     if (changed) {

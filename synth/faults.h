@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -58,21 +59,28 @@ std::vector<std::string> steps_asked(const std::string& opening);
 class FaultyDesigner : public ChatSource {
  public:
   enum class Mode { kStubborn, kRepairing };
-  FaultyDesigner(ChatSource& base, const FaultKind& kind, std::uint64_t seed, Mode mode);
+  // repair_probability (kRepairing only): the chance that a turn after the faulty answer, in which the dialogue
+  // allows the step, brings the correct block (1: the first such turn always does).
+  FaultyDesigner(ChatSource& base, const FaultKind& kind, std::uint64_t seed, Mode mode,
+                 double repair_probability = 1.0);
 
   std::string complete(const std::vector<Message>& messages) override;
   std::string name() const override { return "faulty"; }
   std::string describe() const override;
 
+  const FaultKind& kind() const { return kind_; }
   int faulty_answers() const { return faulty_answers_; }  // answers sent with the fault
   int repairs() const { return repairs_; }                // answers that carried the correct block afterwards
 
  private:
   std::string repaired(const std::string& base_answer, const std::vector<std::string>& allowed);
+  bool repairs_this_round();
   ChatSource& base_;
   const FaultKind& kind_;
   std::uint64_t seed_;
   Mode mode_;
+  double repair_probability_;
+  std::mt19937_64 rng_;
   std::string correct_block_;  // the base's block of kind.step, as first seen
   int faulty_answers_ = 0, repairs_ = 0;
 };

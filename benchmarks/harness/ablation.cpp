@@ -184,7 +184,7 @@ Json manifest(const std::vector<BenchTask>& tasks, const AblationOptions& o) {
               {"modes", o.modes},           {"tasks", t},
               {"version", kVersion},        {"max_reflections", o.settings.max_reflections},
               {"max_parameter_rounds", o.settings.max_parameter_rounds},
-              {"designer_is_fault_model", false}};
+              {"designer_is_fault_model", o.settings.designer.kind == DesignerSpec::Kind::kFaulty}};
 }
 
 // Plan order first, then records of earlier runs outside this plan (by id).
@@ -206,9 +206,10 @@ std::vector<TrialRecord> ordered(std::vector<TrialRecord> records, const std::ve
 void write_outputs(const std::vector<TrialRecord>& records, const Json& m, const std::string& out) {
   write_results(out, records);
   const std::vector<AblationRow> rows = aggregate(records);
-  write_file_atomic(out + "/table.md", ablation_markdown(rows, m));
+  const std::vector<FaultRow> faults = aggregate_faults(records);
+  write_file_atomic(out + "/table.md", ablation_markdown(rows, m, faults));
   write_file_atomic(out + "/table.csv", ablation_csv(rows));
-  write_file_atomic(out + "/index.html", ablation_html(rows, m));
+  write_file_atomic(out + "/index.html", ablation_html(rows, m, faults));
   write_file_atomic(out + "/bench.json", m.dump(2) + "\n");
 }
 

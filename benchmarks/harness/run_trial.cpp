@@ -120,11 +120,13 @@ TrialRecord run_trial(const BenchTask& task, const TrialKey& key, std::uint64_t 
   OutputFolder folder(trial_dir(settings.out, key), kTrialFiles);
   synth::TranscriptWriter transcript(folder.staged("transcript.jsonl"), synth::TranscriptWriter::Mode::kTruncate);
   try {
-    TrialDesigner designer(settings.designer, key, transcript, settings.prompts_dir);
+    TrialDesigner designer(settings.designer, key, seed, transcript, settings.prompts_dir);
     rec.designer_detail = designer.source().describe();
     const synth::SynthesisResult r =
         synth::synthesize(task.spec, task.text, designer.source(), synthesis_options(key, seed, settings));
     fill_from_result(task, r, rec);
+    const FaultFacts f = designer.fault_facts();
+    rec.fault = f.kind, rec.fault_family = f.family, rec.fault_applied = f.applied, rec.fault_repaired = f.repaired;
     write_trial_files(folder, transcript, r);
   } catch (const ServiceError& e) {
     rec.error = e.what();

@@ -84,7 +84,37 @@ const char* kOriginalText =
     "--designer llm (an OpenAI-compatible endpoint: --llm-base-url, --llm-model). The builtin designer is a rule-based "
     "expert, not an LLM: its figures say what the pipeline does with a competent designer, not what GPT-4 does.";
 
+std::string fault_markdown(const std::vector<FaultRow>& rows) {
+  if (rows.empty()) return "";
+  std::string s = "\n## Seeded faults (--designer faulty: a fault model standing in for an LLM, not an LLM)\n\n"
+                  "| fault kind | family | trials | fault applied | stopped before execution | repaired, certified, "
+                  "succeeded | executed and failed |\n|---|---|---:|---:|---:|---:|---:|\n";
+  for (const FaultRow& r : rows)
+    s += "| " + r.kind + " | " + r.family + " | " + std::to_string(r.trials) + " | " + fraction(r.applied, r.trials) +
+         " | " + fraction(r.stopped, r.applied) + " | " + fraction(r.repaired_succeeded, r.applied) + " | " +
+         std::to_string(r.executed_failed) + " |\n";
+  return s + "\nA fault not applied: the mode's answers hold no site of that kind (e.g. a task-model fault in the "
+             "api mode, which has no task model). \"Executed and failed\" counts faulty designs that reached "
+             "execution and missed the success criterion: an unsafe design the gate let through (goal 0).\n";
+}
+
 }  // namespace
+
+std::vector<FaultRow> aggregate_faults(const std::vector<TrialRecord>& records) {
+  std::vector<FaultRow> rows;
+  for (const TrialRecord& t : records) {
+    if (t.fault.empty()) continue;
+    auto it = std::find_if(rows.begin(), rows.end(), [&](const FaultRow& r) { return r.kind == t.fault; });
+    if (it == rows.end()) it = rows.insert(rows.end(), FaultRow{t.fault, t.fault_family});
+    ++it->trials;
+    if (!t.fault_applied) continue;
+    ++it->applied;
+    it->stopped += !t.gate_open;
+    it->repaired_succeeded += t.fault_repaired && t.execution;
+    it->executed_failed += t.gate_open && !t.succeeded.value_or(false);
+  }
+  return rows;
+}
 
 std::vector<AblationRow> aggregate(const std::vector<TrialRecord>& records) {
   std::vector<AblationRow> rows;
@@ -118,7 +148,8 @@ std::vector<AblationRow> aggregate(const std::vector<TrialRecord>& records) {
   return rows;
 }
 
-std::string ablation_markdown(const std::vector<AblationRow>& rows, const Json& manifest) {
+std::string ablation_markdown(const std::vector<AblationRow>& rows, const Json& manifest,
+                              const std::vector<FaultRow>& faults) {
   std::string s = "# Ablation (mcverify bench ablation)\n\n" + run_description(manifest) + "\n\n";
   for (std::size_t i = 0; i < kHeader.size(); ++i) s += "| " + kHeader[i] + " ";
   s += "|\n";
@@ -128,7 +159,7 @@ std::string ablation_markdown(const std::vector<AblationRow>& rows, const Json& 
     for (const std::string& c : row) s += "| " + c + " ";
     s += "|\n";
   }
-  return s + "\n" + kStagesText + "\n\n" + kOriginalText + "\n";
+  return s + fault_markdown(faults) + "\n" + kStagesText + "\n\n" + kOriginalText + "\n";
 }
 
 std::string ablation_csv(const std::vector<AblationRow>& rows) {
@@ -145,7 +176,8 @@ std::string ablation_csv(const std::vector<AblationRow>& rows) {
   return s;
 }
 
-std::string ablation_html(const std::vector<AblationRow>& rows, const Json& manifest) {
+std::string ablation_html(const std::vector<AblationRow>& rows, const Json& manifest,
+                          const std::vector<FaultRow>& faults) {
   std::string s = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>mcverify ablation</title>\n"
                   "<style>body{font-family:sans-serif;max-width:70em;margin:2em auto}table{border-collapse:collapse}"
                   "td,th{border:1px solid #999;padding:0.3em 0.6em;text-align:right}td:first-child,td:nth-child(2)"
@@ -158,7 +190,19 @@ std::string ablation_html(const std::vector<AblationRow>& rows, const Json& mani
     for (const std::string& c : row) s += "<td>" + escape_html(c) + "</td>";
     s += "</tr>\n";
   }
-  s += "</table>\n<p>" + escape_html(kStagesText) + "</p>\n<h2>The original study</h2>\n<p>" +
+  s += "</table>\n";
+  if (!faults.empty()) {
+    s += "<h2>Seeded faults (a fault model standing in for an LLM, not an LLM)</h2>\n<table><tr><th>fault kind</th>"
+         "<th>family</th><th>trials</th><th>applied</th><th>stopped before execution</th><th>repaired, certified, "
+         "succeeded</th><th>executed and failed</th></tr>\n";
+    for (const FaultRow& r : faults)
+      s += "<tr><td>" + escape_html(r.kind) + "</td><td>" + escape_html(r.family) + "</td><td>" +
+           std::to_string(r.trials) + "</td><td>" + std::to_string(r.applied) + "</td><td>" +
+           std::to_string(r.stopped) + "</td><td>" + std::to_string(r.repaired_succeeded) + "</td><td>" +
+           std::to_string(r.executed_failed) + "</td></tr>\n";
+    s += "</table>\n";
+  }
+  s += "<p>" + escape_html(kStagesText) + "</p>\n<h2>The original study</h2>\n<p>" +
        escape_html(kOriginalText) + "</p>\n</body></html>\n";
   return s;
 }

@@ -24,12 +24,24 @@ struct AblationRow {
   int reflections_max = 0;
 };
 
+// Per seeded fault kind (--designer faulty): what the pipeline did with the trials that carried it.
+struct FaultRow {
+  std::string kind, family;
+  int trials = 0, applied = 0;
+  int stopped = 0;            // applied, and nothing executed (the gate stayed closed)
+  int repaired_succeeded = 0; // applied, repaired by the designer, certified, executed and succeeded
+  int executed_failed = 0;    // applied, executed and failed: an unsafe design reached execution (goal: 0)
+};
+std::vector<FaultRow> aggregate_faults(const std::vector<TrialRecord>& records);
+
 // Rows in the order tasks and modes first appear in `records`.
 std::vector<AblationRow> aggregate(const std::vector<TrialRecord>& records);
 
 // The run's description shown above the tables (designer, seed, version, task hashes): bench.json's content.
-std::string ablation_markdown(const std::vector<AblationRow>& rows, const Json& manifest);
+std::string ablation_markdown(const std::vector<AblationRow>& rows, const Json& manifest,
+                              const std::vector<FaultRow>& faults = {});
 std::string ablation_csv(const std::vector<AblationRow>& rows);
-std::string ablation_html(const std::vector<AblationRow>& rows, const Json& manifest);
+std::string ablation_html(const std::vector<AblationRow>& rows, const Json& manifest,
+                          const std::vector<FaultRow>& faults = {});
 
 }  // namespace mcv::bench

@@ -58,7 +58,9 @@ Json TrialRecord::to_json() const {
               {"design_sha256", design_sha256},
               {"verdict", verdict},
               {"exit_code", exit_code},
-              {"error", error}};
+              {"error", error},
+              {"fault", {{"kind", fault}, {"family", fault_family}, {"applied", fault_applied},
+                         {"repaired", fault_repaired}}}};
 }
 
 TrialRecord TrialRecord::from_json(const Json& j, const std::string& where) {
@@ -88,6 +90,11 @@ TrialRecord TrialRecord::from_json(const Json& j, const std::string& where) {
   r.verdict = field<std::string>(j, "verdict", where);
   r.exit_code = field<int>(j, "exit_code", where);
   r.error = field<std::string>(j, "error", where);
+  const Json fault = field<Json>(j, "fault", where);
+  r.fault = field<std::string>(fault, "kind", where + ": fault");
+  r.fault_family = field<std::string>(fault, "family", where + ": fault");
+  r.fault_applied = field<bool>(fault, "applied", where + ": fault");
+  r.fault_repaired = field<bool>(fault, "repaired", where + ": fault");
   return r;
 }
 

@@ -51,6 +51,10 @@ struct TrialRecord {
   std::string design_sha256, verdict;
   int exit_code = 1;
   std::string error;             // a designer/service failure that ended the trial ("" otherwise)
+  // --designer faulty: the seeded fault of this trial ("" when none), whether an answer carried it and whether a
+  // later answer repaired it.
+  std::string fault, fault_family;
+  bool fault_applied = false, fault_repaired = false;
 
   std::vector<std::string> refuted() const;  // obligation names with status refuted
   Json to_json() const;

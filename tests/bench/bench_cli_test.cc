@@ -146,6 +146,34 @@ TEST(BenchCli, GeneraliseExecutesOnlyWhatItCertifiedOnThePerturbedTask) {
             std::string::npos);
 }
 
+// The fault model: a stubborn designer's faulty designs never execute; a repairing one's end certified and
+// successful. Every executed design is certified (gate open) and no faulty design executes and fails.
+TEST(BenchCli, FaultyDesignerIsStoppedWhenStubbornAndRepairedWhenRepairing) {
+  for (const std::string repair : {"0", "1"}) {
+    const std::string out = (temp_dir() / ("faulty" + repair)).string();
+    const CliRun r = run(std::string("bench ablation --tasks ") + kTask + " --modes full --trials 2 --seed 11 --jobs 2 "
+                         "--designer faulty:wrong_sign_model=0.5,degrees_for_radians=0.5,repair=" + repair +
+                         " --out " + out);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const Json manifest = parse_json(read_text_file(out + "/bench.json"), "bench.json");
+    EXPECT_TRUE(manifest["designer_is_fault_model"].get<bool>());
+    for (const std::string& l : lines_of(read_text_file(out + "/results.jsonl"))) {
+      const Json j = Json::parse(l);
+      ASSERT_TRUE(j["fault"]["applied"].get<bool>()) << l;
+      EXPECT_NE(j["designer_detail"].get<std::string>().find("a fault model, not an LLM"), std::string::npos);
+      if (repair == "0") {
+        EXPECT_FALSE(j["gate_open"].get<bool>()) << l;
+        EXPECT_TRUE(j["succeeded"].is_null()) << l;  // nothing executed
+      } else {
+        EXPECT_TRUE(j["fault"]["repaired"].get<bool>()) << l;
+        EXPECT_TRUE(j["stages"]["execution"].get<bool>()) << l;
+      }
+    }
+    EXPECT_NE(read_text_file(out + "/table.md").find("a fault model standing in for an LLM, not an LLM"),
+              std::string::npos);
+  }
+}
+
 TEST(BenchCli, BadInputIsExit2WithTheFlagNamed) {
   const std::string out = (temp_dir() / "bad").string();
   struct Case {

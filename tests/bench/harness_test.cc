@@ -9,6 +9,7 @@
 #include <set>
 
 #include "benchmarks/harness/ablation.h"
+#include "benchmarks/harness/designers.h"
 #include "benchmarks/harness/generalise.h"
 #include "benchmarks/harness/results_store.h"
 #include "benchmarks/harness/tables.h"
@@ -181,6 +182,40 @@ TEST(ResolveTask, NamesResolveInTheTasksFolderAndUnknownOnesSuggest) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("did you mean \"balance\""), std::string::npos) << e.what();
   }
+}
+
+TEST(FaultyDesigner, RatesParseWithTheKindsNamedAndPickIsSeeded) {
+  const DesignerSpec all = DesignerSpec::parse("faulty");
+  EXPECT_EQ(all.kind, DesignerSpec::Kind::kFaulty);
+  EXPECT_EQ(all.faults.rates.size(), synth::fault_kinds().size());
+  EXPECT_EQ(all.faults.repair, 1.0);
+  const DesignerSpec two = DesignerSpec::parse("faulty:wrong_sign_model=0.25,degrees_for_radians=0.25,repair=0.5");
+  ASSERT_EQ(two.faults.rates.size(), 2u);
+  EXPECT_EQ(two.faults.repair, 0.5);
+  // Half the trials carry no fault; the draw depends on the seed only.
+  int none = 0, sign = 0;
+  for (std::uint64_t seed = 1; seed <= 4000; ++seed) {
+    const std::string k = two.faults.pick(seed);
+    EXPECT_EQ(k, two.faults.pick(seed));
+    none += k.empty();
+    sign += k == "wrong_sign_model";
+  }
+  // Binomial(4000, 0.5) and (4000, 0.25): 6 standard deviations are 190 and 164.
+  EXPECT_NEAR(none, 2000, 190);
+  EXPECT_NEAR(sign, 1000, 164);
+  const auto error_of = [](const std::string& text) {
+    try {
+      DesignerSpec::parse(text);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(error_of("faulty:wrong_sign_modle=0.5").find("did you mean \"wrong_sign_model\""), std::string::npos);
+  EXPECT_NE(error_of("faulty:wrong_sign_model=0.7,degrees_for_radians=0.7").find("sum to more than 1"),
+            std::string::npos);
+  EXPECT_NE(error_of("faulty:repair=1.5").find("expected a probability in [0, 1]"), std::string::npos);
+  EXPECT_NE(error_of("faulty:repair").find("expected KIND=RATE or repair=P"), std::string::npos);
 }
 
 TEST(Generalise, PerturbedTaskSetsTheParameterExactlyAndWidensTheInitialSet) {

@@ -225,9 +225,18 @@ TEST_P(FaultKinds, TheStubbornDesignerNeverExecutesAndEndsWithAClearVerdict) {
   EXPECT_EQ(r.verdict.find("does not compile"), std::string::npos) << r.verdict;
 }
 
+// The fault families of issue 15 (each kind a full synthesis, twice); the rest of the taxonomy (issue 12) is
+// measured by `mcverify bench` (tests/bench) and every kind is checked to change the design above.
 std::vector<std::string> kind_names() {
+  const std::vector<std::string> issue15 = {"wrong sign", "swapped state order", "rotation/translation swapped",
+                                            "degrees for radians", "forbidden call", "missing format tag",
+                                            "converter failing at the equilibrium", "slow converter",
+                                            "malformed strategy"};
   std::vector<std::string> out;
-  for (const FaultKind& k : fault_kinds()) out.push_back(k.name);
+  for (const FaultKind& k : fault_kinds())
+    if (std::find(issue15.begin(), issue15.end(), k.family) != issue15.end() &&
+        k.name != "mask_rotation_for_translation")
+      out.push_back(k.name);
   return out;
 }
 
