@@ -10,6 +10,7 @@
 #include "benchmarks/harness/ablation.h"
 #include "benchmarks/harness/generalise.h"
 #include "benchmarks/harness/tables.h"
+#include "benchmarks/harness/verifier.h"
 #include "cli/command.h"
 #include "cli/llm_options.h"
 #include "core/error.h"
@@ -139,6 +140,30 @@ mcv::cli::RunFn setup_generalise(CLI::App& sub) {
   };
 }
 
+mcv::cli::RunFn setup_verifier(CLI::App& sub) {
+  auto o = std::make_shared<mcv::bench::VerifierOptions>();
+  sub.add_option("--task", o->task_file, "task file (tasks/NAME.yaml)")->required();
+  sub.add_option("--design", o->design_file, "design file of a certified design of the task (design.py)")->required();
+  sub.add_option("--designs", o->designs, "faulty designs in the population (default 300)");
+  sub.add_option("--correct", o->correct, "copies of the correct design, each verified from its own seed (default 30)");
+  sub.add_option("--seed", o->seed, "population seed (default 1): faults' sites and the members' sample seeds");
+  sub.add_option("--jobs", o->jobs, "members at once (threads; default 1); results do not depend on it");
+  sub.add_option("--out", o->out, "output folder")->required();
+  sub.footer(std::string("The population: the design with one seeded fault each (the kinds of mcverify's fault "
+                         "model in turn), and copies of the design itself. Each member is compiled, verified (every "
+                         "obligation, the task's full sample counts, the member's own seed) and executed on the "
+                         "simulated plant whatever the verdict. Writes results.jsonl, table.md (which obligations "
+                         "refute which fault kinds; each obligation left out; false refutations of correct designs), "
+                         "table.csv and bench.json. Exit 0 when every member was evaluated; 2 for bad input; 130 "
+                         "when interrupted.\n") +
+             mcv::cli::kExitCodesHelp);
+  return [o]() -> int {
+    const mcv::bench::VerifierSummary s = mcv::bench::run_verifier(*o);
+    std::cout << s.table_md << "written to " << o->out << "/: results.jsonl, table.md, table.csv, bench.json\n";
+    return 0;
+  };
+}
+
 mcv::cli::RunFn setup_bench(CLI::App& sub) {
   sub.require_subcommand(1, 1);
   CLI::App* ablation = sub.add_subcommand("ablation", "the ablation table: every task x prompt mode x trial, synthesized, "
@@ -149,15 +174,20 @@ mcv::cli::RunFn setup_bench(CLI::App& sub) {
                                                           "ranges: each trial re-certified, gated, then executed");
   generalise->footer(mcv::cli::kExitCodesHelp);
   mcv::cli::RunFn run_generalise = setup_generalise(*generalise);
-  return [ablation, run_ablation, generalise, run_generalise]() -> int {
+  CLI::App* verifier = sub.add_subcommand("verifier", "the verifier-ablation table: a seeded population of faulty "
+                                                      "and correct designs, verified and executed in the sandbox");
+  verifier->footer(mcv::cli::kExitCodesHelp);
+  mcv::cli::RunFn run_verifier = setup_verifier(*verifier);
+  return [=]() -> int {
     if (ablation->parsed()) return run_ablation();
     if (generalise->parsed()) return run_generalise();
-    throw mcv::InputError("bench: expected a subcommand (ablation, generalise)");
+    if (verifier->parsed()) return run_verifier();
+    throw mcv::InputError("bench: expected a subcommand (ablation, generalise, verifier)");
   };
 }
 
 }  // namespace
 
-MCV_REGISTER_COMMAND("bench", "benchmark harness: the ablation table (tasks x prompt modes x trials) and the "
-                              "generalisation sweep of a certified design",
+MCV_REGISTER_COMMAND("bench", "benchmark harness: the ablation table (tasks x prompt modes x trials), the "
+                              "generalisation sweep of a certified design, the verifier-ablation table",
                      setup_bench);

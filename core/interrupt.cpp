@@ -23,8 +23,10 @@ extern "C" void on_interrupt(int sig) {
   }
 }
 
-// The deadline in steady-clock nanoseconds since its epoch; 0: none.
-std::atomic<long long> g_deadline{0};
+// The calling thread's deadline in steady-clock nanoseconds since its epoch; 0: none. Thread-local, so that
+// concurrent syntheses (mcverify bench --jobs) each run under their own budgets; worker threads inherit their
+// parent's (InheritedDeadline, verify/ensemble.cpp's parallel_for).
+thread_local long long t_deadline = 0;
 
 long long now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
@@ -51,9 +53,15 @@ void install_interrupt_handlers() {
 }
 
 bool deadline_passed() {
-  const long long d = g_deadline.load(std::memory_order_relaxed);
+  const long long d = t_deadline;
   return d != 0 && now_ns() >= d;
 }
+
+long long current_deadline() { return t_deadline; }
+
+InheritedDeadline::InheritedDeadline(long long deadline) : previous_(t_deadline) { t_deadline = deadline; }
+
+InheritedDeadline::~InheritedDeadline() { t_deadline = previous_; }
 
 bool interrupt_requested() { return g_signal.load(std::memory_order_relaxed) != 0 || deadline_passed(); }
 
@@ -65,14 +73,14 @@ void check_interrupted(std::string_view where) {
   if (deadline_passed()) throw BudgetExhausted("the time budget ran out during " + std::string(where));
 }
 
-ScopedDeadline::ScopedDeadline(double seconds) : previous_(g_deadline.load()), mine_(previous_), seconds_(seconds) {
+ScopedDeadline::ScopedDeadline(double seconds) : previous_(t_deadline), mine_(previous_), seconds_(seconds) {
   if (!(seconds > 0.0) || !std::isfinite(seconds)) return;
   const long long candidate = now_ns() + static_cast<long long>(std::min(seconds, 1e9) * 1e9);
   mine_ = previous_ == 0 ? candidate : std::min(previous_, candidate);
-  g_deadline.store(mine_);
+  t_deadline = mine_;
 }
 
-ScopedDeadline::~ScopedDeadline() { g_deadline.store(previous_); }
+ScopedDeadline::~ScopedDeadline() { t_deadline = previous_; }
 
 bool ScopedDeadline::expired() const { return mine_ != 0 && mine_ != previous_ && now_ns() >= mine_; }
 

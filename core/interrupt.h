@@ -58,9 +58,10 @@ class BudgetExhausted {
   std::string what_;
 };
 
-// Sets the process-wide deadline to min(the current one, now + seconds) for the scope's lifetime and restores
+// Sets the calling thread's deadline to min(the current one, now + seconds) for the scope's lifetime and restores
 // the previous one on destruction (scopes nest: an obligation's budget inside the synthesis budget). seconds <= 0
-// or infinite: no new limit. Not thread safe against other scopes: set by the thread that runs the work.
+// or infinite: no new limit. Deadlines are per thread: concurrent syntheses (mcverify bench --jobs) never see each
+// other's budgets, and worker threads run under their parent's through InheritedDeadline.
 class ScopedDeadline {
  public:
   explicit ScopedDeadline(double seconds);
@@ -76,8 +77,22 @@ class ScopedDeadline {
   double seconds_ = 0.0;
 };
 
-// True when a deadline is set and has passed.
+// True when the calling thread's deadline is set and has passed.
 bool deadline_passed();
+
+// The calling thread's deadline (opaque; 0: none), for the threads it starts: each runs its work under
+// `const InheritedDeadline scope(parent_deadline);` so that the parent's budget bounds it too.
+long long current_deadline();
+class InheritedDeadline {
+ public:
+  explicit InheritedDeadline(long long deadline);
+  ~InheritedDeadline();
+  InheritedDeadline(const InheritedDeadline&) = delete;
+  InheritedDeadline& operator=(const InheritedDeadline&) = delete;
+
+ private:
+  long long previous_;
+};
 
 // As if `signal` had arrived, and the reset: for tests of the safe points.
 void request_interrupt(int signal);

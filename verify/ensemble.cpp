@@ -538,7 +538,9 @@ int parallel_for(std::size_t count, int threads, const std::function<void(int)>&
   const std::size_t none = std::numeric_limits<std::size_t>::max();
   std::vector<std::exception_ptr> errors(static_cast<std::size_t>(w));
   std::vector<std::size_t> error_index(static_cast<std::size_t>(w), none);
+  const long long deadline = current_deadline();  // the caller's budget bounds its workers too
   auto work = [&](int k) {
+    const InheritedDeadline inherit(deadline);
     for (;;) {
       if (interrupt_requested()) break;  // every worker stops at its next sample
       const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);

@@ -8,6 +8,7 @@
 #include <csignal>
 #include <filesystem>
 #include <map>
+#include <thread>
 
 #include "core/io.h"
 #include "core/output_folder.h"
@@ -90,6 +91,26 @@ TEST(OutputFolder, WithoutCommitTheFolderStaysAsItWas) {
   const fs::path fresh = s.dir / "fresh" / "nested";
   { OutputFolder f(fresh.string(), {"a.txt"}); }
   EXPECT_FALSE(fs::exists(fresh));
+}
+
+// Deadlines are per thread: a synthesis whose budget ran out on one thread (mcverify bench --jobs) does not stop
+// another's work; a worker inherits its parent's deadline explicitly.
+TEST(Deadline, ExpiredOnOneThreadIsInvisibleToAnotherAndInheritedByWorkers) {
+  const ScopedDeadline expired(1e-9);
+  while (!deadline_passed()) std::this_thread::yield();
+  EXPECT_TRUE(interrupt_requested());
+  EXPECT_THROW(check_interrupted("a test"), BudgetExhausted);
+  bool other_passed = true, worker_passed = false;
+  const long long parent = current_deadline();
+  std::thread other([&] { other_passed = deadline_passed() || interrupt_requested(); });
+  std::thread worker([&] {
+    const InheritedDeadline inherit(parent);
+    worker_passed = deadline_passed();
+  });
+  other.join();
+  worker.join();
+  EXPECT_FALSE(other_passed);
+  EXPECT_TRUE(worker_passed);
 }
 
 }  // namespace
