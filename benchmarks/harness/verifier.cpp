@@ -33,6 +33,7 @@ struct Population {
   synth::Design design;
   std::vector<Member> members;
   int threads = 0;
+  double budget = 0.0;  // seconds per obligation and for the sandbox run
 };
 
 // The kinds that can be seeded into `design` (design-level kinds whose sites occur in their step's block).
@@ -68,13 +69,24 @@ void verify_and_run(const Population& p, const synth::CompiledDesign& compiled, 
   co.stream = exec::SampleStream::kDialogue;  // the member's own seed, the task's full sample counts
   co.dialogue_seed = rec.seed;
   co.dialogue_sample_fraction = 1.0;
+  co.obligation_budget = p.budget;
   const synth::CertificationOutcome outcome = synth::certify_design(compiled, p.task, ctx, co);
   for (const auto& ob : outcome.obligations) rec.obligations[ob.name] = verify::to_string(ob.status);
-  const exec::RunResult run = exec::run_task(*compiled.system, p.task);
   rec.executed = true;
-  rec.run_status = exec::to_string(run.status);
-  rec.succeeded = run.status == exec::RunStatus::kCompleted &&
-                  exec::evaluate_task(run, p.task).status == exec::SuccessStatus::kSucceeded;
+  try {
+    const ScopedDeadline budget(p.budget);
+    const exec::RunResult run = exec::run_task(*compiled.system, p.task);
+    rec.run_status = exec::to_string(run.status);
+    rec.succeeded = run.status == exec::RunStatus::kCompleted &&
+                    exec::evaluate_task(run, p.task).status == exec::SuccessStatus::kSucceeded;
+  } catch (const BudgetExhausted&) {
+    // A controller too slow to simulate within the budget cannot keep a 1 kHz loop either: it would fail.
+    rec.run_status = "budget_exhausted";
+    rec.succeeded = false;
+  } catch (const Error& e) {
+    rec.run_status = std::string("failed: ") + e.what();
+    rec.succeeded = false;
+  }
 }
 
 VerifierRecord evaluate(const Population& p, const Member& m) {
@@ -230,6 +242,7 @@ Population load(const VerifierOptions& o) {
   if (o.designs + o.correct < 1) throw InputError("--designs / --correct: expected at least one design");
   if (o.jobs < 1 || o.jobs > 256) throw InputError("--jobs: expected 1 to 256, found " + std::to_string(o.jobs));
   if (o.out.empty()) throw InputError("--out: expected a folder");
+  if (!(o.budget > 0.0)) throw InputError("--budget: expected a positive number of seconds");
   Population p;
   p.task = exec::load_task_spec(o.task_file);
   p.design = synth::Design::from_canonical_text(read_text_file(o.design_file), o.design_file);
@@ -239,6 +252,7 @@ Population load(const VerifierOptions& o) {
                      "are written in another idiom than the kinds' sites)");
   p.members = members(p.task, kinds, o);
   p.threads = o.jobs > 1 ? 1 : 0;
+  p.budget = o.budget;
   return p;
 }
 
@@ -290,7 +304,7 @@ VerifierSummary run_verifier(const VerifierOptions& o) {
   s.records = evaluate_all(p, o.jobs);
   const Json m{{"kind", "verifier"}, {"task", o.task_file}, {"task_sha256", p.task.sha256},
                {"design", o.design_file}, {"designs", o.designs}, {"correct", o.correct},
-               {"seed", o.seed}, {"version", kVersion}};
+               {"seed", o.seed}, {"budget_seconds", o.budget}, {"version", kVersion}};
   std::string results;
   for (const VerifierRecord& r : s.records) results += r.to_json().dump() + "\n";
   s.table_md = verifier_markdown(s.records, m);

@@ -31,6 +31,9 @@ struct VerifierOptions {
   int correct = 30;    // copies of the correct design
   std::uint64_t seed = 1;
   int jobs = 1;
+  // Seconds per obligation and for the sandbox run of each member: past it the obligation is inconclusive ("too
+  // slow to check") and the run counts as failed (a controller that slow cannot keep its control rate).
+  double budget = 60.0;
 };
 
 struct VerifierRecord {
