@@ -98,7 +98,7 @@ endif()
 # Benchmarks are built by `make bench` (MCVERIFY_BUILD_BENCHMARKS=ON), not by `make test`, to keep CI short.
 option(MCVERIFY_BUILD_BENCHMARKS "Build the performance benchmarks (benchmarks/)" OFF)
 
-foreach(dir core lang verify models controllers exec synth reports cli)
+foreach(dir core lang verify models controllers exec bridge synth reports cli)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -5,7 +5,7 @@ mcverify_executable(mcverify main.cpp command.cpp ${MCV_CLI_COMMANDS})
 mcverify_module(mcverify)
 target_link_libraries(mcverify PRIVATE mcv_core CLI11::CLI11 fmt::fmt)
 # Modules the subcommands use are linked when they exist.
-foreach(lib mcv_lang mcv_verify mcv_models mcv_controllers mcv_exec mcv_synth mcv_reports)
+foreach(lib mcv_lang mcv_verify mcv_models mcv_controllers mcv_exec mcv_bridge mcv_synth mcv_reports)
   if(TARGET ${lib})
     target_link_libraries(mcverify PRIVATE ${lib})
   endif()

@@ -1,14 +1,17 @@
 // mcverify verify --design design.py --task T [--output certificate.json]: discharges every obligation of a design
 // file (synth/certify.h) and writes its certificate, without any designer.
-// mcverify run --design design.py --certificate certificate.json --task T [--out DIR]: the gate, then execution:
-// runs a design on the Simbody plant only when its certificate is certified and checks against the design and the
-// task (verify/certificate.h).
+// mcverify run --design design.py --certificate certificate.json --task T [--out DIR] [--robot udp://HOST:PORT
+// --key-file K]: the gate, then execution: runs a design on the Simbody plant, or in real time on a network robot
+// (bridge/network_robot.h), only when its certificate is certified and checks against the design and the task
+// (verify/certificate.h).
 
 #include <iostream>
 #include <memory>
 #include <cstdint>
 #include <optional>
 
+#include "bridge/network_robot.h"
+#include "bridge/protocol.h"
 #include "cli/command.h"
 #include "core/error.h"
 #include "core/io.h"
@@ -90,7 +93,8 @@ cli::RunFn setup_verify(CLI::App& sub) {
 }
 
 struct RunArgs {
-  std::string design, task, certificate, out, trusted_key;
+  std::string design, task, certificate, out, trusted_key, robot, key_file;
+  bridge::NetworkRobotOptions link;
   int threads = 0;
   std::uint64_t audit_seed = 0;
   bool json = false;
@@ -115,6 +119,8 @@ std::optional<synth::CompiledDesign> open_gate(const RunArgs& a, const exec::Tas
   return std::move(report.compiled);
 }
 
+int run_gated(const RunArgs& a);
+
 cli::RunFn setup_run(CLI::App& sub) {
   auto a = std::make_shared<RunArgs>();
   sub.add_option("--design", a->design, "design file (design.py)")->required();
@@ -133,37 +139,93 @@ cli::RunFn setup_run(CLI::App& sub) {
                          "enforced; a subset of each sampled claim's samples re-simulated). Otherwise nothing runs "
                          "and the exit is 1. Then the design the gate compiled runs on the Simbody plant for the "
                          "task's duration at its control rate and the success criterion is evaluated: exit 0 when it "
-                         "is met.\n") +
+                         "is met. With --robot udp://HOST:PORT --key-file K (docs/robot-protocol.md) the design runs "
+                         "in real time on that robot instead, from its measured states: a malformed URL or a missing "
+                         "key file is exit 2 before the gate; the robot is contacted only after the gate opened (a "
+                         "refused design sends nothing); an unreachable robot, a wrong key or a refused session is "
+                         "exit 4 with no command sent; a robot fault (watchdog, limits), a lost link (--robot-timeout) "
+                         "or more than --max-deadline-misses late ticks stops the run safely (the robot's damping "
+                         "hold, then disconnect) with status robot_fault and exit 1; SIGINT does the same, exit "
+                         "130.\n") +
              cli::kExitCodesHelp);
-  return [a]() -> int {
-    if (a->threads < 0) throw InputError("--threads: expected a non-negative number");
-    const exec::TaskSpec task = exec::load_task_spec(a->task);
-    std::size_t verified = 0;
-    const std::optional<synth::CompiledDesign> compiled = open_gate(*a, task, verified);
-    if (!compiled) return static_cast<int>(ExitCode::kRefuted);
-    const exec::RunResult r = exec::run_task(*compiled->system, task);
-    const exec::SuccessReport success = exec::evaluate_task(r, task);
-    if (!a->out.empty()) {
-      make_directories(a->out);
-      r.trajectory.write_csv(a->out + "/trajectory.csv");
+  sub.add_option("--robot", a->robot, "run on the network robot at udp://HOST:PORT (mcverify robot-server)");
+  sub.add_option("--key-file", a->key_file, "the robot's shared HMAC-SHA256 key (64 hex digits), with --robot");
+  sub.add_option("--robot-timeout", a->link.state_timeout, "s without a robot state before the link is lost")
+      ->capture_default_str();
+  sub.add_option("--max-deadline-misses", a->link.max_deadline_misses,
+                 "deadline misses (late commands, skipped states) that stop the run on the robot")
+      ->capture_default_str();
+  sub.add_option("--realtime-priority", a->link.realtime_priority,
+                 "SCHED_FIFO priority of the control loop on the robot, after the gate (0: off)")
+      ->capture_default_str();
+  return [a]() -> int { return run_gated(*a); };
+}
+
+// The run on the robot the arguments name: the Simbody plant, or the network robot (validated before the gate).
+struct RobotTarget {
+  std::optional<bridge::RobotUrl> url;
+  bridge::Key key{};
+  explicit RobotTarget(const RunArgs& a) {
+    if (a.robot.empty()) {
+      require(a.key_file.empty(), "--key-file: only with --robot");
+      return;
     }
-    const bool ok = success.status == exec::SuccessStatus::kSucceeded;
-    if (a->json) {
-      Json j = success.to_json();
-      j["run_status"] = exec::to_string(r.status);
-      cli::emit_json(j, "");
-    } else {
-      std::cout << "gate: certificate re-derived (" << verified << " checks agree); ran " << task.duration
-                << " s: " << exec::to_string(r.status) << (r.message.empty() ? "" : " (" + r.message + ")") << "\n"
-                << success.summary();
-    }
-    return ok ? 0 : static_cast<int>(ExitCode::kRefuted);
-  };
+    url = bridge::RobotUrl::parse(a.robot);
+    require(!a.key_file.empty(), "--robot: needs --key-file (the robot's shared key)");
+    key = bridge::load_key_file(a.key_file);
+    a.link.validate();
+  }
+};
+
+exec::RunResult run_on_target(const RobotTarget& target, const RunArgs& a, const synth::CompiledDesign& compiled,
+                              const exec::TaskSpec& task, Json& link) {
+  if (!target.url) return exec::run_task(*compiled.system, task);
+  const bridge::Hash hash = bridge::hash_from_hex(verify::canonical_sha256(read_text_file(a.design)));
+  bridge::NetworkRobot robot(*target.url, target.key, hash, task, a.link);
+  std::cerr << "robot: session open with udp://" << target.url->host << ":" << target.url->port << "\n";
+  exec::RunResult r = exec::run(*compiled.system, robot, exec::run_options(task));
+  link = robot.stats().to_json();
+  return r;
+}
+
+int run_gated(const RunArgs& a) {
+  if (a.threads < 0) throw InputError("--threads: expected a non-negative number");
+  const RobotTarget target(a);  // a malformed URL or a missing key fails before any work
+  const exec::TaskSpec task = exec::load_task_spec(a.task);
+  std::size_t verified = 0;
+  const std::optional<synth::CompiledDesign> compiled = open_gate(a, task, verified);
+  if (!compiled) return static_cast<int>(ExitCode::kRefuted);
+  Json link;
+  const exec::RunResult r = run_on_target(target, a, *compiled, task, link);
+  if (r.trajectory.samples.empty()) {  // the robot stopped before the first tick: nothing to evaluate or write
+    std::cerr << "mcverify run: the run stopped before its first tick: " << exec::to_string(r.status) << " ("
+              << r.message << ")" << (link.is_null() ? "" : "\nlink: " + link.dump()) << "\n";
+    return static_cast<int>(ExitCode::kRefuted);
+  }
+  const exec::SuccessReport success = exec::evaluate_task(r, task);
+  if (!a.out.empty()) {
+    make_directories(a.out);
+    r.trajectory.write_csv(a.out + "/trajectory.csv");
+  }
+  const bool ok = success.status == exec::SuccessStatus::kSucceeded;
+  if (a.json) {
+    Json j = success.to_json();
+    j["run_status"] = exec::to_string(r.status);
+    if (!link.is_null()) j["link"] = link;
+    cli::emit_json(j, "");
+  } else {
+    std::cout << "gate: certificate re-derived (" << verified << " checks agree); ran " << task.duration << " s"
+              << (target.url ? " on the robot at " + a.robot : "") << ": " << exec::to_string(r.status)
+              << (r.message.empty() ? "" : " (" + r.message + ")") << "\n";
+    if (!link.is_null()) std::cout << "link: " << link.dump() << "\n";
+    std::cout << success.summary();
+  }
+  return ok ? 0 : static_cast<int>(ExitCode::kRefuted);
 }
 
 }  // namespace
 
 MCV_REGISTER_COMMAND("verify", "discharge every proof obligation of a design file and write its certificate",
                      setup_verify);
-MCV_REGISTER_COMMAND("run", "run a design on the Simbody plant behind the gate: only with a certificate that checks",
+MCV_REGISTER_COMMAND("run", "run a design behind the gate (Simbody plant or --robot): only with a certificate that checks",
                      setup_run);

@@ -27,6 +27,7 @@ const char* to_string(RunStatus s) {
     case RunStatus::kCompleted: return "completed";
     case RunStatus::kDiverged: return "diverged";
     case RunStatus::kIntegratorFailure: return "integrator_failure";
+    case RunStatus::kRobotFault: return "robot_fault";
   }
   return "unknown";
 }
@@ -90,37 +91,74 @@ Json Trajectory::to_json() const {
 void Trajectory::write_csv(const std::string& path) const { write_file_atomic(path, to_csv()); }
 void Trajectory::write_json(const std::string& path) const { write_file_atomic(path, to_json().dump(1) + "\n"); }
 
+SimulatedRobot::SimulatedRobot(models::Plant& plant) : plant_(plant) {
+  for (const auto& j : plant.joints()) names_.push_back(j.name);
+}
+
 RunResult run(const ControlSystem& system, models::Plant& plant, const RunOptions& options) {
+  SimulatedRobot robot(plant);
+  return run(system, robot, options);
+}
+
+namespace {
+
+// Calls Robot::stop() however the run loop ends (completed, stopped early, or an exception).
+struct StopOnExit {
+  Robot& robot;
+  ~StopOnExit() { robot.stop(); }
+};
+
+// The divergence test of RunOptions::divergence_velocity on the robot's current state; "" when none.
+std::string divergence(const Robot& robot, const RunOptions& options) {
+  const Eigen::VectorXd qdot = robot.qdot();
+  if (qdot.allFinite() && robot.q().allFinite() && qdot.cwiseAbs().maxCoeff() <= options.divergence_velocity)
+    return "";
+  std::ostringstream m;
+  m << "diverged at t = " << robot.time() << " s: max |qdot| = " << qdot.cwiseAbs().maxCoeff() << " exceeds "
+    << options.divergence_velocity;
+  return m.str();
+}
+
+}  // namespace
+
+RunResult run(const ControlSystem& system, Robot& robot, const RunOptions& options) {
   require(std::isfinite(options.control_period) && options.control_period > 0.0,
           "run: control_period must be positive and finite, got " + std::to_string(options.control_period));
   require(std::isfinite(options.duration) && options.duration > 0.0,
           "run: duration must be positive and finite, got " + std::to_string(options.duration));
-  require(system.n_arm() == plant.n_arm(), "run: the control system outputs " + std::to_string(system.n_arm()) +
-                                               " torques, the plant has " + std::to_string(plant.n_arm()) +
+  require(system.n_arm() == robot.n_arm(), "run: the control system outputs " + std::to_string(system.n_arm()) +
+                                               " torques, the plant has " + std::to_string(robot.n_arm()) +
                                                " arm joints");
+  StopOnExit stop_on_exit{robot};
   RunResult result;
   Trajectory& traj = result.trajectory;
-  for (const auto& j : plant.joints()) traj.joint_names.push_back(j.name);
-  traj.n_arm = plant.n_arm();
+  traj.joint_names = robot.joint_names();
+  traj.n_arm = robot.n_arm();
   traj.control_period = options.control_period;
 
   const long ticks = std::lround(options.duration / options.control_period);
   traj.samples.reserve(static_cast<std::size_t>(ticks));
   ControlSystem::Workspace ws = system.make_workspace();
   ControlSystemState state = system.initial_state();
-  const double t0 = plant.time();
+  const double t0 = robot.time();
 
   // One measurement bundle for the whole run: Plant::measurements(Measurements&) refills its maps in place.
   models::Measurements y;
   for (long k = 0; k < ticks; ++k) {
-    check_interrupted("a simulated run");
-    plant.measurements(y);
+    check_interrupted("a run (control tick)");
+    try {
+      robot.measurements(y);
+    } catch (const RobotFault& e) {
+      result.status = RunStatus::kRobotFault;
+      result.message = e.what();
+      break;
+    }
     ControlStep step = system.step(y, state, ws);
 
     TrajectorySample sample;
     sample.time = y.time;
-    sample.q = plant.q();
-    sample.qdot = plant.qdot();
+    sample.q = robot.q();
+    sample.qdot = robot.qdot();
     sample.tau = step.tau;
     sample.saturated = step.saturated;
     sample.task_saturated = step.task_saturated;
@@ -132,23 +170,23 @@ RunResult run(const ControlSystem& system, models::Plant& plant, const RunOption
 
     // Compute tick times from k so that rounding never accumulates over a long run.
     try {
-      plant.advance(step.tau, t0 + static_cast<double>(k + 1) * options.control_period);
+      robot.advance(step.tau, t0 + static_cast<double>(k + 1) * options.control_period);
     } catch (const NumericalError& e) {
       result.status = RunStatus::kIntegratorFailure;
       result.message = e.what();
       break;
+    } catch (const RobotFault& e) {
+      result.status = RunStatus::kRobotFault;
+      result.message = e.what();
+      break;
     }
-    const Eigen::VectorXd qdot = plant.qdot();
-    if (!qdot.allFinite() || !plant.q().allFinite() || qdot.cwiseAbs().maxCoeff() > options.divergence_velocity) {
-      std::ostringstream m;
-      m << "diverged at t = " << plant.time() << " s: max |qdot| = " << qdot.cwiseAbs().maxCoeff()
-        << " exceeds " << options.divergence_velocity;
+    if (std::string why = divergence(robot, options); !why.empty()) {
       result.status = RunStatus::kDiverged;
-      result.message = m.str();
+      result.message = std::move(why);
       break;
     }
   }
-  result.end_time = plant.time();
+  result.end_time = robot.time();
   return result;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
-// The executor: runs a ControlSystem on a Plant the way a robot's control loop does. At each tick t_k = t0 + k T
-// it reads the measurements, computes the torques, and holds them constant (zero-order hold) while the plant
-// integrates to t_{k+1} (plant.advance). Every tick is recorded in a Trajectory.
+// The executor: runs a ControlSystem on a Robot (exec/robot_interface.h: the Simbody plant or a network robot)
+// the way a robot's control loop does. At each tick t_k = t0 + k T it reads the measurements, computes the
+// torques, and holds them constant (zero-order hold) until t_{k+1} (robot.advance). Every tick is recorded in a
+// Trajectory, from the robot's measured states.
 
 #include <Eigen/Dense>
 #include <string>
@@ -9,6 +10,7 @@
 
 #include "core/io.h"
 #include "exec/control_system.h"
+#include "exec/robot_interface.h"
 #include "models/plant.h"
 
 namespace mcv::exec {
@@ -50,8 +52,9 @@ struct RunOptions {
   double divergence_velocity = 50.0;
 };
 
-enum class RunStatus { kCompleted, kDiverged, kIntegratorFailure };
-const char* to_string(RunStatus s);  // "completed" | "diverged" | "integrator_failure"
+enum class RunStatus { kCompleted, kDiverged, kIntegratorFailure, kRobotFault };
+// "completed" | "diverged" | "integrator_failure" | "robot_fault"
+const char* to_string(RunStatus s);
 
 struct RunResult {
   RunStatus status = RunStatus::kCompleted;
@@ -65,5 +68,11 @@ struct RunResult {
 // design errors from ControlSystem::step; numerical outcomes (divergence, integrator failure) are reported in
 // RunResult::status.
 RunResult run(const ControlSystem& system, models::Plant& plant, const RunOptions& options = {});
+
+// The same loop on any Robot, from its current state and time: run(system, plant) is this on
+// SimulatedRobot(plant). A RobotFault from the robot ends the run with RunStatus::kRobotFault; robot.stop() is
+// called however the run ends. Divergence is tested on the robot's state after each advance() (for a network
+// robot, the latest state it reported).
+RunResult run(const ControlSystem& system, Robot& robot, const RunOptions& options = {});
 
 }  // namespace mcv::exec

@@ -1,4 +1,4 @@
-foreach(dir core lang verify models controllers exec synth reports cli)
+foreach(dir core lang verify models controllers exec bridge synth reports cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,0 +1,10 @@
+# The bridge: protocol, loopback robot server and network robot, in-process on 127.0.0.1.
+if(NOT TARGET mcv_bridge)
+  return()
+endif()
+file(GLOB MCV_BRIDGE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+foreach(src ${MCV_BRIDGE_TESTS})
+  get_filename_component(stem ${src} NAME_WE)
+  mcverify_test(bridge bridge_${stem} ${src})
+  target_link_libraries(bridge_${stem} PRIVATE mcv_bridge Threads::Threads)
+endforeach()
