@@ -3,6 +3,7 @@
 
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include "bridge/protocol.h"
 #include "bridge/robot_server.h"
@@ -76,8 +77,10 @@ cli::RunFn setup(CLI::App& sub) {
     const bridge::Key key = bridge::load_key_file(a->key_file);
     const exec::TaskSpec task = exec::load_task_spec(a->task);
     bridge::RobotServer server(task, key, a->server);
-    std::cerr << "robot-server: listening on udp://" << a->server.host << ":" << server.port() << " (task "
-              << task.name << ", " << task.control_rate << " Hz)" << std::endl;
+    std::ostringstream ready;  // one write: a reader of stderr never sees half the line
+    ready << "robot-server: listening on udp://" << a->server.host << ":" << server.port() << " (task " << task.name
+          << ", " << task.control_rate << " Hz)\n";
+    std::cerr << ready.str() << std::flush;
     server.serve();
     print_summary(server.stats(), a->json);
     std::cout.flush();

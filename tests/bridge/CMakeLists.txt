@@ -8,3 +8,8 @@ foreach(src ${MCV_BRIDGE_TESTS})
   mcverify_test(bridge bridge_${stem} ${src})
   target_link_libraries(bridge_${stem} PRIVATE mcv_bridge Threads::Threads)
 endforeach()
+# The CLI test runs the built mcverify executable (robot-server and run --robot).
+if(TARGET bridge_bridge_cli_test AND TARGET mcverify)
+  target_compile_definitions(bridge_bridge_cli_test PRIVATE MCVERIFY_BIN="$<TARGET_FILE:mcverify>")
+  add_dependencies(bridge_bridge_cli_test mcverify)
+endif()
