@@ -176,6 +176,24 @@ TEST(BridgeCli, DefaultVelocityLimitsStopTheBalanceDesign) {
   EXPECT_TRUE(contains(summary["sessions"][0]["end_reason"].get<std::string>(), "velocity limit"));
 }
 
+TEST(BridgeCli, SigintStopsTheRunSafelyOnBothSides) {
+  const Server server = start_server(kServerFlags, "sigint");
+  const Child client = spawn("run --design " + std::string(kDesign) + " --certificate " + certificate() + " --task " +
+                                 kTask + " " + kClientFlags + " --robot " + robot(server) + " --key-file " + key_file(),
+                             "sigint_client");
+  const auto running = [&] {
+    return std::filesystem::exists(client.err) && contains(read_text_file(client.err.string()), "session open");
+  };
+  ASSERT_TRUE(wait_until(client, running)) << read_text_file(client.err.string());
+  ::kill(client.pid, SIGINT);
+  const CliRun r = wait_for(client);
+  const Json summary = finish(server, false);
+  EXPECT_EQ(r.code, 130) << r.out << r.err;
+  EXPECT_TRUE(contains(r.err, "interrupted by SIGINT")) << r.err;
+  ASSERT_EQ(summary["sessions"].size(), 1u);
+  EXPECT_EQ(summary["sessions"][0]["end_reason"], "client requested a stop");  // the HOLD command, not the watchdog
+}
+
 TEST(BridgeCli, AlteredDesignNeverSendsADatagram) {
   std::string text = read_text_file(kDesign);
   const std::string from = "w[4] = task_u[0]";
