@@ -101,13 +101,15 @@ struct RunArgs {
 };
 
 // The gate (synth::check_design_certificate); prints why it refused. Returns the design it let through.
-std::optional<synth::CompiledDesign> open_gate(const RunArgs& a, const exec::TaskSpec& task, std::size_t& verified) {
+// `design_text` is read once by the caller: what the gate checks is what runs and what the robot is told.
+std::optional<synth::CompiledDesign> open_gate(const RunArgs& a, const std::string& design_text,
+                                               const exec::TaskSpec& task, std::size_t& verified) {
   synth::GateOptions g;
   if (!a.trusted_key.empty()) g.trusted_key = a.trusted_key;
   g.audit.seed = a.audit_seed;
   g.audit.threads = a.threads;
   synth::GateReport report = synth::check_design_certificate(read_json_file(a.certificate), a.certificate,
-                                                             read_text_file(a.design), task, read_text_file(a.task), g);
+                                                             design_text, task, read_text_file(a.task), g);
   if (!report.ok()) {
     std::cerr << "mcverify run: the gate refused to run " << a.design << " (nothing was executed):";
     for (const std::string& m : report.check.mismatches) std::cerr << "\n  " << m;
@@ -177,10 +179,12 @@ struct RobotTarget {
   }
 };
 
-exec::RunResult run_on_target(const RobotTarget& target, const RunArgs& a, const synth::CompiledDesign& compiled,
-                              const exec::TaskSpec& task, Json& link) {
+exec::RunResult run_on_target(const RobotTarget& target, const std::string& design_text,
+                              const synth::CompiledDesign& compiled, const exec::TaskSpec& task, const RunArgs& a,
+                              Json& link) {
   if (!target.url) return exec::run_task(*compiled.system, task);
-  const bridge::Hash hash = bridge::hash_from_hex(verify::canonical_sha256(read_text_file(a.design)));
+  // The session is opened for the certificate's design_sha256, which the gate checked against this text.
+  const bridge::Hash hash = bridge::hash_from_hex(verify::canonical_sha256(design_text));
   bridge::NetworkRobot robot(*target.url, target.key, hash, task, a.link);
   std::cerr << "robot: session open with udp://" << target.url->host << ":" << target.url->port << "\n";
   exec::RunResult r = exec::run(*compiled.system, robot, exec::run_options(task));
@@ -193,10 +197,11 @@ int run_gated(const RunArgs& a) {
   const RobotTarget target(a);  // a malformed URL or a missing key fails before any work
   const exec::TaskSpec task = exec::load_task_spec(a.task);
   std::size_t verified = 0;
-  const std::optional<synth::CompiledDesign> compiled = open_gate(a, task, verified);
+  const std::string design_text = read_text_file(a.design);
+  const std::optional<synth::CompiledDesign> compiled = open_gate(a, design_text, task, verified);
   if (!compiled) return static_cast<int>(ExitCode::kRefuted);
   Json link;
-  const exec::RunResult r = run_on_target(target, a, *compiled, task, link);
+  const exec::RunResult r = run_on_target(target, design_text, *compiled, task, a, link);
   if (r.trajectory.samples.empty()) {  // the robot stopped before the first tick: nothing to evaluate or write
     std::cerr << "mcverify run: the run stopped before its first tick: " << exec::to_string(r.status) << " ("
               << r.message << ")" << (link.is_null() ? "" : "\nlink: " + link.dump()) << "\n";
