@@ -1,7 +1,8 @@
 // The repair loop over a seeded population of faulty designs (issue 15): every fault kind of synth/faults.h,
 // each with seeds 0..N-1 (the seed picks the fault's site), played by the repairing FaultyDesigner over the
-// builtin designer's answers; per family: the fraction that ends certified and succeeded, and the reflection
-// rounds it took (answers beyond each dialogue's first, summed over the dialogues: mean, max).
+// builtin designer's answers; per family: the fraction that ends certified and succeeded, and the rounds it
+// took: the findings sent to the designer (refused answers' problems and parameter-dialogue openings that
+// carried findings, summed over the dialogues: mean, max), and the answers beyond each dialogue's first.
 // Usage: bench_repair [--task FILE] [--seeds N] [--obligation-budget S]
 // Prints a Markdown table (benchmarks/RESULTS.md, "Repair loop").
 
@@ -22,7 +23,7 @@
 namespace {
 
 struct Tally {
-  int runs = 0, repaired = 0, rounds_sum = 0, rounds_max = 0;
+  int runs = 0, repaired = 0, rounds_sum = 0, rounds_max = 0, reflections_sum = 0;
   double seconds = 0.0;
 };
 
@@ -58,26 +59,31 @@ int main(int argc, char** argv) {
         const auto t0 = std::chrono::steady_clock::now();
         const synth::SynthesisResult r = synth::synthesize(task, text, faulty, o);
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        int rounds = 0;
-        for (const auto& d : r.dialogues) rounds += d.rounds - 1;
+        int rounds = 0, reflections = 0;
+        for (const auto& d : r.dialogues) {
+          rounds += static_cast<int>(d.problems.size());
+          reflections += d.rounds - 1;
+        }
         Tally& t = by_family[kind.family];
         ++t.runs;
         t.repaired += r.exit_code == 0 ? 1 : 0;
         t.rounds_sum += rounds;
         t.rounds_max = std::max(t.rounds_max, rounds);
+        t.reflections_sum += reflections;
         t.seconds += s;
         std::cerr << kind.name << " seed " << seed << ": exit " << r.exit_code << ", " << rounds
-                  << " reflection round(s), " << s << " s: " << r.verdict << "\n";
+                  << " finding round(s), " << reflections << " reflection(s), " << s << " s: " << r.verdict << "\n";
       }
     }
-    std::cout << "| family | runs | repaired | reflection rounds (mean) | (max) | mean seconds |\n"
-              << "|---|---:|---:|---:|---:|---:|\n";
+    std::cout << "| family | runs | repaired | finding rounds (mean) | (max) | reflections (mean) | mean seconds |\n"
+              << "|---|---:|---:|---:|---:|---:|---:|\n";
     for (const std::string& f : synth::fault_families()) {
       const Tally& t = by_family[f];
       if (t.runs == 0) continue;
       char line[256];
-      std::snprintf(line, sizeof line, "| %s | %d | %d/%d | %.2f | %d | %.0f |\n", f.c_str(), t.runs, t.repaired,
-                    t.runs, static_cast<double>(t.rounds_sum) / t.runs, t.rounds_max, t.seconds / t.runs);
+      std::snprintf(line, sizeof line, "| %s | %d | %d/%d | %.2f | %d | %.2f | %.0f |\n", f.c_str(), t.runs,
+                    t.repaired, t.runs, static_cast<double>(t.rounds_sum) / t.runs, t.rounds_max,
+                    static_cast<double>(t.reflections_sum) / t.runs, t.seconds / t.runs);
       std::cout << line;
     }
   } catch (const Error& e) {

@@ -82,6 +82,9 @@ TEST(SynthesizeCli, BadInputIsNamedAndExitsTwo) {
   r = run(std::string("synthesize --task ") + kTask + " --designer replay:" + out + "/missing.jsonl --out " + out);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("missing.jsonl"), std::string::npos) << r.err;
+  r = run(std::string("synthesize --task ") + kTask + " --certify --time-budget -5 --out " + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--time-budget"), std::string::npos) << r.err;
   // An LLM designer without a model configured is bad input, not a network attempt.
   r = run(std::string("env -u MCVERIFY_LLM_MODEL ") + MCVERIFY_BIN + " synthesize --task " + kTask +
           " --designer llm --out " + out);
@@ -95,6 +98,17 @@ TEST(SynthesizeCli, WithoutCertifyNothingExecutesAndTheExitIsOne) {
   EXPECT_NE(r.out.find("--certify not given"), std::string::npos) << r.out;
   EXPECT_TRUE(std::filesystem::exists(out + "/design.py"));
   EXPECT_FALSE(std::filesystem::exists(out + "/certificate.json"));
+  EXPECT_FALSE(std::filesystem::exists(out + "/trajectory.csv"));
+}
+
+// A synthesis always ends (issue 15): a time budget far below what certification needs (the builtin design takes
+// tens of seconds here) ends the run inconclusive, exit 3, with nothing executed and the reason in the verdict.
+TEST(SynthesizeCli, ATimeBudgetEndsTheRunInconclusiveWithNothingExecuted) {
+  const std::string out = (temp_dir() / "budget").string();
+  const CliRun r = run(std::string("synthesize --task ") + kTask + " --certify --time-budget 0.5 --out " + out);
+  EXPECT_EQ(r.code, 3) << r.out << r.err;
+  EXPECT_NE(r.out.find("time budget of 0.5 s ran out"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(out + "/report.md"));
   EXPECT_FALSE(std::filesystem::exists(out + "/trajectory.csv"));
 }
 

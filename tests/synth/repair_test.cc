@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <iostream>
 #include <optional>
 #include <string>
 
@@ -195,6 +196,7 @@ class FaultKinds : public ::testing::TestWithParam<std::string> {};
 TEST_P(FaultKinds, TheRepairingDesignerEndsCertifiedAndSucceeded) {
   const FaultRun run = run_with_fault(GetParam(), FaultyDesigner::Mode::kRepairing, options());
   const SynthesisResult& r = run.result;
+  std::cout << GetParam() << " (repairing): " << r.verdict << "\n";
   EXPECT_EQ(run.faulty_answers, 1);
   EXPECT_EQ(r.exit_code, 0) << r.verdict << "\n" << all_problems(r);
   EXPECT_TRUE(r.gate_open);
@@ -217,6 +219,7 @@ TEST_P(FaultKinds, TheRepairingDesignerEndsCertifiedAndSucceeded) {
 TEST_P(FaultKinds, TheStubbornDesignerNeverExecutesAndEndsWithAClearVerdict) {
   const FaultRun run = run_with_fault(GetParam(), FaultyDesigner::Mode::kStubborn, options());
   const SynthesisResult& r = run.result;
+  std::cout << GetParam() << " (stubborn): " << r.verdict << "\n";
   EXPECT_GE(run.faulty_answers, 1);
   EXPECT_NE(r.exit_code, 0) << r.verdict;
   EXPECT_FALSE(r.gate_open) << r.verdict;
