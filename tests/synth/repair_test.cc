@@ -49,7 +49,7 @@ SynthesisOptions options(bool certify = true) {
   o.certify = certify;
   o.certify_options.threads = 1;
   o.obligation_budget = 30.0;
-  o.time_budget = 900.0;
+  o.time_budget = 400.0;  // the stubborn slow converter ends by it (exit 3); everything else well within
   return o;
 }
 
