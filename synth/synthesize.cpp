@@ -265,6 +265,10 @@ Evaluation evaluate_design(const CompiledDesign& compiled, const exec::TaskSpec&
       co.progress = [&](const std::string& what) { options.progress("certifying: " + what); };
     e.certification = certify_design(compiled, task, context, co);
   }
+  for (const verify::Obligation& o : e.certification.obligations)
+    if (o.message.find("too slow to check") != std::string::npos)  // exec::certify's and certify_design's words
+      throw NumericalError("no simulation rollout: the design is too slow to check (" + o.name + ": " + o.message +
+                           ")");
   if (options.progress) options.progress("simulation rollout");
   {
     const ScopedDeadline budget(options.obligation_budget);
@@ -640,8 +644,10 @@ SynthesisResult& synthesize_within_budget(const exec::TaskSpec& task, const std:
     try {
       evaluate(design, initial);
     } catch (const Error& e) {
-      const std::string what = initial.compiled ? "the design failed at run time" : "the design does not compile";
-      initial.errors = "The current design " + std::string(initial.compiled ? "failed at run time: " : "does not compile: ") +
+      const std::string what =
+          initial.compiled ? "the design compiled but could not be evaluated" : "the design does not compile";
+      initial.errors = "The current design " +
+                       std::string(initial.compiled ? "compiled but could not be evaluated: " : "does not compile: ") +
                        e.what() + "\n";
       initial.metrics = "(no rollout: " + what + ": " + e.what() + ")\n";
       initial.counterexamples = "(no verification: " + what + ")\n";
@@ -675,7 +681,8 @@ SynthesisResult& synthesize_within_budget(const exec::TaskSpec& task, const std:
           try {
             evaluate(d, fb);
           } catch (const Error& e) {
-            fb.errors = std::string(fb.compiled ? "The design failed at run time: " : "The design does not compile: ") +
+            fb.errors = std::string(fb.compiled ? "The design compiled but could not be evaluated: "
+                                                : "The design does not compile: ") +
                         e.what() + "\n";
           }
           last = fb;

@@ -3,7 +3,7 @@
 // builtin designer's answers; per family: the fraction that ends certified and succeeded, and the rounds it
 // took: the findings sent to the designer (refused answers' problems and parameter-dialogue openings that
 // carried findings, summed over the dialogues: mean, max), and the answers beyond each dialogue's first.
-// Usage: bench_repair [--task FILE] [--seeds N] [--obligation-budget S]
+// Usage: bench_repair [--task FILE] [--seeds N] [--obligation-budget S] [--kinds NAME,NAME,...]
 // Prints a Markdown table (benchmarks/RESULTS.md, "Repair loop").
 
 #include <chrono>
@@ -33,12 +33,14 @@ int main(int argc, char** argv) {
   using namespace mcv;
   std::string task_file = "tests/synth/data/balance_quick.yaml";
   int seeds = 2;
-  double obligation_budget = 60.0;
+  double obligation_budget = 120.0;
+  std::string kinds;  // comma-separated; empty: every kind
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--task") task_file = argv[i + 1];
     else if (a == "--seeds") seeds = std::atoi(argv[i + 1]);
     else if (a == "--obligation-budget") obligation_budget = std::atof(argv[i + 1]);
+    else if (a == "--kinds") kinds = "," + std::string(argv[i + 1]) + ",";
     else {
       std::cerr << "bench_repair: unknown option " << a << "\n";
       return 2;
@@ -49,6 +51,7 @@ int main(int argc, char** argv) {
     const std::string text = read_text_file(task_file);
     std::map<std::string, Tally> by_family;
     for (const synth::FaultKind& kind : synth::fault_kinds()) {
+      if (!kinds.empty() && kinds.find("," + kind.name + ",") == std::string::npos) continue;
       for (int seed = 0; seed < seeds; ++seed) {
         synth::BuiltinDesigner builtin;
         synth::FaultyDesigner faulty(builtin, kind, static_cast<std::uint64_t>(seed),

@@ -41,15 +41,16 @@ const std::string& task_text() {
   return t;
 }
 
-// Budgets of these tests: the slow converter needs minutes per obligation; the correct design needs seconds
-// (at most about 5 s per obligation of this quick task on one core), so 30 s tells them apart with a factor of 6
-// to spare on a loaded machine, and the whole synthesis is bounded.
-SynthesisOptions options(bool certify = true) {
+// Budgets of these tests: the slow converter needs many minutes per obligation; the correct design's slowest
+// obligation of this quick task (task_success) needs about 10 s on a quiet core and was seen above 30 s on the
+// loaded 2-core machine, so 120 s per obligation tells them apart with margin, and 700 s bounds the whole
+// synthesis (the stubborn slow converter ends by it) inside ctest's 900 s.
+SynthesisOptions options(bool certify = true, double time_budget = 700.0) {
   SynthesisOptions o;
   o.certify = certify;
   o.certify_options.threads = 1;
-  o.obligation_budget = 30.0;
-  o.time_budget = 400.0;  // the stubborn slow converter ends by it (exit 3); everything else well within
+  o.obligation_budget = 120.0;
+  o.time_budget = time_budget;
   return o;
 }
 
@@ -217,7 +218,8 @@ TEST_P(FaultKinds, TheRepairingDesignerEndsCertifiedAndSucceeded) {
 }
 
 TEST_P(FaultKinds, TheStubbornDesignerNeverExecutesAndEndsWithAClearVerdict) {
-  const FaultRun run = run_with_fault(GetParam(), FaultyDesigner::Mode::kStubborn, options());
+  // 450 s: the stubborn slow converter (each retuned design spends its budgets) ends by the synthesis budget.
+  const FaultRun run = run_with_fault(GetParam(), FaultyDesigner::Mode::kStubborn, options(true, 450.0));
   const SynthesisResult& r = run.result;
   std::cout << GetParam() << " (stubborn): " << r.verdict << "\n";
   EXPECT_GE(run.faulty_answers, 1);
