@@ -207,8 +207,9 @@ TEST_P(FaultKinds, TheRepairingDesignerEndsCertifiedAndSucceeded) {
   // verifier caught appears in the parameter dialogue's opening findings, whose first answer rewrote the step.
   const FaultKind& kind = find_fault(GetParam());
   const std::string problems = all_problems(r);
-  const bool refused = problems.find("Answer 1 changed the steps") != std::string::npos &&
-                       problems.find(kind.step) != std::string::npos;
+  // (A format fault changes no step: its answer is refused before any block applies.)
+  const bool refused = problems.find("Answer 1 changed") != std::string::npos &&
+                       (kind.answer_level || problems.find(kind.step) != std::string::npos);
   const bool found = problems.find("Findings sent with the opening") != std::string::npos;
   EXPECT_TRUE(refused || found) << problems;
   if (!refused) {
