@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <iostream>
 #include <optional>
 #include <string>
 
@@ -40,15 +41,16 @@ const std::string& task_text() {
   return t;
 }
 
-// Budgets of these tests: the slow converter needs minutes per obligation; the correct design needs seconds
-// (at most about 5 s per obligation of this quick task on one core), so 30 s tells them apart with a factor of 6
-// to spare on a loaded machine, and the whole synthesis is bounded.
-SynthesisOptions options(bool certify = true) {
+// Budgets of these tests: the slow converter needs many minutes per obligation; the correct design's slowest
+// obligation of this quick task (task_success) needs about 10 s on a quiet core and was seen above 30 s on the
+// loaded 2-core machine, so 120 s per obligation tells them apart with margin, and 700 s bounds the whole
+// synthesis (the stubborn slow converter ends by it) inside ctest's 900 s.
+SynthesisOptions options(bool certify = true, double time_budget = 700.0) {
   SynthesisOptions o;
   o.certify = certify;
   o.certify_options.threads = 1;
-  o.obligation_budget = 30.0;
-  o.time_budget = 900.0;
+  o.obligation_budget = 120.0;
+  o.time_budget = time_budget;
   return o;
 }
 
@@ -195,6 +197,7 @@ class FaultKinds : public ::testing::TestWithParam<std::string> {};
 TEST_P(FaultKinds, TheRepairingDesignerEndsCertifiedAndSucceeded) {
   const FaultRun run = run_with_fault(GetParam(), FaultyDesigner::Mode::kRepairing, options());
   const SynthesisResult& r = run.result;
+  std::cout << GetParam() << " (repairing): " << r.verdict << "\n";
   EXPECT_EQ(run.faulty_answers, 1);
   EXPECT_EQ(r.exit_code, 0) << r.verdict << "\n" << all_problems(r);
   EXPECT_TRUE(r.gate_open);
@@ -204,8 +207,9 @@ TEST_P(FaultKinds, TheRepairingDesignerEndsCertifiedAndSucceeded) {
   // verifier caught appears in the parameter dialogue's opening findings, whose first answer rewrote the step.
   const FaultKind& kind = find_fault(GetParam());
   const std::string problems = all_problems(r);
-  const bool refused = problems.find("Answer 1 changed the steps") != std::string::npos &&
-                       problems.find(kind.step) != std::string::npos;
+  // (A format fault changes no step: its answer is refused before any block applies.)
+  const bool refused = problems.find("Answer 1 changed") != std::string::npos &&
+                       (kind.answer_level || problems.find(kind.step) != std::string::npos);
   const bool found = problems.find("Findings sent with the opening") != std::string::npos;
   EXPECT_TRUE(refused || found) << problems;
   if (!refused) {
@@ -215,8 +219,10 @@ TEST_P(FaultKinds, TheRepairingDesignerEndsCertifiedAndSucceeded) {
 }
 
 TEST_P(FaultKinds, TheStubbornDesignerNeverExecutesAndEndsWithAClearVerdict) {
-  const FaultRun run = run_with_fault(GetParam(), FaultyDesigner::Mode::kStubborn, options());
+  // 450 s: the stubborn slow converter (each retuned design spends its budgets) ends by the synthesis budget.
+  const FaultRun run = run_with_fault(GetParam(), FaultyDesigner::Mode::kStubborn, options(true, 450.0));
   const SynthesisResult& r = run.result;
+  std::cout << GetParam() << " (stubborn): " << r.verdict << "\n";
   EXPECT_GE(run.faulty_answers, 1);
   EXPECT_NE(r.exit_code, 0) << r.verdict;
   EXPECT_FALSE(r.gate_open) << r.verdict;
