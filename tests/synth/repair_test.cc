@@ -45,11 +45,11 @@ const std::string& task_text() {
 // obligation of this quick task (task_success) needs about 10 s on a quiet core and was seen above 30 s on the
 // loaded 2-core machine, so 120 s per obligation tells them apart with margin, and 700 s bounds the whole
 // synthesis (the stubborn slow converter ends by it) inside ctest's 900 s.
-SynthesisOptions options(bool certify = true, double time_budget = 700.0) {
+SynthesisOptions options(bool certify = true, double time_budget = 700.0, double obligation_budget = 120.0) {
   SynthesisOptions o;
   o.certify = certify;
   o.certify_options.threads = 1;
-  o.obligation_budget = 120.0;
+  o.obligation_budget = obligation_budget;
   o.time_budget = time_budget;
   return o;
 }
@@ -219,8 +219,10 @@ TEST_P(FaultKinds, TheRepairingDesignerEndsCertifiedAndSucceeded) {
 }
 
 TEST_P(FaultKinds, TheStubbornDesignerNeverExecutesAndEndsWithAClearVerdict) {
-  // 450 s: the stubborn slow converter (each retuned design spends its budgets) ends by the synthesis budget.
-  const FaultRun run = run_with_fault(GetParam(), FaultyDesigner::Mode::kStubborn, options(true, 450.0));
+  // A stubborn design never executes whatever the budgets, so they are tight here: 20 s per obligation (a correct
+  // design's obligations may then be inconclusive on a loaded machine, which still must not execute) and 200 s for
+  // the synthesis, by which the stubborn slow converter (each retuned design spends its budgets) ends.
+  const FaultRun run = run_with_fault(GetParam(), FaultyDesigner::Mode::kStubborn, options(true, 200.0, 20.0));
   const SynthesisResult& r = run.result;
   std::cout << GetParam() << " (stubborn): " << r.verdict << "\n";
   EXPECT_GE(run.faulty_answers, 1);
