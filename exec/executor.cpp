@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "core/interrupt.h"
 
 namespace mcv::exec {
@@ -119,6 +120,18 @@ std::string divergence(const Robot& robot, const RunOptions& options) {
   return m.str();
 }
 
+// One control step; a design's own run-time failure (a converter dividing by zero, a NaN) says where the plant
+// was when it happened, so the designer gets the state with the step and line (issue 15).
+ControlStep step_or_explain(const ControlSystem& system, const models::Measurements& y, const ControlSystemState& state,
+                            ControlSystem::Workspace& ws, Robot& robot) {
+  try {
+    return system.step(y, state, ws);
+  } catch (const Error& e) {
+    throw Error(e.code(), std::string(e.what()) + " (at t = " + format_number(y.time) + " s, with the plant at q = " +
+                              format_vector(robot.q()) + ", qdot = " + format_vector(robot.qdot()) + ")");
+  }
+}
+
 }  // namespace
 
 RunResult run(const ControlSystem& system, Robot& robot, const RunOptions& options) {
@@ -153,7 +166,7 @@ RunResult run(const ControlSystem& system, Robot& robot, const RunOptions& optio
       result.message = e.what();
       break;
     }
-    ControlStep step = system.step(y, state, ws);
+    ControlStep step = step_or_explain(system, y, state, ws, robot);
 
     TrajectorySample sample;
     sample.time = y.time;

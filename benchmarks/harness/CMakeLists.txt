@@ -2,7 +2,7 @@
 # built (the CLI links it); the performance benchmarks beside it are built only with MCVERIFY_BUILD_BENCHMARKS.
 find_package(MPI REQUIRED COMPONENTS C)
 add_library(mcv_bench trial.cpp designers.cpp run_trial.cpp results_store.cpp tables.cpp mpi_ranks.cpp ablation.cpp
-            generalise.cpp verifier.cpp)
+            generalise.cpp verifier.cpp pool.cpp)
 mcverify_module(mcv_bench)
 target_link_libraries(mcv_bench PUBLIC mcv_synth mcv_exec mcv_core PRIVATE MPI::MPI_C Threads::Threads yaml-cpp)
 # The C API only (Open MPI's mpi.h would otherwise pull in its deprecated C++ bindings, not linked here).

@@ -3,11 +3,10 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <exception>
 #include <filesystem>
-#include <mutex>
 #include <thread>
 
+#include "benchmarks/harness/pool.h"
 #include "benchmarks/harness/results_store.h"
 #include "benchmarks/harness/tables.h"
 #include "core/error.h"
@@ -124,56 +123,53 @@ std::string eta_text(double seconds) {
   return std::to_string(s / 60) + " min " + std::to_string(s % 60) + " s";
 }
 
-// Runs `mine` on o.jobs threads, appending each record as it completes; the first error stops the others from
-// taking new trials and is rethrown after they finish theirs.
-void run_share(const std::vector<TrialKey>& mine, const std::vector<BenchTask>& tasks, const AblationOptions& o,
-               PartWriter& part, int& ran) {
-  std::atomic<std::size_t> next{0};
-  std::atomic<int> done{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  TrialSettings settings = o.settings;
-  if (o.jobs > 1 && settings.certify_threads == 0) settings.certify_threads = 1;
-  const auto worker = [&] {
-    for (std::size_t i; (i = next++) < mine.size();) {
-      try {
-        check_interrupted("the benchmark, between trials");
-        {
-          std::lock_guard<std::mutex> lock(error_mutex);
-          if (error) return;
-        }
-        const TrialKey& k = mine[i];
-        part.append(run_trial(task_of(tasks, k.task), k, trial_seed(o.seed, k), settings));
-        ++done;
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        return;
-      }
-    }
-  };
-  const auto start = std::chrono::steady_clock::now();
-  std::vector<std::thread> pool;
-  for (int j = 1; j < std::min<int>(o.jobs, static_cast<int>(mine.size())); ++j) pool.emplace_back(worker);
-  std::thread progress_thread;
-  std::atomic<bool> finished{false};
-  if (o.progress) {
-    progress_thread = std::thread([&] {
-      while (!finished) {
+// A progress line (trials done of `total`, time left), rewritten every second until destroyed.
+class ProgressLine {
+ public:
+  ProgressLine(const std::function<void(const std::string&)>& emit, std::size_t total, const std::atomic<int>& done)
+      : start_(std::chrono::steady_clock::now()) {
+    if (!emit) return;
+    thread_ = std::thread([this, emit, total, &done] {
+      while (!finished_) {
         const int d = done;
-        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        o.progress(std::to_string(d) + "/" + std::to_string(mine.size()) + " trials of this process done" +
-                   (d > 0 ? ", about " + eta_text(elapsed / d * static_cast<double>(mine.size() - d)) + " left" : ""));
-        for (int t = 0; t < 10 && !finished; ++t) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+        emit(std::to_string(d) + "/" + std::to_string(total) + " trials of this process done" +
+             (d > 0 ? ", about " + eta_text(elapsed / d * static_cast<double>(total - static_cast<std::size_t>(d))) +
+                          " left"
+                    : ""));
+        for (int t = 0; t < 10 && !finished_; ++t) std::this_thread::sleep_for(std::chrono::milliseconds(100));
       }
     });
   }
-  worker();
-  for (std::thread& t : pool) t.join();
-  finished = true;
-  if (progress_thread.joinable()) progress_thread.join();
+  ~ProgressLine() {
+    finished_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_;
+  std::atomic<bool> finished_{false};
+  std::thread thread_;
+};
+
+// Runs `mine` on o.jobs threads, appending each record as it completes.
+void run_share(const std::vector<TrialKey>& mine, const std::vector<BenchTask>& tasks, const AblationOptions& o,
+               PartWriter& part, int& ran) {
+  std::atomic<int> done{0};
+  TrialSettings settings = o.settings;
+  if (o.jobs > 1 && settings.certify_threads == 0) settings.certify_threads = 1;
+  const ProgressLine progress(o.progress, mine.size(), done);
+  try {
+    run_pool(mine.size(), o.jobs, [&](std::size_t i) {
+      const TrialKey& k = mine[i];
+      part.append(run_trial(task_of(tasks, k.task), k, trial_seed(o.seed, k), settings));
+      ++done;
+    }, "the benchmark, between trials");
+  } catch (...) {
+    ran = done;
+    throw;
+  }
   ran = done;
-  if (error) std::rethrow_exception(error);
 }
 
 Json manifest(const std::vector<BenchTask>& tasks, const AblationOptions& o) {

@@ -3,15 +3,12 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <filesystem>
-#include <mutex>
 #include <random>
-#include <thread>
 
+#include "benchmarks/harness/pool.h"
 #include "benchmarks/harness/trial.h"
 #include "core/error.h"
 #include "core/format.h"
@@ -144,28 +141,8 @@ std::vector<Trial> plan(const Fixed& f, int trials, std::uint64_t seed) {
 
 std::vector<GeneraliseRecord> run_all(const Fixed& f, const std::vector<Trial>& trials, const GeneraliseOptions& o) {
   std::vector<GeneraliseRecord> records(trials.size());
-  std::atomic<std::size_t> next{0}, done{0};
-  std::exception_ptr error;
-  std::mutex m;
-  const auto worker = [&] {
-    for (std::size_t i; (i = next++) < trials.size();) {
-      try {
-        check_interrupted("the generalisation benchmark, between trials");
-        records[i] = run_one(f, trials[i]);
-        ++done;
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(m);
-        if (!error) error = std::current_exception();
-        next = trials.size();
-        return;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 1; j < std::min<int>(o.jobs, static_cast<int>(trials.size())); ++j) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  run_pool(trials.size(), o.jobs, [&](std::size_t i) { records[i] = run_one(f, trials[i]); },
+           "the generalisation benchmark, between trials");
   return records;
 }
 

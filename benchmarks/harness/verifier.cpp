@@ -1,12 +1,9 @@
 #include "benchmarks/harness/verifier.h"
 
 #include <algorithm>
-#include <atomic>
-#include <exception>
-#include <mutex>
 #include <set>
-#include <thread>
 
+#include "benchmarks/harness/pool.h"
 #include "benchmarks/harness/trial.h"
 #include "core/error.h"
 #include "core/interrupt.h"
@@ -114,27 +111,8 @@ VerifierRecord evaluate(const Population& p, const Member& m) {
 
 std::vector<VerifierRecord> evaluate_all(const Population& p, int jobs) {
   std::vector<VerifierRecord> records(p.members.size());
-  std::atomic<std::size_t> next{0};
-  std::exception_ptr error;
-  std::mutex m;
-  const auto worker = [&] {
-    for (std::size_t i; (i = next++) < p.members.size();) {
-      try {
-        check_interrupted("the verifier benchmark, between designs");
-        records[i] = evaluate(p, p.members[i]);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(m);
-        if (!error) error = std::current_exception();
-        next = p.members.size();
-        return;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 1; j < std::min<int>(jobs, static_cast<int>(p.members.size())); ++j) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  run_pool(p.members.size(), jobs, [&](std::size_t i) { records[i] = evaluate(p, p.members[i]); },
+           "the verifier benchmark, between designs");
   return records;
 }
 

@@ -183,7 +183,10 @@ TEST(BenchCli, BadInputIsExit2WithTheFlagNamed) {
   for (const Case& c : std::vector<Case>{
            {"bench ablation --tasks balanse --out " + out, "did you mean \"balance\""},
            {"bench ablation --tasks balance --modes full,ful --out " + out, "--modes: unknown mode \"ful\""},
-           {"bench ablation --tasks balance --designer faulty:x --out " + out, "--designer: expected"},
+           {"bench ablation --tasks balance --designer bogus --out " + out, "--designer: expected"},
+           {"bench ablation --tasks balance --designer faulty:x --out " + out, "expected KIND=RATE or repair=P"},
+           {"bench ablation --tasks balance --designer faulty:wrong_sing_model=0.5 --out " + out,
+            "did you mean \"wrong_sign_model\""},
            {"bench ablation --tasks balance --trials 0 --out " + out, "--trials: expected 1 to 1000"},
            {"bench ablation --tasks balance --designer replay:/no/such/dir --out " + out, "not a folder"},
            {"bench ablation --tasks balance --out " + file + "/sub", "--out"},
