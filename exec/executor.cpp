@@ -124,11 +124,16 @@ std::string divergence(const Robot& robot, const RunOptions& options) {
 // was when it happened, so the designer gets the state with the step and line (issue 15).
 ControlStep step_or_explain(const ControlSystem& system, const models::Measurements& y, const ControlSystemState& state,
                             ControlSystem::Workspace& ws, Robot& robot) {
+  const auto where = [&](const char* what) {
+    return std::string(what) + " (at t = " + format_number(y.time) + " s, with the plant at q = " +
+           format_vector(robot.q()) + ", qdot = " + format_vector(robot.qdot()) + ")";
+  };
   try {
     return system.step(y, state, ws);
-  } catch (const Error& e) {
-    throw Error(e.code(), std::string(e.what()) + " (at t = " + format_number(y.time) + " s, with the plant at q = " +
-                              format_vector(robot.q()) + ", qdot = " + format_vector(robot.qdot()) + ")");
+  } catch (const InputError& e) {  // the same kinds of error, with the state
+    throw InputError(where(e.what()));
+  } catch (const NumericalError& e) {
+    throw NumericalError(where(e.what()));
   }
 }
 

@@ -24,8 +24,8 @@ using mcv::Json;
 using namespace mcv::cli_test;
 using mcv::read_text_file;
 
-constexpr const char* kTask = "tests/synth/data/balance_quick.yaml";
-constexpr const char* kDesign = "tests/synth/data/balance_design.py";
+constexpr const char* kTask = mcv::cli_test::kQuickTask;
+constexpr const char* kDesign = mcv::cli_test::kBalanceDesign;
 // The certified balance design's transient reaches 114 % of Actuator5's URDF velocity limit in the simulator
 // too (t = 0.095 s); the robot's limit is relaxed to 150 % so that these tests exercise the bridge, and
 // DefaultVelocityLimitsStopTheBalanceDesign shows the limit at 100 % stopping it.
@@ -34,15 +34,7 @@ constexpr const char* kClientFlags = "--threads 2 --audit-seed 3 --realtime-prio
 
 bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
 
-const std::string& certificate() {
-  static const std::string path = [] {
-    const std::string p = (temp_dir() / "certificate.json").string();
-    const CliRun r = run(std::string("verify --design ") + kDesign + " --task " + kTask + " --threads 2 --output " + p);
-    EXPECT_EQ(r.code, 0) << r.out << r.err;
-    return p;
-  }();
-  return path;
-}
+const std::string& certificate() { return mcv::cli_test::balance_certificate(); }
 
 const std::string& key_file() {
   static const std::string path = write_case("robot.key", std::string(64, '7') + "\n");

@@ -118,4 +118,19 @@ inline std::string write_case(const std::string& name, const std::string& text) 
   return p.string();
 }
 
+// The balance design of tests/synth/data on the quick balance task (small sample counts), and its genuine
+// certificate (`mcverify verify`), written once per test process.
+inline constexpr const char* kQuickTask = "tests/synth/data/balance_quick.yaml";
+inline constexpr const char* kBalanceDesign = "tests/synth/data/balance_design.py";
+inline const std::string& balance_certificate() {
+  static const std::string path = [] {
+    const std::string p = (temp_dir() / "certificate.json").string();
+    const CliRun r = run(std::string("verify --design ") + kBalanceDesign + " --task " + kQuickTask +
+                         " --threads 2 --output " + p);
+    EXPECT_EQ(r.code, 0) << r.out << r.err;
+    return p;
+  }();
+  return path;
+}
+
 }  // namespace mcv::cli_test

@@ -19,21 +19,12 @@ using mcv::cli_test::run;
 using mcv::cli_test::temp_dir;
 using mcv::cli_test::write_case;
 
-constexpr const char* kTask = "tests/synth/data/balance_quick.yaml";
-constexpr const char* kDesign = "tests/synth/data/balance_design.py";
+constexpr const char* kTask = mcv::cli_test::kQuickTask;
+constexpr const char* kDesign = mcv::cli_test::kBalanceDesign;
 
 bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
 
-// The genuine certificate of the balance design, written once per test process.
-const std::string& certificate() {
-  static const std::string path = [] {
-    const std::string p = (temp_dir() / "certificate.json").string();
-    const CliRun r = run(std::string("verify --design ") + kDesign + " --task " + kTask + " --threads 2 --output " + p);
-    EXPECT_EQ(r.code, 0) << r.out << r.err;
-    return p;
-  }();
-  return path;
-}
+const std::string& certificate() { return mcv::cli_test::balance_certificate(); }
 
 TEST(CliGate, GenuineCertificateRunsAndWritesTheTrajectory) {
   const std::string out = (temp_dir() / "genuine").string();

@@ -81,6 +81,8 @@ TEST(Executor, ConverterErrorsNameTheConverter) {
     EXPECT_NE(std::string(e.what()).find("IdentityController: input port \"tau\" has 3 entries, expected 7"),
               std::string::npos)
         << e.what();
+    // ... and where the plant was when it happened.
+    EXPECT_NE(std::string(e.what()).find("(at t = 0 s, with the plant at q = ["), std::string::npos) << e.what();
   }
 }
 

@@ -14,20 +14,16 @@
 #include "synth/design_compiler.h"
 #include "verify/certificate.h"
 
+#include "test_util.h"
+
 namespace mcv::synth {
 namespace {
 
-constexpr const char* kTask = "tests/synth/data/balance_quick.yaml";
+constexpr const char* kTask = testing::kQuickTask;
 constexpr const char* kDesign = "tests/synth/data/balance_design.py";
 
-const exec::TaskSpec& task() {
-  static const exec::TaskSpec t = exec::load_task_spec(kTask);
-  return t;
-}
-const std::string& task_text() {
-  static const std::string t = read_text_file(kTask);
-  return t;
-}
+const exec::TaskSpec& task() { return testing::quick_task(); }
+const std::string& task_text() { return testing::quick_task_text(); }
 const std::string& design_text() {
   static const std::string t = verify::canonical_text(read_text_file(kDesign));
   return t;

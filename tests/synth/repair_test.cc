@@ -29,17 +29,10 @@ namespace {
 using testing::ScriptedServer;
 using testing::TempDir;
 
-constexpr const char* kTask = "tests/synth/data/balance_quick.yaml";
+constexpr const char* kTask = testing::kQuickTask;
 
-const exec::TaskSpec& task() {
-  static const exec::TaskSpec t = exec::load_task_spec(kTask);
-  return t;
-}
-
-const std::string& task_text() {
-  static const std::string t = read_text_file(kTask);
-  return t;
-}
+const exec::TaskSpec& task() { return testing::quick_task(); }
+const std::string& task_text() { return testing::quick_task_text(); }
 
 // Budgets of these tests: the slow converter needs many minutes per obligation; the correct design's slowest
 // obligation of this quick task (task_success) needs about 10 s on a quiet core and was seen above 30 s on the

@@ -33,7 +33,7 @@ namespace {
 using testing::ScriptedServer;
 using testing::TempDir;
 
-constexpr const char* kTask = "tests/synth/data/balance_quick.yaml";
+constexpr const char* kTask = testing::kQuickTask;
 
 std::string full(double x) {
   char buf[64];
@@ -41,15 +41,8 @@ std::string full(double x) {
   return buf;
 }
 
-const exec::TaskSpec& task() {
-  static const exec::TaskSpec t = exec::load_task_spec(kTask);
-  return t;
-}
-
-const std::string& task_text() {
-  static const std::string t = read_text_file(kTask);
-  return t;
-}
+const exec::TaskSpec& task() { return testing::quick_task(); }
+const std::string& task_text() { return testing::quick_task_text(); }
 
 SynthesisOptions quick_options() {
   SynthesisOptions o;

@@ -8,8 +8,21 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/io.h"
+#include "exec/task_spec.h"
 
 namespace mcv::synth::testing {
+
+// The balance task with small sample counts that the synthesis tests share, loaded once per process.
+inline constexpr const char* kQuickTask = "tests/synth/data/balance_quick.yaml";
+inline const exec::TaskSpec& quick_task() {
+  static const exec::TaskSpec t = exec::load_task_spec(kQuickTask);
+  return t;
+}
+inline const std::string& quick_task_text() {
+  static const std::string t = read_text_file(kQuickTask);
+  return t;
+}
 
 // A fresh folder under the system temp dir, removed at the end of the test.
 class TempDir {
