@@ -400,6 +400,12 @@ CertificateCheck check_certificate(const Json& cert, const std::string& where,
     if (!settings.is_object()) throw InputError(w + ".settings: expected an object");
     overall = combine(overall, st);
     const std::string who = "obligation " + name;
+    // An obligation that was not discharged (a time budget, a run-time failure of the design) claims nothing and
+    // may carry no evidence; a certified one without evidence is a mismatch, never skipped.
+    if (ev.empty()) {
+      if (st == ObligationStatus::kCertified) ck.mismatch(who + ": certified but the evidence is empty");
+      continue;
+    }
     if (name == "riccati") ck.riccati(who, st, ev, settings, w + ".evidence");
     else if (name == "model_stability") ck.model_stability(who, st, ev, settings, w + ".evidence");
     else if (name == "plant_stability") ck.plant_stability(who, st, ev, settings, w + ".evidence");

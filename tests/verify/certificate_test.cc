@@ -73,6 +73,22 @@ TEST(Certificate, UntouchedCertificateChecks) {
   EXPECT_GE(r.verified.size(), 6u);
 }
 
+// An obligation a time budget cut off carries no evidence: the checker reads it as claiming nothing (seen in the
+// repair tests: the stubborn slow converter's certificate made the gate throw), and a certified one without
+// evidence is a mismatch.
+TEST(Certificate, ObligationWithoutEvidenceClaimsNothingUnlessCertified) {
+  Json cert = sample_certificate();
+  cert["obligations"][1]["status"] = "inconclusive";
+  cert["obligations"][1]["evidence"] = Json::object();
+  cert["status"] = "inconclusive";
+  const CertificateCheck r = check_certificate(cert, "cert.json", std::string(kDesign), std::string(kTask));
+  EXPECT_TRUE(r.ok()) << (r.mismatches.empty() ? "" : r.mismatches.front());
+  cert["obligations"][1]["status"] = "certified";
+  cert["status"] = "certified";
+  const CertificateCheck forged = check_certificate(cert, "cert.json", std::string(kDesign), std::string(kTask));
+  EXPECT_TRUE(mentions(forged, "obligation model_stability: certified but the evidence is empty"));
+}
+
 TEST(Certificate, AlteredSolutionIsCaughtByTheRecomputedResidual) {
   Json c = sample_certificate();
   Json& X = c["obligations"][0]["evidence"]["X"];
