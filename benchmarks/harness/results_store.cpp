@@ -46,8 +46,9 @@ void read_file(const fs::path& path, bool may_be_torn, std::vector<TrialRecord>&
       throw InputError(where + ": not a JSON record (the file is not a benchmark's results)");
     }
     TrialRecord r = TrialRecord::from_json(j, where);
-    const bool seen = std::any_of(records.begin(), records.end(), [&](const TrialRecord& x) { return x.key == r.key; });
-    if (!seen) records.push_back(std::move(r));
+    const auto seen = std::find_if(records.begin(), records.end(), [&](const TrialRecord& x) { return x.key == r.key; });
+    if (seen == records.end()) records.push_back(std::move(r));
+    else if (!seen->error.empty() && r.error.empty()) *seen = std::move(r);  // the re-run of a failed trial
   }
 }
 

@@ -17,7 +17,8 @@
 
 namespace mcv::bench {
 
-// Every record in `out` (results.jsonl, then the part files in rank order), at most one per trial (the first).
+// Every record in `out` (results.jsonl, then the part files in rank order), at most one per trial: the first,
+// unless it records a designer/service failure and a later one does not (the trial was run again on resume).
 // Throws InputError naming the file and line for a malformed line of results.jsonl or a malformed record.
 std::vector<TrialRecord> read_records(const std::string& out);
 

@@ -136,6 +136,24 @@ TEST(ResultsStore, TornLinesOfPartFilesAreIgnoredAndTheFirstRecordPerTrialWins) 
   EXPECT_EQ(read_records(dir.string()).size(), 2u);
 }
 
+// A trial whose designer service failed is run again on resume; its new record, appended to a part file, replaces
+// the failed one that results.jsonl holds (else the re-run would be lost and the trial run on every resume).
+TEST(ResultsStore, ARerunOfAFailedTrialReplacesItsFailedRecord) {
+  const fs::path dir = scratch("rerun");
+  TrialRecord failed = record("full", 0, false);
+  failed.error = "connection refused";
+  write_results(dir.string(), {failed, record("full", 1, true)});
+  {
+    PartWriter p(dir.string(), 0);
+    p.append(record("full", 0, true));
+  }
+  const std::vector<TrialRecord> got = read_records(dir.string());
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0].key.id(), "balance/full/0");
+  EXPECT_TRUE(got[0].error.empty());
+  EXPECT_TRUE(got[0].execution);
+}
+
 TEST(ResultsStore, MalformedResultsFileNamesFileAndLine) {
   const fs::path dir = scratch("malformed");
   write_file_atomic((dir / "results.jsonl").string(), record("full", 0, true).to_json().dump() + "\nnot json\n");
