@@ -387,6 +387,7 @@ std::vector<verify::Obligation> certify(CertificationContext& context) {
                      " s ran out (" + e.what() + "): the design is too slow to check";
         out.push_back(std::move(ob));
         too_slow = "obligation " + name + " ran out of its time budget: the design is too slow to check";
+        context.budget_exhausted = true;
       }
     } catch (const Error& e) {
       verify::Obligation ob;

@@ -139,6 +139,8 @@ class CertificationContext {
 
   // Outputs for reports, filled by the obligations that compute them.
   Eigen::VectorXcd plant_eigenvalues;
+  // Set by certify() when an obligation ran out of its time budget (the design is too slow to check).
+  bool budget_exhausted = false;
   SampledTaskTrajectories sampled_trajectories;
 
   // The task's settings of `procedure` (its defaults when the task does not list it).

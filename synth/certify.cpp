@@ -104,6 +104,7 @@ CertificationOutcome certify_design(const CompiledDesign& design, const exec::Ta
     }
     out.obligations = exec::certify(*shared);
   } catch (const BudgetExhausted& e) {
+    out.too_slow = true;
     failure = std::string("not discharged: ") + e.what() + " (the closed loops and the equilibrium search ran out of " +
               "their budget of " + format_number(options.obligation_budget) + " s): the design is too slow to check";
   } catch (const Error& e) {
@@ -122,6 +123,7 @@ CertificationOutcome certify_design(const CompiledDesign& design, const exec::Ta
     return out;
   }
   exec::CertificationContext& c = *shared;
+  out.too_slow = c.budget_exhausted;
   out.x_eq = c.x_eq;
   out.model_eigenvalues = c.model_eigenvalues;
   out.plant_eigenvalues = c.plant_eigenvalues;

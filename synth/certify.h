@@ -56,6 +56,7 @@ struct CertificationOutcome {
   SampledTaskTrajectories sampled;       // from the task_convergence samples (at most 20)
   Json initial_set;                      // the initial-state set sampled claims drew from
   std::vector<exec::NotRequired> not_required;  // registered obligations this design need not discharge, and why
+  bool too_slow = false;                 // a time budget ran out: the design is too slow to check
   verify::ObligationStatus status() const;  // combine() over the obligations (inconclusive when empty)
   // The refuted and inconclusive obligations with their counterexamples, in words, for the designer.
   std::string findings() const;

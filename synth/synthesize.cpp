@@ -265,10 +265,11 @@ Evaluation evaluate_design(const CompiledDesign& compiled, const exec::TaskSpec&
       co.progress = [&](const std::string& what) { options.progress("certifying: " + what); };
     e.certification = certify_design(compiled, task, context, co);
   }
-  for (const verify::Obligation& o : e.certification.obligations)
-    if (o.message.find("too slow to check") != std::string::npos)  // exec::certify's and certify_design's words
-      throw NumericalError("no simulation rollout: the design is too slow to check (" + o.name + ": " + o.message +
-                           ")");
+  if (e.certification.too_slow)
+    for (const verify::Obligation& o : e.certification.obligations)
+      if (o.status == verify::ObligationStatus::kInconclusive)  // the first one the budget cut off
+        throw NumericalError("no simulation rollout: the design is too slow to check (" + o.name + ": " + o.message +
+                             ")");
   if (options.progress) options.progress("simulation rollout");
   {
     const ScopedDeadline budget(options.obligation_budget);
@@ -351,10 +352,9 @@ const std::map<std::string, std::string>& implicated_steps() {
 // CertificationOutcome::findings() with the step each finding implicates, and the too-slow note.
 std::string findings_for_designer(const CertificationOutcome& c) {
   std::string s = c.findings();
-  bool slow = false;
+  const bool slow = c.too_slow;
   for (const verify::Obligation& o : c.obligations) {
     if (o.status == verify::ObligationStatus::kCertified) continue;
-    slow = slow || o.message.find("budget") != std::string::npos;
     const auto it = implicated_steps().find(o.name);
     if (it != implicated_steps().end()) s += "  " + o.name + " implicates the steps: " + it->second + "\n";
   }
