@@ -112,30 +112,56 @@ mcv::cli::RunFn setup_ablation(CLI::App& sub) {
   };
 }
 
+struct GeneraliseArgs {
+  mcv::bench::GeneraliseOptions o;
+  std::string designer;
+  mcv::cli::LlmFlags llm;
+};
+
 mcv::cli::RunFn setup_generalise(CLI::App& sub) {
-  auto o = std::make_shared<mcv::bench::GeneraliseOptions>();
-  sub.add_option("--task", o->task_file, "task file with generalisation.ranges (tasks/NAME.yaml)")->required();
-  sub.add_option("--design", o->design_file, "design file of a certified design of the task (design.py)")->required();
-  sub.add_option("--trials", o->trials, "trials per range (default: the task file's generalisation.trials)");
-  sub.add_option("--seed", o->seed, "seed of the parameter draws and the gate's audits (default 1)");
-  sub.add_option("--jobs", o->jobs, "trials at once (threads; default 1); results do not depend on it");
-  sub.add_option("--out", o->out, "output folder")->required();
+  auto a = std::make_shared<GeneraliseArgs>();
+  mcv::bench::GeneraliseOptions& o = a->o;
+  sub.add_option("--task", o.task_file, "task file with generalisation.ranges (tasks/NAME.yaml)")->required();
+  CLI::Option* design =
+      sub.add_option("--design", o.design_file, "design file of a certified design of the task (design.py), run "
+                                                "unchanged on every perturbed task");
+  CLI::Option* designer = sub.add_option(
+      "--designer", a->designer,
+      "instead of --design: a new design per trial by this designer (builtin, llm, replay:DIR of a previous "
+      "sweep's --out, faulty[:RATES]; as in bench ablation), the original study's protocol");
+  design->excludes(designer);
+  sub.add_option("--mode", o.mode, "prompt mode of the re-designs (--designer; default full)");
+  sub.add_option("--prompts", o.prompts_dir, "folder of the prompt texts (--designer; default: the installed prompts/)");
+  sub.add_option("--trials", o.trials, "trials per range (default: the task file's generalisation.trials)");
+  sub.add_option("--seed", o.seed, "seed of the parameter draws, the designs' dialogues and the gate's audits (default 1)");
+  sub.add_option("--jobs", o.jobs, "trials at once (threads; default 1); results do not depend on it");
+  sub.add_option("--out", o.out, "output folder")->required();
+  mcv::cli::add_llm_options(sub, a->llm);
   sub.footer(std::string("Per range and trial: the task with that parameter drawn uniformly from its range (written "
-                         "as trials/<parameter>/<trial>/task.yaml), the design certified afresh on it "
-                         "(certificate.json beside it), the certificate checked by the gate, and only then the "
-                         "design executed on the perturbed plant. Writes results.jsonl, table.md, table.csv and "
-                         "bench.json into --out. Exit 0 when every trial ran, whatever its outcome (the table is the "
-                         "result); 2 for bad input; 130 when interrupted.\n") +
+                         "as task.yaml in the trial's folder). With --design: that design certified afresh on it "
+                         "(trials/<parameter>/<trial>/certificate.json), the certificate checked by the gate, and "
+                         "only then executed on the perturbed plant. With --designer: a full synthesis of the "
+                         "perturbed task with certification, gate and execution, as `mcverify synthesize --certify` "
+                         "(trials/<parameter>/<mode>/<trial>/: transcript.jsonl, design.py, certificate.json). "
+                         "Writes results.jsonl, table.md, table.csv and bench.json into --out. Exit 0 when every "
+                         "trial ran, whatever its outcome (the table is the result); 2 for bad input; 130 when "
+                         "interrupted.\n") +
              mcv::cli::kExitCodesHelp);
-  return [o]() -> int {
-    if (o->trials < 0) throw mcv::InputError("--trials: expected a positive number, found " + std::to_string(o->trials));
-    const mcv::bench::GeneraliseSummary s = mcv::bench::run_generalise(*o);
-    std::cout << "bench generalise: " << s.records.size() << " trial(s)\n";
+  return [a]() -> int {
+    mcv::bench::GeneraliseOptions& o = a->o;
+    if (o.trials < 0) throw mcv::InputError("--trials: expected a positive number, found " + std::to_string(o.trials));
+    if (!a->designer.empty()) {
+      o.designer = mcv::bench::DesignerSpec::parse(a->designer);
+      if (o.designer->kind == mcv::bench::DesignerSpec::Kind::kLlm) o.designer->llm = mcv::cli::llm_config_from(a->llm);
+    }
+    const mcv::bench::GeneraliseSummary s = mcv::bench::run_generalise(o);
+    std::cout << "bench generalise: " << s.records.size() << " trial(s)"
+              << (o.designer ? ", a new design per trial by " + o.designer->text : std::string()) << "\n";
     for (const auto& r : s.rows)
       std::cout << "  " << r.parameter << " in [" << r.lower << ", " << r.upper << "]: certified " << r.certified << "/"
                 << r.trials << ", executed " << r.executed << "/" << r.trials << ", succeeded " << r.succeeded << "/"
                 << r.trials << (r.original.empty() ? "" : " (original study: " + r.original + ")") << "\n";
-    std::cout << "written to " << o->out << "/: results.jsonl, table.md, table.csv, bench.json, trials/\n";
+    std::cout << "written to " << o.out << "/: results.jsonl, table.md, table.csv, bench.json, trials/\n";
     return 0;
   };
 }

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "benchmarks/harness/pool.h"
+#include "benchmarks/harness/run_trial.h"
 #include "benchmarks/harness/trial.h"
 #include "core/error.h"
 #include "core/format.h"
@@ -19,6 +20,7 @@
 #include "synth/certify.h"
 #include "synth/design.h"
 #include "synth/design_compiler.h"
+#include "synth/synthesize.h"
 #include "verify/certificate.h"
 
 namespace mcv::bench {
@@ -47,6 +49,12 @@ double draw(std::uint64_t seed, const exec::GeneralisationRange& r) {
   return r.lower + (r.upper - r.lower) * u;
 }
 
+// A re-designed trial's files: trials/<parameter>/<mode>/<index>/ (trial_dir's layout, the parameter in place of
+// the task name), so that `--designer replay:OUT` of a previous sweep finds each trial's transcript.
+TrialKey redesign_key(const std::string& mode, const std::string& parameter, int index) {
+  return TrialKey{parameter, mode, index};
+}
+
 struct Trial {
   exec::GeneralisationRange range;
   int index = 0;
@@ -58,6 +66,8 @@ struct Fixed {
   exec::TaskSpec task;
   std::string task_text, design_text, out;
   synth::Design design;
+  std::optional<DesignerSpec> designer;  // set: re-design every trial (design/design_text unused)
+  std::string mode, prompts_dir;
   int threads = 0;
 };
 
@@ -91,19 +101,46 @@ void execute(const Fixed& f, const exec::TaskSpec& spec, const std::string& text
       if (!c.passed) rec.verdict += "; " + c.name + " " + c.detail;
 }
 
+// The original study's protocol: the perturbed task designed afresh (its attributes reach the designer through
+// the prompts), certified, gated and executed by the same code path as `mcverify synthesize --certify`.
+void redesign(const Fixed& f, const Trial& t, const exec::TaskSpec& spec, const std::string& text,
+              GeneraliseRecord& rec) {
+  TrialSettings s;
+  s.designer = *f.designer;
+  s.prompts_dir = f.prompts_dir;
+  s.out = f.out;
+  s.certify_threads = f.threads;
+  const TrialRecord tr = run_trial(BenchTask{spec, text}, redesign_key(f.mode, t.range.parameter, t.index), t.seed, s);
+  rec.certified = tr.certified;
+  for (const auto& [name, status] : tr.obligations)
+    if (status != "certified") rec.refuted += (rec.refuted.empty() ? "" : ", ") + name + " " + status;
+  rec.gate_open = tr.gate_open;
+  rec.executed = tr.succeeded.has_value();
+  rec.succeeded = tr.succeeded;
+  rec.design_sha256 = tr.design_sha256;
+  rec.answers = tr.answers;
+  rec.verdict = tr.verdict;
+}
+
 GeneraliseRecord run_one(const Fixed& f, const Trial& t) {
   GeneraliseRecord rec;
   rec.parameter = t.range.parameter;
   rec.trial = t.index;
   rec.value = t.value;
   rec.seed = t.seed;
-  const fs::path dir = fs::path(f.out) / "trials" / t.range.parameter / std::to_string(t.index);
+  const fs::path dir = f.designer ? fs::path(trial_dir(f.out, redesign_key(f.mode, t.range.parameter, t.index)))
+                                  : fs::path(f.out) / "trials" / t.range.parameter / std::to_string(t.index);
   fs::create_directories(dir);
   const std::string path = (dir / "task.yaml").string();
   const std::string text = perturbed_task_text(f.task_text, t.range.parameter, t.value);
   write_file_atomic(path, text);
   const exec::TaskSpec spec = exec::load_task_spec(path);
   rec.task_sha256 = spec.sha256;
+  if (f.designer) {
+    redesign(f, t, spec, text, rec);
+    return rec;
+  }
+  rec.design_sha256 = verify::canonical_sha256(f.design_text);
   const synth::CompileContext ctx = synth::make_compile_context(spec);
   std::optional<synth::CompiledDesign> compiled;
   try {
@@ -163,20 +200,29 @@ std::vector<GeneraliseRow> rows_of(const Fixed& f, const std::vector<GeneraliseR
 }
 
 std::string table_markdown(const Fixed& f, const std::vector<GeneraliseRow>& rows, const Json& m) {
-  std::string s = "# Generalisation of one certified design (mcverify bench generalise)\n\nTask " + f.task.name +
-                  " (sha256 " + f.task.sha256 + "), design " + m["design"].get<std::string>() + " (sha256 " +
-                  m["design_sha256"].get<std::string>() + "), seed " + std::to_string(m["seed"].get<std::uint64_t>()) +
-                  ", mcverify " + kVersion + ". Each trial: the task with one parameter drawn uniformly from its "
-                  "range, the design certified afresh on it, the certificate checked by the gate, and only then "
-                  "executed.\n\n| parameter | range | trials | certified | executed | succeeded | original study |\n"
+  const std::string what =
+      f.designer ? "a new design per trial (mcverify bench generalise --designer)\n\nTask " + f.task.name + " (sha256 " +
+                       f.task.sha256 + "), designer " + f.designer->text + ", mode " + f.mode + ", seed " +
+                       std::to_string(m["seed"].get<std::uint64_t>()) + ", mcverify " + kVersion +
+                       ". Each trial: the task with one parameter drawn uniformly from its range, designed afresh "
+                       "by the designer from the prompts (which state the new attribute), certified, the "
+                       "certificate checked by the gate, and only then executed."
+                 : "one certified design (mcverify bench generalise)\n\nTask " + f.task.name + " (sha256 " +
+                       f.task.sha256 + "), design " + m["design"].get<std::string>() + " (sha256 " +
+                       m["design_sha256"].get<std::string>() + "), seed " +
+                       std::to_string(m["seed"].get<std::uint64_t>()) + ", mcverify " + kVersion +
+                       ". Each trial: the task with one parameter drawn uniformly from its range, the design "
+                       "certified afresh on it, the certificate checked by the gate, and only then executed.";
+  std::string s = "# Generalisation of " + what + "\n\n| parameter | range | trials | certified | executed | succeeded | original study |\n"
                   "|---|---|---:|---:|---:|---:|---|\n";
   for (const GeneraliseRow& r : rows)
     s += "| " + r.parameter + " | [" + format_number(r.lower) + ", " + format_number(r.upper) + "] | " +
          std::to_string(r.trials) + " | " + std::to_string(r.certified) + "/" + std::to_string(r.trials) + " | " +
          std::to_string(r.executed) + "/" + std::to_string(r.trials) + " | " + std::to_string(r.succeeded) + "/" +
          std::to_string(r.trials) + " | " + (r.original.empty() ? "not bundled" : r.original) + " |\n";
-  return s + "\nThe original study's column is its reported outcome (robots-and-scenes.md), from its own design and "
-             "GPT-4, labelled as such; it certified nothing, so only its success count compares.\n";
+  return s + "\nThe original study's column is its reported outcome (robots-and-scenes.md), from its own designs by "
+             "GPT-4 (re-designed per trial), labelled as such; it certified nothing, so only its success count "
+             "compares.\n";
 }
 
 std::string table_csv(const std::vector<GeneraliseRow>& rows) {
@@ -194,8 +240,18 @@ Fixed load(const GeneraliseOptions& o) {
   f.task_text = read_text_file(o.task_file);
   if (f.task.generalisation.empty())
     throw InputError(o.task_file + ": the task has no generalisation.ranges, so there is nothing to sweep");
-  f.design_text = read_text_file(o.design_file);
-  f.design = synth::Design::from_canonical_text(f.design_text, o.design_file);
+  if (o.design_file.empty() == !o.designer)
+    throw InputError("bench generalise: expected exactly one of --design FILE (one certified design, fixed) and "
+                     "--designer D (a new design per trial)");
+  if (o.designer) {
+    f.designer = o.designer;
+    f.mode = o.mode;
+    synth::prompt_mode_from_string(o.mode);  // throws InputError for an unknown mode
+    f.prompts_dir = o.prompts_dir;
+  } else {
+    f.design_text = read_text_file(o.design_file);
+    f.design = synth::Design::from_canonical_text(f.design_text, o.design_file);
+  }
   f.out = o.out;
   f.threads = o.jobs > 1 ? 1 : 0;
   return f;
@@ -208,7 +264,7 @@ Json GeneraliseRecord::to_json() const {
               {"seed", seed},           {"task_sha256", task_sha256}, {"certified", certified},
               {"not_certified", refuted}, {"gate_open", gate_open}, {"executed", executed},
               {"run_status", run_status}, {"succeeded", succeeded ? Json(*succeeded) : Json(nullptr)},
-              {"verdict", verdict}};
+              {"design_sha256", design_sha256}, {"answers", answers}, {"verdict", verdict}};
 }
 
 std::string perturbed_task_text(const std::string& task_text, const std::string& parameter, double value) {
@@ -244,9 +300,14 @@ GeneraliseSummary run_generalise(const GeneraliseOptions& o) {
   GeneraliseSummary s;
   s.records = run_all(f, plan(f, trials, o.seed), o);
   s.rows = rows_of(f, s.records);
-  const Json m{{"kind", "generalise"}, {"task", o.task_file}, {"task_sha256", f.task.sha256},
-               {"design", o.design_file}, {"design_sha256", verify::canonical_sha256(f.design_text)},
-               {"seed", o.seed}, {"trials", trials}, {"version", kVersion}};
+  Json m{{"kind", "generalise"}, {"task", o.task_file}, {"task_sha256", f.task.sha256}, {"seed", o.seed},
+         {"trials", trials}, {"version", kVersion}};
+  if (f.designer) {
+    m["designer"] = f.designer->text, m["mode"] = f.mode;
+    m["designer_is_fault_model"] = f.designer->kind == DesignerSpec::Kind::kFaulty;
+  } else {
+    m["design"] = o.design_file, m["design_sha256"] = verify::canonical_sha256(f.design_text);
+  }
   std::string results;
   for (const GeneraliseRecord& r : s.records) results += r.to_json().dump() + "\n";
   write_file_atomic(o.out + "/results.jsonl", results);

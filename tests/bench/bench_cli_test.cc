@@ -146,6 +146,35 @@ TEST(BenchCli, GeneraliseExecutesOnlyWhatItCertifiedOnThePerturbedTask) {
             std::string::npos);
 }
 
+// The original study's protocol: every perturbed task designed afresh. The designer sees the new attribute only
+// through the prompts, so the cart-mass trial's design differs from the nominal task's; nothing uncertified runs.
+TEST(BenchCli, GeneraliseWithADesignerRedesignsEveryTrialFromThePrompts) {
+  const std::string nominal = Json::parse(lines_of(reference_results())[0])["design_sha256"].get<std::string>();
+  const std::string out = (temp_dir() / "generalise-redesign").string();
+  const CliRun r = run(std::string("bench generalise --task ") + kTask + " --designer builtin --trials 1 --seed 3 "
+                       "--jobs 2 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<std::string> lines = lines_of(read_text_file(out + "/results.jsonl"));
+  ASSERT_EQ(lines.size(), 3u);
+  for (const std::string& l : lines) {
+    const Json j = Json::parse(l);
+    EXPECT_GE(j["answers"].get<int>(), 3) << l;  // one answer per dialogue at least: a real synthesis
+    if (j["executed"].get<bool>()) {
+      EXPECT_TRUE(j["certified"].get<bool>() && j["gate_open"].get<bool>()) << l;
+    }
+    const fs::path trial = fs::path(out) / "trials" / j["parameter"].get<std::string>() / "full" / "0";
+    for (const char* f : {"task.yaml", "transcript.jsonl", "design.py"}) EXPECT_TRUE(fs::exists(trial / f)) << trial;
+    if (j["parameter"] == "cart_mass") {
+      EXPECT_NE(j["design_sha256"].get<std::string>(), nominal) << "the new cart mass did not reach the design";
+      EXPECT_TRUE(j["succeeded"].get<bool>()) << l;
+    }
+  }
+  const Json manifest = parse_json(read_text_file(out + "/bench.json"), "bench.json");
+  EXPECT_EQ(manifest["designer"], "builtin");
+  EXPECT_EQ(manifest["mode"], "full");
+  EXPECT_NE(read_text_file(out + "/table.md").find("a new design per trial"), std::string::npos);
+}
+
 // The fault model: a stubborn designer's faulty designs never execute; a repairing one's end certified and
 // successful. Every executed design is certified (gate open) and no faulty design executes and fails.
 TEST(BenchCli, FaultyDesignerIsStoppedWhenStubbornAndRepairedWhenRepairing) {
@@ -191,7 +220,10 @@ TEST(BenchCli, BadInputIsExit2WithTheFlagNamed) {
            {"bench ablation --tasks balance --designer replay:/no/such/dir --out " + out, "not a folder"},
            {"bench ablation --tasks balance --out " + file + "/sub", "--out"},
            {"bench ablaton --tasks balance --out " + out, "did you mean \"ablation\""},
-           {"bench generalise --task tasks/balance.yaml --design /no/such/design.py --out " + out, "design.py"}}) {
+           {"bench generalise --task tasks/balance.yaml --design /no/such/design.py --out " + out, "design.py"},
+           {"bench generalise --task tasks/balance.yaml --out " + out, "expected exactly one of --design"},
+           {"bench generalise --task tasks/balance.yaml --designer builtin --mode ful --out " + out, "--mode"},
+           {"bench generalise --task tasks/balance.yaml --designer bogus --out " + out, "--designer: expected"}}) {
     const CliRun r = run(c.args);
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\n" << r.err;
