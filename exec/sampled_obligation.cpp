@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 
 #include "core/error.h"
 #include "core/format.h"
@@ -39,7 +40,7 @@ std::vector<SampleOutcome> evaluate_samples(const SampledClaim& claim, const ver
 }
 
 // The settings every sampled claim states: sampling, horizon, tolerance, stream, the set, the claim's own.
-Json claim_settings(const CertificationContext& c, const ObligationProcedure& p, const verify::SamplingSettings& s,
+Json claim_settings(const CertificationContext& c, const SampledObligation& p, const verify::SamplingSettings& s,
                     const SampledClaim* claim) {
   Json j = s.to_json();
   j["confidence"] = 1.0 - s.beta;
@@ -48,6 +49,7 @@ Json claim_settings(const CertificationContext& c, const ObligationProcedure& p,
   if (p.has_tolerance()) j["tolerance"] = t.tolerance;
   j["stream"] = to_string(c.settings.stream);
   j["initial_set"] = c.initial_set_json();
+  if (p.checks_initial_state()) j["initial_state_run"] = "the task's initial state, evaluated deterministically";
   if (claim)
     for (const auto& [k, v] : claim->settings.items()) j[k] = v;
   return j;
@@ -66,8 +68,30 @@ void record_trajectories(CertificationContext& c, const SampledClaim& claim, con
 
 // `max_epsilon`: a passing claim is certified only with epsilon below it (verify::kMaxCertifiedEpsilon for the
 // certificate's stream; dialogue evaluations at reduced counts screen and bound nothing, sampling_of).
+// A failing or unevaluable run from the task's initial state (the state the gated run starts from) decides the
+// verdict before the samples: the sampled bound cannot excuse the one run that will execute.
+bool conclude_initial(verify::Obligation& ob, const std::optional<SampleOutcome>& initial, const Eigen::VectorXd& x) {
+  if (!initial) return false;
+  ob.evidence["initial_state_run"] = Json{{"passed", initial->passed}, {"value", initial->value}};
+  if (initial->passed) return false;
+  ob.status = initial->evaluated ? verify::ObligationStatus::kRefuted : verify::ObligationStatus::kInconclusive;
+  ob.message = std::string("the run from the task's initial state ") +
+               (initial->evaluated ? "fails: " : "could not be evaluated: ") + initial->what;
+  if (initial->evaluated) {
+    verify::Counterexample c;
+    c.initial_state = x;
+    c.time = initial->time;
+    c.value = initial->value;
+    c.what = initial->what;
+    c.state = initial->state;
+    ob.counterexample = c;
+  }
+  return true;
+}
+
 void conclude(verify::Obligation& ob, const std::vector<SampleOutcome>& out, const SampledClaim& claim,
-              const verify::SamplingSettings& s, const Eigen::MatrixXd& X0, double max_epsilon) {
+              const verify::SamplingSettings& s, const Eigen::MatrixXd& X0, double max_epsilon,
+              const std::optional<SampleOutcome>& initial, const Eigen::VectorXd& x_init) {
   std::size_t passed = 0;
   std::optional<std::size_t> first_bad, first_fail;
   Json flags = Json::array(), values = Json::array();
@@ -85,6 +109,7 @@ void conclude(verify::Obligation& ob, const std::vector<SampleOutcome>& out, con
   ob.evidence["statistics"] = st.to_json();
   ob.evidence["outcomes"] = Json{{"passed", flags}, {"values", values}};
   ob.evidence["max_value"] = worst;
+  if (conclude_initial(ob, initial, x_init)) return;
   if (first_bad) {
     const SampleOutcome& o = out[*first_bad];
     verify::Counterexample c;
@@ -104,9 +129,9 @@ void conclude(verify::Obligation& ob, const std::vector<SampleOutcome>& out, con
     ob.message = claim.claim_text() + ": " + st.vacuous_reason(max_epsilon);
   } else {
     ob.status = verify::ObligationStatus::kCertified;
-    ob.message = claim.claim_text() + ": all " + std::to_string(s.samples) +
-                 " samples of the initial-state set pass (epsilon " + format_number(st.epsilon) +
-                 " at confidence " + format_number(1.0 - s.beta) + ")";
+    ob.message = claim.claim_text() + ": " + (initial ? "the run from the task's initial state and " : "") + "all " +
+                 std::to_string(s.samples) + " samples of the initial-state set pass (epsilon " +
+                 format_number(st.epsilon) + " at confidence " + format_number(1.0 - s.beta) + ")";
   }
 }
 
@@ -131,10 +156,12 @@ verify::Obligation SampledObligation::discharge(CertificationContext& context) c
   std::iota(all.begin(), all.end(), std::size_t{0});
   const std::vector<SampleOutcome> out = evaluate_samples(*claim, *context.initial_set, s.seed, all, s.threads);
   if (records_trajectories()) record_trajectories(context, *claim, out);
+  std::optional<SampleOutcome> initial;
+  if (checks_initial_state()) initial = claim->evaluate(*claim->make_worker(), context.x_init);
   const double max_epsilon = context.settings.stream == SampleStream::kCertificate
                                  ? verify::kMaxCertifiedEpsilon
                                  : std::numeric_limits<double>::infinity();
-  conclude(ob, out, *claim, s, X0, max_epsilon);
+  conclude(ob, out, *claim, s, X0, max_epsilon, initial, context.x_init);
   ob.seconds = clock.seconds();
   return ob;
 }
@@ -157,6 +184,22 @@ std::vector<std::size_t> audit_indices(std::size_t N, const AuditOptions& audit)
 bool values_agree(double a, double b) {
   if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
   return std::abs(a - b) <= kAuditRelTol * std::max({1e-9, std::abs(a), std::abs(b)});
+}
+
+// The run from the task's initial state is deterministic and cheap: the checker always re-simulates it.
+void recheck_initial(const SampledClaim& claim, const Eigen::VectorXd& x_init, const Json& ev, const std::string& n,
+                     Recheck& r) {
+  const Json stored = ev.value("initial_state_run", Json());
+  if (!stored.is_object() || stored.value("passed", Json()) != Json(true) || !stored.value("value", Json()).is_number()) {
+    r.mismatches.push_back(n + ": evidence.initial_state_run must record a passing run from the task's initial state");
+    return;
+  }
+  const SampleOutcome again = claim.evaluate(*claim.make_worker(), x_init);
+  if (!again.passed || !values_agree(stored["value"].get<double>(), again.value))
+    r.mismatches.push_back(n + ": the run from the task's initial state re-simulated " +
+                           (again.passed ? "passes" : "fails") + " with value " + format_number(again.value) +
+                           ", the certificate records a pass with value " + format_number(stored["value"].get<double>()) +
+                           (again.what.empty() ? "" : " (" + again.what + ")"));
 }
 
 }  // namespace
@@ -220,6 +263,7 @@ Recheck SampledObligation::recheck(CertificationContext& context, const verify::
   if (!(epsilon < verify::kMaxCertifiedEpsilon))
     fail("epsilon = ln(1/beta)/N = " + format_number(epsilon) + " >= " +
          format_number(verify::kMaxCertifiedEpsilon) + ": the bound says nothing, so the claim is not certified");
+  if (checks_initial_state()) recheck_initial(*claim, context.x_init, ev, n, r);
   if (!r.mismatches.empty()) return r;
 
   const std::vector<std::size_t> idx = audit_indices(s.samples, audit);
@@ -234,7 +278,9 @@ Recheck SampledObligation::recheck(CertificationContext& context, const verify::
   if (r.mismatches.empty()) {
     std::string list;
     for (std::size_t i : idx) list += (list.empty() ? "" : ",") + std::to_string(i);
-    r.verified.push_back(n + ": " + std::to_string(s.samples) +
+    r.verified.push_back(n + ": " + (checks_initial_state() ? "the run from the task's initial state re-simulated: "
+                                                              "passes and agrees; " : "") +
+                         std::to_string(s.samples) +
                          " samples of the task's initial-state set from the certificate seed, all passing (epsilon " +
                          format_number(epsilon) + " recomputed, confidence " + format_number(1.0 - s.beta) +
                          "); audit re-simulated " + std::to_string(idx.size()) + " samples chosen with audit seed " +

@@ -9,7 +9,8 @@
 // that a fresh state of the set fails is below epsilon = ln(1/beta)/N. Refuted at the lowest-index failing sample
 // (its counterexample); inconclusive when a sample cannot be evaluated or when every sample passes but
 // epsilon >= kMaxCertifiedEpsilon (too few samples for the confidence; dialogue evaluations, which screen and
-// claim nothing, are exempt). The evidence stores every sample's outcome (passed, value), so that a checker can
+// claim nothing, are exempt). A claim that checks_initial_state() is also evaluated at the task's initial state,
+// which must pass as well (evidence.initial_state_run; re-simulated by every check). The evidence stores every sample's outcome (passed, value), so that a checker can
 // compare.
 //
 // Recheck (the checker): the stored settings must be the checker's own (sample count and confidence at least the
@@ -67,6 +68,13 @@ class SampledObligation : public ObligationProcedure {
   virtual std::unique_ptr<SampledClaim> prepare(const CertificationContext& context, std::string& problem) const = 0;
   // Whether this obligation's sample trajectories go into the report's plots.
   virtual bool records_trajectories() const { return false; }
+
+ public:
+  // Whether the claim is also evaluated, deterministically, at the task's initial state (the state the gated run
+  // starts from; CertificationContext::x_init), beside the i.i.d. samples: a failure there refutes the claim
+  // whatever the samples show, and the checker always re-simulates it. The i.i.d. bound is about a random state
+  // of the set; this one is about the run that will execute.
+  virtual bool checks_initial_state() const { return false; }
 };
 
 // Relative agreement required between a stored and a re-simulated sample value (same deterministic computation).

@@ -55,10 +55,15 @@ class TaskSuccessObligation final : public SampledObligation {
  public:
   const char* name() const override { return "task_success"; }
   const char* summary() const override {
-    return "runs of the certified loop from i.i.d. uniform samples of the task's initial-state set meet the "
-           "task's success criterion over its duration (a PAC bound for that distribution, not every state)";
+    return "the run of the certified loop from the task's initial state and runs from i.i.d. uniform samples of "
+           "the task's initial-state set meet the task's success criterion over its duration (the first exactly, "
+           "the rest a PAC bound for that distribution, not every state)";
   }
   bool has_horizon() const override { return false; }
+  // The gated run starts at the task's initial state, which may sit on the set's boundary (balance: the pole's
+  // 0.1 rad start is the edge of its [-0.1, 0.1] range): a marginal design can pass every i.i.d. sample and fail
+  // there (bench verifier found two such gains faults), so that run is checked too.
+  bool checks_initial_state() const override { return true; }
   ObligationSettings defaults(const TaskSpec& task) const override {
     ObligationSettings s = SampledObligation::defaults(task);
     s.samples = 30;

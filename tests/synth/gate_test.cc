@@ -168,6 +168,18 @@ TEST(Gate, AlteredSampleValuesAreCaughtByTheAudit) {
   expect_refused(r, "task_success: audit: sample");
 }
 
+// The run from the task's initial state (the one the gated run repeats) is always re-simulated by the checker.
+TEST(Gate, InitialStateRunMissingOrAlteredIsRefused) {
+  Json cert = genuine();
+  ASSERT_EQ(obligation(cert, "task_success")["evidence"]["initial_state_run"]["passed"], true);
+  obligation(cert, "task_success")["evidence"].erase("initial_state_run");
+  expect_refused(gate(cert, design_text()), "evidence.initial_state_run must record a passing run");
+  cert = genuine();
+  Json& value = obligation(cert, "task_success")["evidence"]["initial_state_run"]["value"];
+  value = value.get<double>() * 0.5;
+  expect_refused(gate(cert, design_text()), "the run from the task's initial state re-simulated passes");
+}
+
 TEST(Gate, RefutedObligationKeepsTheGateClosed) {
   Json cert = genuine();
   obligation(cert, "task_success")["status"] = "refuted";

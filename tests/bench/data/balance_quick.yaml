@@ -39,7 +39,8 @@ obligations:
   model_stability: {}
   interface: {samples: 20}
   plant_stability: {}
-  model_fidelity: {samples: 6, confidence: 0.9, horizon: 0.5}
+  # tolerance as in tasks/balance.yaml (the task model ignores the tracking transient: ~0.2 on correct designs)
+  model_fidelity: {samples: 6, confidence: 0.9, horizon: 0.5, tolerance: 0.3}
   task_convergence: {samples: 6, confidence: 0.9, horizon: 3}
   task_success: {samples: 4, confidence: 0.9}
 # The strategies an expert accepts: the benchmark harness's design stage (mcverify bench ablation).
