@@ -175,6 +175,8 @@ mcv::cli::RunFn setup_verifier(CLI::App& sub) {
   sub.add_option("--seed", o->seed, "population seed (default 1): faults' sites and the members' sample seeds");
   sub.add_option("--jobs", o->jobs, "members at once (threads; default 1); results do not depend on it");
   sub.add_option("--budget", o->budget, "seconds per obligation and per sandbox run of a member (default 60)");
+  sub.add_option("--fresh", o->fresh, "runs of each certified member from fresh states of the initial-state set "
+                                      "(default 10; 0: none): the ground truth of the sampled bound");
   sub.add_option("--out", o->out, "output folder")->required();
   sub.footer(std::string("The population: the design with one seeded fault each (the kinds of mcverify's fault "
                          "model in turn), and copies of the design itself. Each member is compiled, verified (every "

@@ -6,6 +6,8 @@
 #include "benchmarks/harness/pool.h"
 #include "benchmarks/harness/trial.h"
 #include "core/error.h"
+#include "core/format.h"
+#include "core/rng.h"
 #include "core/interrupt.h"
 #include "core/version.h"
 #include "exec/task_run.h"
@@ -15,6 +17,7 @@
 #include "synth/design_compiler.h"
 #include "synth/faults.h"
 #include "verify/certificate.h"
+#include "verify/sampling.h"
 
 namespace mcv::bench {
 namespace {
@@ -31,6 +34,8 @@ struct Population {
   std::vector<Member> members;
   int threads = 0;
   double budget = 0.0;  // seconds per obligation and for the sandbox run
+  int fresh = 0;
+  std::uint64_t seed = 1;
 };
 
 // The kinds that can be seeded into `design` (design-level kinds whose sites occur in their step's block).
@@ -59,6 +64,31 @@ std::vector<Member> members(const exec::TaskSpec& task, const std::vector<const 
   return out;
 }
 
+// Step 4: runs from fresh i.i.d. states of the initial-state set (the stream "verifier:fresh" of the population
+// seed, which no certificate or dialogue draws from), each within the budget; a run that cannot finish fails.
+void run_fresh(const Population& p, const synth::CompiledDesign& compiled, VerifierRecord& rec) {
+  models::Plant plant(p.task.plant_spec());
+  Eigen::VectorXd lower, upper;
+  p.task.initial_box(plant, lower, upper);
+  const std::unique_ptr<verify::Set> set = verify::make_box(lower, upper);
+  const std::uint64_t seed = trial_seed(p.seed, {p.task.name, "verifier:fresh", rec.index});
+  for (int i = 0; i < p.fresh; ++i) {
+    Eigen::VectorXd x0(set->dimension());
+    Rng rng = sample_stream(seed, static_cast<std::uint64_t>(i));
+    set->sample(rng, x0.data());
+    bool ok = false;
+    try {
+      const ScopedDeadline budget(p.budget);
+      const exec::RunResult run = exec::run_task_from(*compiled.system, p.task, plant, x0);
+      ok = run.status == exec::RunStatus::kCompleted &&
+           exec::evaluate_task(run, p.task).status == exec::SuccessStatus::kSucceeded;
+    } catch (const Error&) {
+    }
+    ++rec.fresh_runs;
+    rec.fresh_failures += !ok;
+  }
+}
+
 void verify_and_run(const Population& p, const synth::CompiledDesign& compiled, const synth::CompileContext& ctx,
                     VerifierRecord& rec) {
   synth::CertifyOptions co;
@@ -84,6 +114,7 @@ void verify_and_run(const Population& p, const synth::CompiledDesign& compiled, 
     rec.run_status = std::string("failed: ") + e.what();
     rec.succeeded = false;
   }
+  if (rec.certified() && p.fresh > 0) run_fresh(p, compiled, rec);
 }
 
 VerifierRecord evaluate(const Population& p, const Member& m) {
@@ -214,6 +245,21 @@ std::string correct_table(const std::vector<VerifierRecord>& records) {
          std::to_string(failed) + " |\n";
 }
 
+std::string fresh_table(const std::vector<VerifierRecord>& records) {
+  std::string s = "| members | certified | fresh runs | failed | failure rate |\n|---|---:|---:|---:|---:|\n";
+  for (const bool faulty : {true, false}) {
+    int certified = 0, runs = 0, failed = 0;
+    for (const VerifierRecord& r : records) {
+      if (r.kind.empty() == faulty || !r.certified()) continue;
+      ++certified, runs += r.fresh_runs, failed += r.fresh_failures;
+    }
+    s += std::string("| ") + (faulty ? "faulty" : "correct") + " | " + std::to_string(certified) + " | " +
+         std::to_string(runs) + " | " + std::to_string(failed) + " | " +
+         (runs ? format_number(static_cast<double>(failed) / runs) : std::string("-")) + " |\n";
+  }
+  return s;
+}
+
 Population load(const VerifierOptions& o) {
   if (o.designs < 0 || o.designs > kMaxVerifierDesigns || o.correct < 0 || o.correct > kMaxVerifierDesigns)
     throw InputError("--designs / --correct: expected 0 to " + std::to_string(kMaxVerifierDesigns));
@@ -221,6 +267,7 @@ Population load(const VerifierOptions& o) {
   if (o.jobs < 1 || o.jobs > 256) throw InputError("--jobs: expected 1 to 256, found " + std::to_string(o.jobs));
   if (o.out.empty()) throw InputError("--out: expected a folder");
   if (!(o.budget > 0.0)) throw InputError("--budget: expected a positive number of seconds");
+  if (o.fresh < 0 || o.fresh > 10000) throw InputError("--fresh: expected 0 to 10000, found " + std::to_string(o.fresh));
   Population p;
   p.task = exec::load_task_spec(o.task_file);
   p.design = synth::Design::from_canonical_text(read_text_file(o.design_file), o.design_file);
@@ -231,6 +278,8 @@ Population load(const VerifierOptions& o) {
   p.members = members(p.task, kinds, o);
   p.threads = o.jobs > 1 ? 1 : 0;
   p.budget = o.budget;
+  p.fresh = o.fresh;
+  p.seed = o.seed;
   return p;
 }
 
@@ -245,7 +294,8 @@ Json VerifierRecord::to_json() const {
   return Json{{"index", index},         {"kind", kind},           {"family", family},
               {"seed", seed},           {"compiled", compiled},   {"compile_error", compile_error},
               {"obligations", obligations}, {"certified", certified()}, {"executed", executed},
-              {"run_status", run_status}, {"succeeded", succeeded}};
+              {"run_status", run_status}, {"succeeded", succeeded},
+              {"fresh", {{"runs", fresh_runs}, {"failed", fresh_failures}}}};
 }
 
 std::string verifier_markdown(const std::vector<VerifierRecord>& records, const Json& m) {
@@ -258,7 +308,12 @@ std::string verifier_markdown(const std::vector<VerifierRecord>& records, const 
          "fault kinds\n\n" + kind_table(kind_rows(records), names) +
          "\n## Each obligation left out\n\nFaulty designs that every other obligation certified and this one did "
          "not: without it they would have reached execution.\n\n" + ablation_table(records, names) +
-         "\n## Correct designs\n\n" + correct_table(records);
+         "\n## Correct designs\n\n" + correct_table(records) +
+         "\n## Certified designs from fresh starts\n\nEvery member that every obligation certified, run from " +
+         std::to_string(m.value("fresh", 0)) + " further states drawn i.i.d. (uniform) from the task's initial-state set "
+         "on a stream no certificate uses: the ground truth of the sampled claims' bound (task_success certifies, "
+         "at its confidence, a failure probability below its epsilon for exactly this distribution).\n\n" +
+         fresh_table(records);
 }
 
 std::string verifier_csv(const std::vector<VerifierRecord>& records) {
@@ -282,7 +337,7 @@ VerifierSummary run_verifier(const VerifierOptions& o) {
   s.records = evaluate_all(p, o.jobs);
   const Json m{{"kind", "verifier"}, {"task", o.task_file}, {"task_sha256", p.task.sha256},
                {"design", o.design_file}, {"designs", o.designs}, {"correct", o.correct},
-               {"seed", o.seed}, {"budget_seconds", o.budget}, {"version", kVersion}};
+               {"seed", o.seed}, {"budget_seconds", o.budget}, {"fresh", o.fresh}, {"version", kVersion}};
   std::string results;
   for (const VerifierRecord& r : s.records) results += r.to_json().dump() + "\n";
   s.table_md = verifier_markdown(s.records, m);

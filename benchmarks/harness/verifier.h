@@ -6,7 +6,11 @@
 //   2. verified: every obligation its templates and the task bring, with the task's full sample counts drawn
 //      from the member's own seed (so repeated designs are independent verification trials),
 //   3. executed on the simulated plant whatever the verdict (the sandbox, never a robot): the ground truth of
-//      whether the design would have failed.
+//      whether the design would have failed;
+//   4. when every obligation certified it: run from `fresh` further states drawn i.i.d. from the task's
+//      initial-state set on a stream no certificate uses, a ground truth for the sampled claims' bound (the
+//      run from the task's initial state is itself part of task_success, so step 3 alone cannot show an escape
+//      of the sampled bound).
 // From these: which obligations refute which fault kinds; for each obligation, how many faulty designs would
 // have reached execution and failed had that obligation been left out (all the others certified); faulty designs
 // that every obligation let through and that then failed (goal: 0); false refutations of correct designs (goal: 0).
@@ -34,6 +38,7 @@ struct VerifierOptions {
   // Seconds per obligation and for the sandbox run of each member: past it the obligation is inconclusive ("too
   // slow to check") and the run counts as failed (a controller that slow cannot keep its control rate).
   double budget = 60.0;
+  int fresh = 10;      // fresh-start runs of each certified member (0: none)
 };
 
 struct VerifierRecord {
@@ -46,6 +51,7 @@ struct VerifierRecord {
   bool executed = false;     // the sandbox run happened (the design compiled)
   bool succeeded = false;    // ... and met the success criterion
   std::string run_status;
+  int fresh_runs = 0, fresh_failures = 0;  // step 4 (certified members only)
   bool certified() const;
   Json to_json() const;
 };

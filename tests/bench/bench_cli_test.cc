@@ -203,6 +203,31 @@ TEST(BenchCli, FaultyDesignerIsStoppedWhenStubbornAndRepairedWhenRepairing) {
   }
 }
 
+// The verifier ablation on a small population: faulty members never certified and failing when run, the correct
+// copy certified and run from fresh starts of the initial-state set; the tables state each step.
+TEST(BenchCli, VerifierPopulationSeparatesFaultyFromCorrectDesigns) {
+  reference_results();
+  const std::string design = (temp_dir() / "reference/trials/balance_quick/full/0/design.py").string();
+  const std::string out = (temp_dir() / "verifier").string();
+  const CliRun r = run(std::string("bench verifier --task ") + kTask + " --design " + design +
+                       " --designs 2 --correct 1 --fresh 2 --jobs 2 --budget 120 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<std::string> lines = lines_of(read_text_file(out + "/results.jsonl"));
+  ASSERT_EQ(lines.size(), 3u);
+  for (const std::string& l : lines) {
+    const Json j = Json::parse(l);
+    const bool faulty = !j["kind"].get<std::string>().empty();
+    EXPECT_EQ(j["certified"].get<bool>(), !faulty) << l;  // wrong_sign_model and swapped_state_order, then correct
+    EXPECT_EQ(j["succeeded"].get<bool>(), !faulty) << l;
+    EXPECT_EQ(j["fresh"]["runs"].get<int>(), faulty ? 0 : 2) << l;  // fresh starts only for certified members
+    EXPECT_EQ(j["fresh"]["failed"].get<int>(), 0) << l;
+  }
+  const std::string table = read_text_file(out + "/table.md");
+  for (const char* part : {"| wrong_sign_model | wrong sign | 1 | 0/1 |", "| correct | 1 | 2 | 0 | 0 |",
+                           "## Each obligation left out", "| 1 | 0 | 0 | 0 |"})
+    EXPECT_NE(table.find(part), std::string::npos) << part << "\n" << table;
+}
+
 TEST(BenchCli, BadInputIsExit2WithTheFlagNamed) {
   const std::string out = (temp_dir() / "bad").string();
   struct Case {
@@ -223,7 +248,8 @@ TEST(BenchCli, BadInputIsExit2WithTheFlagNamed) {
            {"bench generalise --task tasks/balance.yaml --design /no/such/design.py --out " + out, "design.py"},
            {"bench generalise --task tasks/balance.yaml --out " + out, "expected exactly one of --design"},
            {"bench generalise --task tasks/balance.yaml --designer builtin --mode ful --out " + out, "--mode"},
-           {"bench generalise --task tasks/balance.yaml --designer bogus --out " + out, "--designer: expected"}}) {
+           {"bench generalise --task tasks/balance.yaml --designer bogus --out " + out, "--designer: expected"},
+           {"bench verifier --task tasks/balance.yaml --design tasks/balance.yaml --fresh -1 --out " + out, "--fresh: expected 0 to 10000"}}) {
     const CliRun r = run(c.args);
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\n" << r.err;
