@@ -99,7 +99,7 @@ endif()
 option(MCVERIFY_BUILD_BENCHMARKS "Build the performance benchmarks (benchmarks/)" OFF)
 
 # benchmarks/harness is the benchmark harness library (`mcverify bench`), always built, before the CLI that links it.
-foreach(dir core lang verify models controllers exec bridge synth reports benchmarks/harness cli)
+foreach(dir core lang verify models geometry controllers exec bridge synth reports benchmarks/harness cli)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,4 +1,4 @@
-foreach(dir core lang verify models controllers exec bridge synth reports bench cli)
+foreach(dir core lang verify models geometry controllers exec bridge synth reports bench cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,0 +1,174 @@
+#include "geometry/collision_world.h"
+
+#include <fcl/fcl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+#include "models/spatial.h"
+
+namespace mcv::geometry {
+namespace {
+
+using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
+
+constexpr double kSeparatedTolerance = 1e-10;  // PITFALLS.md: accurate separated distances
+constexpr double kSignedTolerance = 1e-6;      // PITFALLS.md: EPA aborts at <= 1e-8
+constexpr double kPointCapsule = 1e-9;         // shorter segments are spheres, m
+
+// The capsule's own frame relative to its link: the segment's midpoint, z along p1 -> p2.
+Eigen::Isometry3d capsule_frame(const Capsule& c) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = 0.5 * (c.p1 + c.p2);
+  const Eigen::Vector3d axis = c.p2 - c.p1;
+  if (axis.norm() > kPointCapsule)
+    X.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis.normalized()).toRotationMatrix();
+  return X;
+}
+
+Geometry capsule_geometry(const Capsule& c, double inflate) {
+  const double length = (c.p2 - c.p1).norm();
+  if (length <= kPointCapsule) return std::make_shared<fcl::Sphered>(c.radius + inflate);
+  return std::make_shared<fcl::Capsuled>(c.radius + inflate, length);
+}
+
+Geometry obstacle_geometry(const Obstacle& o) {
+  if (o.shape == Obstacle::Shape::kBox) return std::make_shared<fcl::Boxd>(o.size.x(), o.size.y(), o.size.z());
+  auto vertices = std::make_shared<std::vector<fcl::Vector3d>>(o.hull.vertices.begin(), o.hull.vertices.end());
+  auto faces = std::make_shared<std::vector<int>>();
+  for (const auto& t : o.hull.triangles) faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+  return std::make_shared<fcl::Convexd>(vertices, static_cast<int>(o.hull.triangles.size()), faces, true);
+}
+
+fcl::DistanceResultd query(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
+  fcl::DistanceRequestd request(true, false, 0.0, 0.0, kSeparatedTolerance);
+  fcl::DistanceResultd result;
+  fcl::distance(&a, &b, request, result);
+  if (result.min_distance > 0.0) return result;
+  fcl::DistanceRequestd signed_request(true, true, 0.0, 0.0, kSignedTolerance);
+  fcl::DistanceResultd overlap;
+  fcl::distance(&a, &b, signed_request, overlap);
+  return overlap;
+}
+
+}  // namespace
+
+struct CollisionWorld::Impl {
+  std::vector<Geometry> capsules, obstacles;
+  std::vector<Eigen::Isometry3d> capsule_frames;
+};
+
+Obstacle box_obstacle(const std::string& name, const Eigen::Vector3d& centre, const Eigen::Vector3d& size) {
+  if (!centre.allFinite()) throw InputError(name + ": expected a finite box centre");
+  for (int i = 0; i < 3; ++i)
+    if (!(std::isfinite(size[i]) && size[i] > 0.0))
+      throw InputError(name + ": expected positive finite box sides, found " + std::to_string(size[i]));
+  Obstacle o;
+  o.name = name;
+  o.shape = Obstacle::Shape::kBox;
+  o.pose.translation() = centre;
+  o.size = size;
+  return o;
+}
+
+Obstacle point_cloud_obstacle(const std::string& name, const std::vector<Eigen::Vector3d>& points) {
+  Obstacle o;
+  o.name = name;
+  o.shape = Obstacle::Shape::kConvex;
+  o.hull = convex_hull(points, name);
+  return o;
+}
+
+CollisionWorld::CollisionWorld(std::vector<Capsule> capsules, std::vector<Obstacle> obstacles)
+    : capsules_(std::move(capsules)), obstacles_(std::move(obstacles)), impl_(std::make_unique<Impl>()) {
+  for (const Capsule& c : capsules_) {
+    if (!(std::isfinite(c.radius) && c.radius >= 0.0) || !c.p1.allFinite() || !c.p2.allFinite())
+      throw InputError("capsule " + c.label + ": expected finite end points and a non-negative radius");
+    impl_->capsules.push_back(capsule_geometry(c, 0.0));
+    impl_->capsule_frames.push_back(capsule_frame(c));
+  }
+  for (const Obstacle& o : obstacles_) {
+    try {
+      impl_->obstacles.push_back(obstacle_geometry(o));
+    } catch (const std::exception& e) {
+      throw InputError("obstacle " + o.name + ": " + e.what());
+    }
+  }
+}
+
+CollisionWorld::~CollisionWorld() = default;
+
+std::vector<Eigen::Isometry3d> CollisionWorld::link_poses(const models::Plant& plant) const {
+  std::vector<Eigen::Isometry3d> poses;
+  poses.reserve(capsules_.size());
+  for (const Capsule& c : capsules_) poses.push_back(models::transform_from_pose(plant.body_pose(c.link)));
+  return poses;
+}
+
+std::vector<PairDistance> CollisionWorld::distances(const std::vector<Eigen::Isometry3d>& link_poses) const {
+  require(link_poses.size() == capsules_.size(), "CollisionWorld::distances: expected one link pose per capsule");
+  std::vector<PairDistance> out;
+  out.reserve(capsules_.size() * obstacles_.size());
+  for (std::size_t i = 0; i < capsules_.size(); ++i) {
+    const fcl::CollisionObjectd cap(impl_->capsules[i], link_poses[i] * impl_->capsule_frames[i]);
+    for (std::size_t j = 0; j < obstacles_.size(); ++j) {
+      const fcl::CollisionObjectd obs(impl_->obstacles[j], obstacles_[j].pose);
+      const fcl::DistanceResultd r = query(cap, obs);
+      PairDistance d;
+      d.capsule = static_cast<int>(i);
+      d.obstacle = static_cast<int>(j);
+      d.distance = r.min_distance;
+      d.on_capsule = r.nearest_points[0];
+      d.on_obstacle = r.nearest_points[1];
+      const Eigen::Vector3d gap = d.on_capsule - d.on_obstacle;
+      if (gap.norm() > 0.0) d.normal = (d.distance >= 0.0 ? 1.0 : -1.0) * gap.normalized();
+      out.push_back(d);
+    }
+  }
+  return out;
+}
+
+PairDistance CollisionWorld::closest(const std::vector<Eigen::Isometry3d>& link_poses) const {
+  const std::vector<PairDistance> all = distances(link_poses);
+  require(!all.empty(), "CollisionWorld::closest: no capsule-obstacle pair");
+  return *std::min_element(all.begin(), all.end(),
+                           [](const PairDistance& a, const PairDistance& b) { return a.distance < b.distance; });
+}
+
+SweepHit CollisionWorld::sweep(const std::vector<Eigen::Isometry3d>& from, const std::vector<Eigen::Isometry3d>& to,
+                               double clearance) const {
+  require(from.size() == capsules_.size() && to.size() == capsules_.size(),
+          "CollisionWorld::sweep: expected one link pose per capsule at each end");
+  require(std::isfinite(clearance) && clearance >= 0.0, "CollisionWorld::sweep: expected a clearance >= 0");
+  fcl::ContinuousCollisionRequestd request(50, 1e-6, fcl::CCDM_LINEAR, fcl::GST_LIBCCD,
+                                           fcl::CCDC_CONSERVATIVE_ADVANCEMENT);
+  SweepHit best;
+  for (std::size_t i = 0; i < capsules_.size(); ++i) {
+    const Geometry cap = capsule_geometry(capsules_[i], clearance);
+    const Eigen::Isometry3d a = from[i] * impl_->capsule_frames[i], b = to[i] * impl_->capsule_frames[i];
+    for (std::size_t j = 0; j < obstacles_.size(); ++j) {
+      fcl::ContinuousCollisionResultd result;
+      fcl::continuousCollide(cap.get(), a, b, impl_->obstacles[j].get(), obstacles_[j].pose, obstacles_[j].pose,
+                             request, result);
+      if (!result.is_collide || result.time_of_contact >= best.fraction) continue;
+      best = SweepHit{true, std::clamp(result.time_of_contact, 0.0, 1.0), static_cast<int>(i), static_cast<int>(j)};
+    }
+  }
+  return best;
+}
+
+Eigen::RowVectorXd CollisionWorld::gradient(const models::Plant& plant, const PairDistance& d) const {
+  require(d.capsule >= 0 && d.capsule < static_cast<int>(capsules_.size()), "CollisionWorld::gradient: bad pair");
+  const std::string& link = capsules_[static_cast<std::size_t>(d.capsule)].link;
+  const Eigen::MatrixXd J = plant.body_jacobian(link);  // [angular; linear] at the link origin, world frame
+  const Eigen::Vector3d r = d.on_capsule - models::transform_from_pose(plant.body_pose(link)).translation();
+  // Velocity of the witness point: v_o + w x r = J_v qdot - [r]x J_w qdot.
+  Eigen::Matrix3d rx;
+  rx << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
+  const Eigen::MatrixXd Jp = J.bottomRows(3) - rx * J.topRows(3);
+  return d.normal.transpose() * Jp;
+}
+
+}  // namespace mcv::geometry
