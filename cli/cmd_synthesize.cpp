@@ -170,6 +170,7 @@ mcv::cli::RunFn setup_synthesize(CLI::App& sub) {
       options.progress = [](const std::string& what) { std::cerr << "\r\033[K  " << what << std::flush; };
     }
 
+    options.transcript = &transcript;  // the repair-round records
     synth::SynthesisResult result;
     std::vector<std::string> files = {"design.py", "transcript.jsonl"};
     try {

@@ -660,6 +660,34 @@ void designer_cost_table(const SynthesisReport& r, Document& d) {
   }
 }
 
+// One row per answer of every dialogue (issue 15): the findings the answer replied to, the steps its code
+// changed (compared with the designer's previous answer, and where different with the last accepted design),
+// and the verdict after it.
+void repair_rounds_section(const SynthesisReport& r, Document& d) {
+  d.heading(2, "Repair rounds");
+  std::vector<Row> rows;
+  const auto listed = [](const std::vector<std::string>& v, const char* none) {
+    return v.empty() ? std::string(none) : join(v, "; ");
+  };
+  for (const DialogueRecord& g : r.dialogues)
+    for (const RepairRound& rr : g.repair_rounds) {
+      std::string changed = rr.steps_changed.empty() ? std::string("none") : join(rr.steps_changed, ", ");
+      if (rr.changed_from_accepted != rr.steps_changed)
+        changed += " (from the last accepted design: " +
+                   (rr.changed_from_accepted.empty() ? std::string("none") : join(rr.changed_from_accepted, ", ")) +
+                   ")";
+      rows.push_back(Row{or_not_available(g.name), std::to_string(rr.round),
+                         listed(rr.findings_sent, "none (the opening)"), changed, rr.verdict});
+    }
+  if (rows.empty()) {
+    d.paragraph("No rounds recorded.");
+    return;
+  }
+  d.paragraph("Per answer: the findings the designer had been sent before it, the steps whose code it changed "
+              "(step texts compared with its previous answer) and the toolkit's verdict after it.");
+  d.table({"Dialogue", "Round", "Findings sent", "Steps changed", "Verdict after"}, rows);
+}
+
 void dialogues_section(const SynthesisReport& r, Document& d) {
   d.heading(2, "Dialogues");
   if (r.dialogues.empty()) {
@@ -702,6 +730,7 @@ std::string render(const SynthesisReport& r, Document& d) {
   execution_section(r, d);
   plots_section(r, d);
   design_section(r, d);
+  repair_rounds_section(r, d);
   dialogues_section(r, d);
   closing_sections(r, d);
   return d.finish();

@@ -68,6 +68,19 @@ struct DesignerCost {
 };
 
 // One designer dialogue.
+// One answer of a dialogue, as the repair loop saw it (issue 15): what the designer had been told before it,
+// which steps its code changed, and what the toolkit concluded. The same record is written into the transcript
+// ({"repair_round": {...}}, synth/transcript.h).
+struct RepairRound {
+  int round = 0;                             // 1-based answer number within its dialogue
+  std::vector<std::string> findings_sent;    // the findings this answer replied to: "name status: short text"
+                                             // (obligations, success checks, or the error fed back); empty for
+                                             // a first answer to an opening without findings
+  std::vector<std::string> steps_changed;    // steps whose text differs from the designer's previous answer
+  std::vector<std::string> changed_from_accepted;  // steps whose text differs from the last accepted design
+  std::string verdict;                       // after this answer: "accepted", "not certified (...)", "rejected: ..."
+};
+
 struct DialogueRecord {
   std::string name;                         // "strategy", "data_flow", "parameters"
   int rounds = 0;                           // answers requested (first turn + reflections)
@@ -76,6 +89,7 @@ struct DialogueRecord {
                                             // (inside <details>), the first kMarkdownProblemLines lines in Markdown
   std::string summary;                      // the designer's closing summary
   DesignerCost cost;
+  std::vector<RepairRound> repair_rounds;   // one per answer, in order
 };
 
 struct SynthesisReport {

@@ -53,7 +53,217 @@ double number_after(const std::string& text, const std::regex& re, double fallba
   }
 }
 
+// The numbers of "[a, b, c]" (an empty vector when `text` holds none).
+Eigen::VectorXd parse_vector(const std::string& text) {
+  std::vector<double> v;
+  std::string cleaned = text;
+  std::replace(cleaned.begin(), cleaned.end(), ',', ' ');
+  std::istringstream in(cleaned);
+  for (std::string tok; in >> tok;) {
+    try {
+      v.push_back(std::stod(tok));
+    } catch (const std::exception&) {
+      return Eigen::VectorXd();
+    }
+  }
+  return Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+// Rotation of a [roll, pitch, yaw, x, y, z] pose: R = Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Matrix3d rotation_of(const Eigen::VectorXd& pose) {
+  return (Eigen::AngleAxisd(pose[2], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pose[1], Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(pose[0], Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+// The arms' kinematic chains as their published descriptions name them: joint i turns about the z axis of
+// the i-th link, its child.
+const std::vector<std::vector<std::string>>& known_chains() {
+  static const std::vector<std::vector<std::string>> chains = {
+      {"shoulder_link", "half_arm_1_link", "half_arm_2_link", "forearm_link", "spherical_wrist_1_link",
+       "spherical_wrist_2_link", "bracelet_link"},
+      {"panda_link1", "panda_link2", "panda_link3", "panda_link4", "panda_link5", "panda_link6", "panda_link7"}};
+  return chains;
+}
+
+std::string vector_literal(const Eigen::VectorXd& v) {
+  std::string s = "np.array([";
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + format_number(v[i], 9);
+  return s + "])";
+}
+
+std::string matrix_literal(const Eigen::MatrixXd& m, const std::string& indent) {
+  std::string s = "np.array([";
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    s += i ? ",\n" + indent + "          [" : "[";
+    for (Eigen::Index j = 0; j < m.cols(); ++j) s += (j ? ", " : "") + format_number(m(i, j), 7);
+    s += "]";
+  }
+  return s + "])";
+}
+
+// M with its stiffness along d removed: M - M d d' M / (d' M d), symmetric and zero along d, unchanged on the
+// directions M-orthogonal to d.
+Eigen::MatrixXd free_along(const Eigen::MatrixXd& M, const Eigen::VectorXd& d) {
+  const Eigen::VectorXd Md = M * d;
+  return M - Md * Md.transpose() / d.dot(Md);
+}
+
 }  // namespace
+
+void BuiltinDesigner::read_arm(const std::string& opening) {
+  // From the data-flow opening's measurement list: the start configuration and every body's pose at the start.
+  static const std::regex q0_re(R"(initial_arm_position: vector \(\d+\) \[([^\]]*)\])");
+  static const std::regex ee_re(R"(- measured_ee_pose: [^\n]*: \[([^\]]*)\])");
+  std::smatch m;
+  if (!std::regex_search(opening, m, q0_re)) return;
+  const Eigen::VectorXd q0 = parse_vector(m.str(1));
+  if (!std::regex_search(opening, m, ee_re)) return;
+  const Eigen::VectorXd ee = parse_vector(m.str(1));
+  if (ee.size() != 6 || q0.size() == 0) return;
+  for (const std::vector<std::string>& chain : known_chains()) {
+    if (chain.size() != static_cast<std::size_t>(q0.size())) continue;
+    Eigen::MatrixXd J(6, q0.size());
+    bool found = true;
+    for (std::size_t i = 0; i < chain.size() && found; ++i) {
+      std::smatch b;
+      found = std::regex_search(opening, b, std::regex("\n +" + chain[i] + R"(: \[([^\]]*)\])"));
+      if (!found) break;
+      const Eigen::VectorXd pose = parse_vector(b.str(1));
+      found = pose.size() == 6;
+      if (!found) break;
+      const Eigen::Vector3d axis = rotation_of(pose).col(2);
+      J.col(static_cast<Eigen::Index>(i)) << axis, axis.cross(Eigen::Vector3d(ee.tail<3>() - pose.tail<3>()));
+    }
+    if (!found) continue;
+    joint_.q0 = q0;
+    joint_.J = J;
+    // The least-norm joint motion that moves the end effector along world y only: d = J' (J J')^-1 e_y.
+    Eigen::VectorXd ey = Eigen::VectorXd::Zero(6);
+    ey[4] = 1.0;
+    joint_.d = J.transpose() * (J * J.transpose()).ldlt().solve(ey);
+    joint_.c = J.row(4).transpose();
+    // The joint PD gains of the start configuration's hold: the shoulder and elbow joints stiff, the wrist's
+    // damping below the 1 kHz sampled-data limit of its small inertia.
+    Eigen::VectorXd kp = Eigen::VectorXd::Constant(q0.size(), 200.0), kd = Eigen::VectorXd::Constant(q0.size(), 10.0);
+    for (Eigen::Index i = 4; i < q0.size(); ++i) {
+      kp[i] = 50.0;
+      kd[i] = 0.3;
+    }
+    joint_.kd = kd;
+    joint_.S = free_along(kp.asDiagonal(), joint_.d);
+    joint_.D = free_along(kd.asDiagonal(), joint_.d);
+    // The balancing force enters as the Jacobian transpose of a force along y: c F does the work F along d.
+    joint_.w = joint_.c / joint_.c.dot(joint_.d);
+    joint_.g = Eigen::VectorXd::Zero(q0.size());
+    joint_.ok = true;
+    return;
+  }
+}
+
+Eigen::RowVector4d BuiltinDesigner::lqr_gain() const {
+  Eigen::MatrixXd A, B;
+  cart_pole_model(A, B);
+  const Eigen::Vector4d q(weights_.q[0], weights_.q[1], weights_.q[2], weights_.q[3]);
+  const verify::LqrResult lqr =
+      verify::lqr_continuous(A, B, Eigen::MatrixXd(q.asDiagonal()), Eigen::MatrixXd::Constant(1, 1, weights_.r));
+  return lqr.K.row(0);
+}
+
+std::string BuiltinDesigner::joint_law_converter() const {
+  const std::string in = "    ";
+  std::ostringstream o;
+  const Eigen::RowVector4d K = lqr_gain();
+  const std::string pole = pole_joint_;
+  const bool hierarchy = mode_ == "hierarchy";
+  o << "import numpy as np\n";
+  if (hierarchy)
+    o << "def tau(measured_ee_pose, measured_ee_twist, measured_arm_position, measured_arm_velocity,\n"
+      << "        measured_joint_states, controller_parameters):\n";
+  else
+    o << "def tau(measured_arm_position, measured_arm_velocity, measured_joint_states, controller_parameters):\n";
+  o << in << "# Constants computed offline from the start pose (body poses: joint i turns about the z axis of its\n"
+    << in << "# child link). c: the start Jacobian's y row (dy = c . dq); w: the joint torques of one newton along\n"
+    << in << "# the cart's path d (d = J^+ e_y), on the shoulder and elbow joints only (d . w = 1)\n"
+    << in << "c = " << vector_literal(joint_.c) << "\n"
+    << in << "w = " << vector_literal(joint_.w) << "\n"
+    << in << "# LQR gain of the cart-pole linearized about the upright pole, z = [y, theta, y', theta'],\n"
+    << in << "# M = " << short_num(effective_cart_mass_) << " kg (cart + arm_inertia_along([0, 1, 0])), Q = diag("
+    << short_num(weights_.q[0]) << ", " << short_num(weights_.q[1]) << ", " << short_num(weights_.q[2]) << ", "
+    << short_num(weights_.q[3]) << "), R = " << short_num(weights_.r) << "\n"
+    << in << "K = np.array([" << full(K[0]) << ", " << full(K[1]) << ", " << full(K[2]) << ", " << full(K[3]) << "])\n"
+    << in << "pole = measured_joint_states[\"" << pole << "\"]\n"
+    << in << "dq = measured_arm_position - controller_parameters[\"initial_arm_position\"]\n";
+  if (hierarchy)
+    o << in << "# Level 1, task space: the task state and the task control (the force on the cart along y)\n"
+      << in << "y0 = controller_parameters[\"initial_ee_pose\"][4]\n"
+      << in << "z = np.array([measured_ee_pose[4] - y0, pole[\"positions\"][0], measured_ee_twist[4],\n"
+      << in << "              pole[\"velocities\"][0]])\n"
+      << in << "force_y = -np.dot(K, z)\n"
+      << in << "# Level 2, joint space: the force through the Jacobian's y row, a joint PD holding the start\n"
+      << in << "# configuration in every direction but the cart's path d, and the gravity torque learned from the\n"
+      << in << "# last run (no gravity model is available)\n";
+  else
+    o << in << "# The cart's displacement along y and its rate from the joints (y = c . dq near the start)\n"
+      << in << "z = np.array([np.dot(c, dq), pole[\"positions\"][0], np.dot(c, measured_arm_velocity),\n"
+      << in << "              pole[\"velocities\"][0]])\n"
+      << in << "force_y = -np.dot(K, z)\n"
+      << in << "# Joint PD holding the start configuration in every direction but the cart's path d, the gravity\n"
+      << in << "# torque learned from the last run (no gravity model is available), and the balancing force\n";
+  o << in << "S = " << matrix_literal(joint_.S, in) << "\n"
+    << in << "D = " << matrix_literal(joint_.D, in) << "\n"
+    << in << "g = " << vector_literal(joint_.g) << "\n"
+    << in << "return g - S @ dq - D @ measured_arm_velocity + w * force_y\n";
+  return o.str();
+}
+
+std::string BuiltinDesigner::joint_law_metrics() const {
+  std::ostringstream o;
+  o << "import numpy as np\n"
+    << "def pole_angle(measured_joint_states):\n"
+    << "    return measured_joint_states[\"" << pole_joint_ << "\"][\"positions\"][0]\n"
+    << "\n"
+    << "def cart_displacement(measured_ee_pose, controller_parameters):\n"
+    << "    return measured_ee_pose[4] - controller_parameters[\"initial_ee_pose\"][4]\n";
+  for (Eigen::Index i = 0; i < joint_.q0.size(); ++i)
+    o << "\n"
+      << "def joint_offset_" << i + 1 << "(measured_arm_position, controller_parameters):\n"
+      << "    return measured_arm_position[" << i << "] - controller_parameters[\"initial_arm_position\"][" << i
+      << "]\n";
+  return o.str();
+}
+
+// From the last time series' final joint offsets and pole angle: the torque the law applied at the end of the
+// run (at rest) is the gravity torque there; it becomes the next design's constant g. Returns the reasons.
+std::vector<std::string> BuiltinDesigner::learn_gravity(const std::string& evidence) {
+  const Eigen::Index n = joint_.q0.size();
+  Eigen::VectorXd dq = Eigen::VectorXd::Constant(n, std::nan(""));
+  double theta = std::nan("");
+  static const std::regex final_re(R"(^- (joint_offset_(\d+)|pole_angle): [^\n]*; final ([-+0-9.eE]+|nan|inf|-inf);)");
+  std::istringstream in(evidence);
+  for (std::string line; std::getline(in, line);) {
+    std::smatch m;
+    if (!std::regex_search(line, m, final_re)) continue;
+    double v = std::nan("");
+    try {
+      v = std::stod(m.str(3));
+    } catch (const std::exception&) {
+    }
+    if (m.str(1) == "pole_angle") theta = v;
+    else if (const int k = std::stoi(m.str(2)); k >= 1 && k <= n) dq[k - 1] = v;
+  }
+  if (!dq.allFinite() || !std::isfinite(theta)) return {};
+  // Far from the start (the arm or the pole fell), the final state tells nothing about the start's gravity.
+  if (dq.cwiseAbs().maxCoeff() > 0.3 || std::abs(theta) > 0.5)
+    return {"the last run ended far from the start (max joint offset " + short_num(dq.cwiseAbs().maxCoeff()) +
+            " rad, pole angle " + short_num(theta) + " rad): no gravity estimate from it"};
+  const Eigen::Vector4d z(joint_.c.dot(dq), theta, 0.0, 0.0);
+  joint_.g = joint_.g - joint_.S * dq + joint_.w * (-lqr_gain().dot(z));  // the gain of the design that ran
+  ++joint_.gravity_updates;
+  return {"the joints ended offset from the start by up to " + short_num(dq.cwiseAbs().maxCoeff()) +
+          " rad under gravity: the torque my law applied there (at rest) becomes the constant gravity torque g = " +
+          format_vector(joint_.g, 4)};
+}
 
 void BuiltinDesigner::read_task(const std::string& opening) {
   // Everything comes from the opening's words (synth::task_in_words): the scene's attributes, the initial
@@ -216,11 +426,30 @@ std::string BuiltinDesigner::strategy_answer() const {
 }
 
 std::string BuiltinDesigner::data_flow_answer() const {
+  if ((mode_ == "api" || mode_ == "hierarchy") && balance_ && joint_.ok)
+    return std::string(mode_ == "hierarchy"
+                           ? "Two levels in one function. Task level: the task state z = [y, theta, y', theta'] "
+                             "(the end effector's y from its start and its rate, the pole joint's angle and rate) "
+                             "and the task control, the force on the cart along world y from an LQR designed "
+                             "offline on the cart-pole linearized about the upright pole. Joint level: "
+                           : "The joint torques directly from the joint measurements: the cart's displacement "
+                             "along y and its rate from the joints through the start Jacobian's y row, an LQR "
+                             "force on the cart designed offline on the cart-pole linearized about the upright "
+                             "pole, and then: ") +
+           "that force enters the shoulder and elbow joints as the torques w of one newton along the least-norm "
+           "joint path d that moves the end effector along y alone (d = J^+ e_y with the start Jacobian J, which "
+           "I computed from the body poses at the start: each joint turns about its child link's z axis); a joint PD holds the start "
+           "configuration in every direction except d (so it does not resist the cart's motion); no robot model is available, so there is no "
+           "gravity compensation yet: I learn a constant gravity torque from the joint offsets of the runs in the "
+           "parameter dialogue. The cart-pole's cart mass is the cart's " +
+           short_num(cart_pole_.cart_mass) + " kg plus arm_inertia_along([0, 1, 0]) = " + short_num(arm_inertia_) +
+           " kg (a lower bound of the arm's inertia along d: the least-inertia motion along y, where d is the "
+           "least-norm one).\n\n" +
+           block("tracking_converter", joint_law_converter());
   if (mode_ == "api" || mode_ == "hierarchy")
-    return "Without templates there is no robot model in the code: no gravity compensation, no Jacobian to turn a "
-           "cart force into joint torques. I have no rule that balances the pole under these restrictions; the best "
-           "I can write is a joint PD that holds the start configuration (wrist damping kept below the 1 kHz "
-           "sampled-data limit).\n\n" +
+    return "Without templates there is no robot model in the code, and I have no balancing rule for this scene or "
+           "this arm (no cart-pole, or body poses of an arm chain I do not know): the best I can write is a joint "
+           "PD that holds the start configuration (wrist damping kept below the 1 kHz sampled-data limit).\n\n" +
            block("tracking_converter", joint_pd_converter());
   if (mode_ == "template" && balance_)
     return "The wrench converter computes the task state from the end-effector pose and twist and the pole joint, "
@@ -285,6 +514,8 @@ std::string BuiltinDesigner::parameters_answer(const std::string& evidence) {
     if (std::regex_search(line, m, sampled_check_re)) failed.push_back(m.str(1));
   }
   auto has = [&](const std::string& n) { return std::find(failed.begin(), failed.end(), n) != failed.end(); };
+  const bool joint_law = (mode_ == "api" || mode_ == "hierarchy") && balance_ && joint_.ok;
+  if (joint_law) return joint_law_parameters_answer(evidence, failed);
   if (failed.empty() || !balance_ || mode_ == "api" || mode_ == "hierarchy") {
     std::string why = failed.empty() ? "Every success check passed and the verifier raised no finding, so I keep "
                                        "the gains and only name the metrics to watch."
@@ -322,6 +553,62 @@ std::string BuiltinDesigner::parameters_answer(const std::string& evidence) {
   return text + block("metrics", metrics) + block("task_controller", controller_block());
 }
 
+std::string BuiltinDesigner::joint_law_parameters_answer(const std::string& evidence,
+                                                         const std::vector<std::string>& failed) {
+  auto has = [&](const std::string& n) { return std::find(failed.begin(), failed.end(), n) != failed.end(); };
+  const std::string metrics = joint_law_metrics();
+  if (failed.empty())
+    return "Every success check passed and the verifier raised no finding, so I keep the design and only name the "
+           "metrics to watch.\n\n" +
+           block("metrics", metrics);
+  // The gravity estimate first: it uses the gain of the design that ran.
+  std::vector<std::string> reasons = learn_gravity(evidence);
+  const bool learned = !reasons.empty() && joint_.gravity_updates > 0 &&
+                       reasons.front().compare(0, 10, "the joints") == 0;
+  if (evidence.find("- joint_offset_1:") == std::string::npos)
+    reasons.push_back("the end effector's x, z or orientation drift comes from gravity, which nothing compensates "
+                      "yet: I add the joint offsets to the metrics, whose final values in the next run give the "
+                      "gravity torque");
+  // Gain changes only when the run says the balancing itself fails, one rule per finding.
+  if (has("ee_y_travel") || has("ee_y_final")) {
+    weights_.q[0] *= 4.0;
+    weights_.q[2] *= 2.0;
+    reasons.push_back("the cart travels too far or does not come back: heavier weights on y and y'");
+  }
+  if (has("pole_settled") && !learned) {
+    weights_.q[1] *= 4.0;
+    reasons.push_back("the pole does not settle in time: heavier weight on the angle");
+  }
+  // A sampled-data instability of a loop that is stable in continuous time: the damping is too high for some
+  // joint mode's inertia at the 1 kHz rate (plant_stability names only the one-period map's spectral radius).
+  static const std::regex sampled_only(R"(- plant_stability: refuted: the one-period sampled-data map)");
+  const bool sampled = std::regex_search(evidence, sampled_only);
+  if (sampled) {
+    joint_.kd /= 2.0;
+    joint_.D = free_along(joint_.kd.asDiagonal(), joint_.d);
+    reasons.push_back("the loop is stable in continuous time but not at the 1 kHz control rate: a joint mode of "
+                      "small inertia is overdamped for the sampling period, so I halve the joint damping");
+  }
+  if (learned && (has("ee_orientation") || has("ee_x")) && !has("ee_z")) {
+    weights_.q[0] *= 2.0;
+    reasons.push_back("with gravity held, the pose errors left grow with the cart's travel (the joint path d is "
+                      "straight only to first order): a heavier weight on y");
+  }
+  if (!sampled && (has("plant_stability") || has("run_completed") || has("task_convergence"))) {
+    effective_cart_mass_ *= 2.0;
+    reasons.push_back("the closed loop is unstable or diverges: the arm's inertia along the cart's path is larger "
+                      "than the lower bound I used, so I double the cart mass of the LQR model (M = " +
+                      short_num(effective_cart_mass_) + " kg)");
+  }
+  if (reasons.empty()) {
+    weights_.r *= 2.0;
+    reasons.push_back("a finding I have no specific rule for: a heavier force weight R (gentler pushes)");
+  }
+  std::string text = "From the evidence: ";
+  for (std::size_t i = 0; i < reasons.size(); ++i) text += (i ? "; " : "") + reasons[i];
+  return text + ".\n\n" + block("metrics", metrics) + block("tracking_converter", joint_law_converter());
+}
+
 std::string BuiltinDesigner::summary_answer(int dialogue) const {
   std::ostringstream o;
   if (!balance_) return "The design holds the end effector at its start pose; no skill-specific control.";
@@ -350,6 +637,7 @@ std::string BuiltinDesigner::complete(const std::vector<Message>& messages) {
   require(messages.size() >= 2, "builtin designer: expected a system message and a user message");
   const std::string& opening = messages[1].content;
   read_task(opening);
+  if (!joint_.ok) read_arm(opening);
   {
     const std::string& system = messages[0].content;
     const std::string key = "Prompt mode: ";

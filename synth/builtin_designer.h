@@ -29,9 +29,19 @@
 //
 // Prompt modes (read from the system message's "Prompt mode: X" line): in `template` mode (no task level) it
 // computes the LQR gain offline on the same model and writes the law u = -K z into the tracking converter's
-// wrench function of the PoseForceController; in `api` and `hierarchy` modes (no templates, no robot model) it
-// has no rule that balances the pole without gravity compensation and writes a joint PD that holds the start
-// configuration, saying so: the verifier then refutes the design, which is what the ablation measures.
+// wrench function of the PoseForceController. In `api` and `hierarchy` modes (no templates, no robot model in
+// the code; the tracking converter's tau(...) computes the joint torques) it writes a joint-space balancing law
+// from what the data-flow opening shows (JointLaw below): the start Jacobian from the measured body poses at
+// the start (the Gen3's or Panda's joints turn about their child link's z axis, in chain order), the joint
+// direction d that moves the end effector along world y only (d = J^+ e_y), a joint PD about the start
+// configuration that is stiff in every direction but d (so the cart is free to move along y), the cart-pole LQR
+// force (effective cart mass: the cart plus arm_inertia_along([0, 1, 0]), a lower bound of the arm's inertia
+// along d) applied as joint torques w along d on the shoulder and elbow joints, and a constant gravity torque learned in the parameter rounds:
+// it adds the joint offsets to the metrics and, from their final values in the next time series, takes the
+// torque its law applied at the end of that run as the gravity torque of the next design (integral action
+// across rounds, as no gravity model exists). In `api` mode the task state is computed from the joint
+// measurements (y = J_y (q - q0)); in `hierarchy` mode the code has two levels: the task state and the cart
+// force from the end-effector pose and twist, then the joint torques from that force.
 
 #include <Eigen/Dense>
 #include <string>
@@ -66,12 +76,32 @@ class BuiltinDesigner : public ChatSource {
   std::string strategy_answer() const;
   std::string data_flow_answer() const;
   std::string parameters_answer(const std::string& evidence);
+  std::string joint_law_parameters_answer(const std::string& evidence, const std::vector<std::string>& failed);
   std::string summary_answer(int dialogue) const;
   std::string controller_block() const;
   std::string wrench_converter() const;  // template mode: the LQR law in the converter
-  std::string joint_pd_converter() const;  // api / hierarchy modes
+  std::string joint_pd_converter() const;  // api / hierarchy modes without a known arm chain
+  std::string joint_law_converter() const;  // api / hierarchy modes
+  std::string joint_law_metrics() const;
+  std::vector<std::string> learn_gravity(const std::string& evidence);
+  Eigen::RowVector4d lqr_gain() const;
   void cart_pole_model(Eigen::MatrixXd& A, Eigen::MatrixXd& B) const;
   void read_task(const std::string& opening);
+  void read_arm(const std::string& opening);
+
+  // The api/hierarchy modes' joint-space balancing law (see the top of this file), all from the conversation.
+  struct JointLaw {
+    bool ok = false;
+    Eigen::VectorXd q0;     // start configuration (controller_parameters["initial_arm_position"])
+    Eigen::MatrixXd J;      // 6 x n start Jacobian, rotation first, from the body poses
+    Eigen::VectorXd d;      // joint direction of a unit end-effector displacement along world y only
+    Eigen::VectorXd c;      // the Jacobian's y row: dy = c . dq
+    Eigen::VectorXd w;      // joint torques of one newton along d, on the shoulder and elbow joints (d . w = 1)
+    Eigen::MatrixXd S, D;   // joint stiffness and damping, zero along d
+    Eigen::VectorXd kd;     // the joint damping gains D is made from
+    Eigen::VectorXd g;      // gravity torque learned from the last run (zero at first)
+    int gravity_updates = 0;
+  };
 
   std::string prompts_dir_;
   bool balance_ = false, initialised_ = false;
@@ -81,6 +111,7 @@ class BuiltinDesigner : public ChatSource {
   Weights weights_;
   int parameter_turns_ = 0;
   std::string mode_ = "full";
+  JointLaw joint_;
 };
 
 }  // namespace mcv::synth

@@ -106,6 +106,10 @@ struct Feedback {
   std::string errors;           // what failed (parse, compile, verification verdict, success checks)
   std::string counterexamples;  // verifier findings
   std::string metrics;          // time series text
+  // The findings in short ("name status: text"), what a repair-round record lists as sent before the next
+  // answer; empty: the first line of `errors` stands for them. `verdict`: the toolkit's conclusion in one line.
+  std::vector<std::string> findings;
+  std::string verdict;
 };
 
 struct DialogueText {
@@ -118,6 +122,7 @@ struct DialogueText {
   // What the opening already reported against the current design (the parameter dialogue's evidence when it
   // is not accepted): recorded first among the problems, so the report shows what the first answer answered.
   std::string opening_findings;
+  std::vector<std::string> opening_findings_list;  // the same in short, for the repair-round records
   std::function<std::string(const Feedback&, const Design&)> reflection;  // rendered reflection prompt
   std::function<std::string(const Design&)> summary;                      // rendered summary prompt
 };
@@ -132,6 +137,31 @@ void add_cost(reports::DesignerCost& cost, const ChatUsage& used, double seconds
   cost.reasoning_tokens += used.reasoning_tokens;
 }
 
+// The first line of `text`, cut to `max` characters.
+std::string first_line(const std::string& text, std::size_t max = 160) {
+  std::string line = text.substr(0, text.find('\n'));
+  if (line.size() > max) line = line.substr(0, max - 3) + "...";
+  return line;
+}
+
+// The findings an answer's feedback sends to the designer, in short.
+std::vector<std::string> findings_sent_by(const Feedback& fb) {
+  if (!fb.findings.empty() || fb.accepted) return fb.findings;
+  return {"error: " + first_line(fb.errors)};
+}
+
+// Writes a repair round into the transcript (synth/transcript.h documents the record).
+void record_round(TranscriptWriter* transcript, const std::string& dialogue, const reports::RepairRound& r) {
+  if (!transcript) return;
+  transcript->append_record(Json{{kRepairRoundRecord,
+                                  {{"dialogue", dialogue},
+                                   {"round", r.round},
+                                   {"findings_sent", r.findings_sent},
+                                   {"steps_changed", r.steps_changed},
+                                   {"changed_from_accepted", r.changed_from_accepted},
+                                   {"verdict", r.verdict}}}});
+}
+
 // One dialogue: opening, answers checked by `evaluate`, reflections, summary. Returns the record; `design`
 // becomes the last accepted design. The designer works on a draft: each answer that parses is applied to the
 // draft (accepted or not), so a fix edits the designer's own last answer, never the blank design. A step of the
@@ -143,7 +173,7 @@ reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& syst
                                      int max_answers, Design& design, std::set<std::string>& written,
                                      const std::function<Feedback(const Design&)>& evaluate,
                                      const std::function<void(const std::string&)>& progress, bool& accepted,
-                                     bool summary_when_rejected) {
+                                     bool summary_when_rejected, TranscriptWriter* transcript) {
   reports::DialogueRecord rec;
   rec.name = text.name;
   accepted = false;
@@ -161,6 +191,7 @@ reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& syst
   Design draft = design;
   std::set<std::string> draft_written = written;
   std::string first_complaint;
+  std::vector<std::string> sent = text.opening_findings_list;  // what the next answer replies to
   for (int round = 1; round <= max_answers; ++round) {
     if (progress) progress(text.name + ": answer " + std::to_string(round));
     check_interrupted(text.name + " dialogue (before answer " + std::to_string(round) + ")");
@@ -169,13 +200,14 @@ reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& syst
     rec.rounds = round;
     const Extraction ex = extract_blocks(answer, text.steps, round == 1 && text.require_all_first);
     Feedback fb;
-    std::vector<std::string> changed;
+    std::vector<std::string> changed, changed_from_accepted;
     if (!ex.ok()) {
       fb.errors = ex.complaint();
     } else {
       try {
         const Design candidate = apply_blocks(draft, ex, text.steps, draft_written);
         changed = changed_steps(draft, candidate);
+        changed_from_accepted = changed_steps(design, candidate);
         draft = candidate;
         for (const auto& [step, block] : ex.blocks) draft_written.insert(step);
         std::vector<std::string> missing;
@@ -200,6 +232,16 @@ reports::DialogueRecord run_dialogue(ChatSource& source, const std::string& syst
         fb.errors = e.what();
       }
     }
+    reports::RepairRound rr;
+    rr.round = round;
+    rr.findings_sent = sent;
+    rr.steps_changed = changed;
+    rr.changed_from_accepted = changed_from_accepted;
+    rr.verdict = fb.accepted ? (fb.verdict.empty() ? "accepted" : fb.verdict)
+                             : (fb.verdict.empty() ? "rejected: " + first_line(fb.errors) : fb.verdict);
+    record_round(transcript, text.name, rr);
+    rec.repair_rounds.push_back(std::move(rr));
+    sent = findings_sent_by(fb);
     if (fb.accepted) break;
     if (first_complaint.empty()) first_complaint = fb.errors;
     const std::string header = "Answer " + std::to_string(round) + " changed " +
@@ -568,7 +610,7 @@ SynthesisResult& synthesize_within_budget(const exec::TaskSpec& task, const std:
     bool accepted = false;
     result.dialogues.push_back(run_dialogue(source, system, t, answers, design, written,
                                             accepted_unless_throws([&](const Design& d) { check_strategy(d, context); }),
-                                            options.progress, accepted, false));
+                                            options.progress, accepted, false, options.transcript));
     if (!accepted) return stopped_early(result, design, source, "strategy");
     summary = result.dialogues.back().summary;
   }
@@ -595,7 +637,7 @@ SynthesisResult& synthesize_within_budget(const exec::TaskSpec& task, const std:
     bool accepted = false;
     result.dialogues.push_back(run_dialogue(source, system, t, answers, design, written,
                                             accepted_unless_throws([&](const Design& d) { compile_design(d, context); }),
-                                            options.progress, accepted, false));
+                                            options.progress, accepted, false, options.transcript));
     if (!accepted) return stopped_early(result, design, source, "data_flow");
     summary = result.dialogues.back().summary;
   }
@@ -627,6 +669,26 @@ SynthesisResult& synthesize_within_budget(const exec::TaskSpec& task, const std:
     const bool certified = !options.certify || e.certification.status() == verify::ObligationStatus::kCertified;
     const bool succeeded = e.success.status == exec::SuccessStatus::kSucceeded;
     fb.accepted = certified && succeeded;
+    std::vector<std::string> failing, failed_checks;
+    if (options.certify)
+      for (const verify::Obligation& o : e.certification.obligations)
+        if (o.status != verify::ObligationStatus::kCertified) {
+          failing.push_back(o.name + " " + verify::to_string(o.status));
+          fb.findings.push_back(o.name + " " + verify::to_string(o.status) + ": " + first_line(o.message, 140));
+        }
+    for (const exec::CriterionCheck& c : e.success.checks)
+      if (!c.passed) {
+        failed_checks.push_back(c.name);
+        fb.findings.push_back(c.name + " FAILED: " + first_line(c.detail, 140));
+      }
+    fb.verdict = fb.accepted ? (options.certify ? "accepted: certified, and the rollout met the success criterion"
+                                                : "accepted: the rollout met the success criterion (not verified)")
+                             : "not accepted: " +
+                                   (options.certify ? (certified ? std::string("certified")
+                                                                 : "not certified (" + join(failing) + ")")
+                                                    : std::string("not verified")) +
+                                   (succeeded ? "; the rollout met the success criterion"
+                                              : "; the rollout failed " + join(failed_checks));
     if (options.certify) {
       fb.counterexamples = findings_for_designer(e.certification);
       if (!certified)
@@ -662,7 +724,10 @@ SynthesisResult& synthesize_within_budget(const exec::TaskSpec& task, const std:
                                       {"steps", steps_text(plan.parameters)}});
     t.steps = plan.parameters;
     t.require_all_first = false;
-    if (!initial.accepted) t.opening_findings = initial.errors + initial.counterexamples;
+    if (!initial.accepted) {
+      t.opening_findings = initial.errors + initial.counterexamples;
+      t.opening_findings_list = findings_sent_by(initial);
+    }
     t.reflection = [&](const Feedback& fb, const Design& d) {
       return render("parameters_reflection", {{"errors", fb.errors.empty() ? "(no errors)" : fb.errors},
                                               {"counterexamples", fb.counterexamples.empty() ? "(none)" : fb.counterexamples},
@@ -688,7 +753,7 @@ SynthesisResult& synthesize_within_budget(const exec::TaskSpec& task, const std:
           last = fb;
           return fb;
         },
-        options.progress, accepted, true));
+        options.progress, accepted, true, options.transcript));
   }
 
   // 4. The final design: compile, certificate, gate, execution.

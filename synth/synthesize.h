@@ -49,6 +49,8 @@
 
 namespace mcv::synth {
 
+class TranscriptWriter;  // synth/transcript.h
+
 enum class PromptMode { kApi, kHierarchy, kTemplate, kFull };
 const char* to_string(PromptMode m);  // "api", "hierarchy", "template", "full"
 // Throws InputError naming the valid modes.
@@ -74,6 +76,8 @@ struct SynthesisOptions {
   // inconclusive with the reason and the designer is told that the design is too slow to check. 0: no limit.
   double time_budget = kDefaultTimeBudget;
   double obligation_budget = kDefaultObligationBudget;
+  // When set, one repair-round record per answer is appended to it (synth/transcript.h); may be null.
+  TranscriptWriter* transcript = nullptr;
   // Progress lines ("strategy: answer 1", "certifying: obligation task_convergence", ...); may be empty.
   std::function<void(const std::string&)> progress;
 };

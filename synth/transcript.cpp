@@ -132,6 +132,15 @@ void TranscriptWriter::append(const TranscriptEntry& entry) {
   if (!out_) throw InputError(path_ + ": write to transcript failed");
 }
 
+void TranscriptWriter::append_record(const Json& record) {
+  const std::string line = canonical_json(record);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (finished_) throw InputError(path_ + ": transcript already finished (no record may follow its end record)");
+  out_ << line << '\n';
+  out_.flush();
+  if (!out_) throw InputError(path_ + ": write to transcript failed");
+}
+
 void TranscriptWriter::finish() {
   std::lock_guard<std::mutex> lock(mutex_);
   if (finished_) return;
@@ -143,7 +152,7 @@ void TranscriptWriter::finish() {
   finished_ = true;
 }
 
-std::vector<TranscriptEntry> read_transcript(const std::string& path, bool* complete) {
+std::vector<TranscriptEntry> read_transcript(const std::string& path, bool* complete, std::vector<Json>* rounds) {
   const std::string text = read_text_file(path);
   std::vector<TranscriptEntry> out;
   std::size_t start = 0, line_no = 0, end_line = 0;
@@ -166,6 +175,12 @@ std::vector<TranscriptEntry> read_transcript(const std::string& path, bool* comp
                        " (two transcripts in one file?)");
     if (j.is_object() && j.contains(kEndRecord)) {
       end_line = line_no;
+      continue;
+    }
+    if (j.is_object() && j.size() == 1 && j.contains(kRepairRoundRecord)) {
+      if (!j[kRepairRoundRecord].is_object())
+        throw InputError(where + ": \"" + kRepairRoundRecord + "\" must be an object");
+      if (rounds) rounds->push_back(j[kRepairRoundRecord]);
       continue;
     }
     out.push_back(transcript_entry_from_json(j, where));

@@ -3,7 +3,12 @@
 // every HTTP attempt), appended and flushed line by line so that an interrupted run keeps everything up to the
 // last complete line. A run that finishes ends the file with one end record, {"transcript_end": {"exchanges": N,
 // "finished_at": "..."}}: a transcript without it is recognisably incomplete (its run was interrupted or failed),
-// and replay refuses it. Transcripts never hold credentials: no API key, no Authorization header, and endpoints
+// and replay refuses it. A synthesis also writes, after each answer the toolkit checked, one repair-round record
+// {"repair_round": {"dialogue", "round", "findings_sent": [...], "steps_changed": [...],
+// "changed_from_accepted": [...], "verdict"}} (reports::RepairRound): what the designer had been told before
+// that answer, which steps its code changed (by comparing step texts, with the previous answer and with the last
+// accepted design) and the verdict after it. Readers skip these records (replay answers from the exchanges
+// alone), so transcripts with and without them replay alike. Transcripts never hold credentials: no API key, no Authorization header, and endpoints
 // are written without user-info.
 
 #include <chrono>
@@ -66,6 +71,10 @@ class TranscriptWriter {
   // Writes one line and flushes. Throws InputError naming the path when the write fails or after finish().
   void append(const TranscriptEntry& entry);
 
+  // Writes one non-exchange record (a repair round: {"repair_round": {...}}) and flushes. Throws InputError as
+  // append does.
+  void append_record(const Json& record);
+
   // Writes the end record and closes the file: the transcript is complete. Call once, when the run that records
   // has finished (never on an error or interruption path). Throws InputError naming the path when the write fails.
   void finish();
@@ -80,10 +89,15 @@ class TranscriptWriter {
   bool finished_ = false;
 };
 
-// Every entry of a transcript, in file order. Blank lines are skipped. Throws InputError
+// The key of a repair-round record.
+inline constexpr const char* kRepairRoundRecord = "repair_round";
+
+// Every entry of a transcript, in file order. Blank lines are skipped, repair-round records too (returned in
+// `rounds` when it is not null, each the record's inner object). Throws InputError
 // "<path>: line N: ..." on malformed lines and on any line after the end record. `complete` (nullable): whether
 // the file ends with the end record.
-std::vector<TranscriptEntry> read_transcript(const std::string& path, bool* complete = nullptr);
+std::vector<TranscriptEntry> read_transcript(const std::string& path, bool* complete = nullptr,
+                                            std::vector<Json>* rounds = nullptr);
 
 // A ChatSource that forwards to `inner` and writes one transcript line per complete() call (ok with the answer,
 // or the error text before rethrowing). For sources that do not write transcripts themselves (the builtin
