@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -17,6 +18,7 @@
 #include "synth/builtin_designer.h"
 #include "synth/faults.h"
 #include "synth/llm_client.h"
+#include "reports/synthesis_report.h"
 #include "synth/replay.h"
 #include "synth/synthesize.h"
 #include "synth/transcript.h"
@@ -183,6 +185,78 @@ TEST(Repair, AStepNeverGivenIsAskedForByNameAndARejectedStrategyStopsTheRun) {
   for (const char* must : {"Still missing", "<tracking_model>", "<task_controller>", "<tracking_controller>",
                            "The first complaint of this dialogue was"})
     EXPECT_NE(third.find(must), std::string::npos) << must;
+}
+
+// Issue 15: the transcript and the report show, per round, which findings were sent and which steps the designer
+// changed. A task-model sign error passes the data-flow dialogue (it compiles) and is caught by the verifier;
+// the parameter dialogue's opening sends the findings and the repairing designer's answer rewrites task_model:
+// that round's record, in the transcript and in the report's "Repair rounds" table, names task_model as changed
+// (by comparing step texts) after findings, with the verdict accepted. Replay reads the transcript with its
+// records.
+TEST(Repair, TheRoundRecordsNameTheStepTheFaultWasIn) {
+  TempDir dir;
+  const std::string path = dir.file("transcript.jsonl");
+  SynthesisOptions o = options();
+  FaultRun run;
+  {
+    BuiltinDesigner builtin;
+    FaultyDesigner faulty(builtin, find_fault("wrong_sign_model"), 1, FaultyDesigner::Mode::kRepairing);
+    ScriptedServer server = serve(faulty);
+    TranscriptWriter writer(path, TranscriptWriter::Mode::kTruncate);
+    LlmConfig config;
+    config.base_url = server.base_url();
+    config.model = "faulty-wrong_sign_model";
+    config.max_attempts = 1;
+    LlmClient client(config, &writer);
+    o.transcript = &writer;
+    run.result = synthesize(task(), task_text(), client, o);
+    writer.finish();
+    EXPECT_EQ(faulty.faulty_answers(), 1);
+  }
+  const SynthesisResult& r = run.result;
+  EXPECT_EQ(r.exit_code, 0) << r.verdict << "\n" << all_problems(r);
+
+  // The transcript: one repair-round record per answer; the repairing one follows findings and changed task_model.
+  bool complete = false;
+  std::vector<Json> rounds;
+  const std::vector<TranscriptEntry> entries = read_transcript(path, &complete, &rounds);
+  EXPECT_TRUE(complete);
+  std::size_t answers = 0;
+  for (const auto& d : r.dialogues) answers += d.repair_rounds.size();
+  EXPECT_EQ(rounds.size(), answers);
+  const Json* repairing = nullptr;
+  for (const Json& j : rounds) {
+    const auto changed = j.at("steps_changed").get<std::vector<std::string>>();
+    if (j.at("dialogue") == "parameters" && !j.at("findings_sent").empty() &&
+        std::find(changed.begin(), changed.end(), "task_model") != changed.end())
+      repairing = &j;
+  }
+  ASSERT_NE(repairing, nullptr) << run.transcript;
+  EXPECT_EQ(repairing->at("verdict").get<std::string>().rfind("accepted", 0), 0u) << repairing->dump();
+  // The findings sent name what the verifier refuted (the model's sign shows in model_fidelity or stability).
+  std::string sent;
+  for (const auto& f : repairing->at("findings_sent")) sent += f.get<std::string>() + "\n";
+  EXPECT_NE(sent.find("refuted"), std::string::npos) << sent;
+
+  // Replay accepts the transcript with its records: every recorded answer, none of the records.
+  const ReplaySource replay(path);
+  std::size_t ok = 0;
+  for (const TranscriptEntry& e : entries) ok += e.ok ? 1 : 0;
+  EXPECT_EQ(replay.size(), ok);
+
+  // The report's table has the same row.
+  reports::write_synthesis_report(dir.str(), make_report(task(), r, o));
+  const std::string md = read_text_file(dir.file("report.md"));
+  const std::size_t table = md.find("## Repair rounds");
+  ASSERT_NE(table, std::string::npos);
+  const std::string section = md.substr(table, md.find("## Dialogues") - table);
+  bool row = false;
+  std::istringstream lines(section);
+  for (std::string line; std::getline(lines, line);)
+    row = row || (line.rfind("| parameters |", 0) == 0 && line.find("| task_model") != std::string::npos &&
+                  line.find("| accepted") != std::string::npos && line.find("refuted") != std::string::npos);
+  EXPECT_TRUE(row) << section;
+  EXPECT_NE(read_text_file(dir.file("report.html")).find("Repair rounds"), std::string::npos);
 }
 
 class FaultKinds : public ::testing::TestWithParam<std::string> {};

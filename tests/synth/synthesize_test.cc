@@ -551,24 +551,65 @@ TEST(Synthesize, TemplateModeHasNoTaskLevelAndCertifiesWhatItRuns) {
   EXPECT_EQ(r.success->status, exec::SuccessStatus::kSucceeded);
 }
 
-TEST(Synthesize, ApiModeWithoutModelsIsRefutedAndNeverRuns) {
+// The success check `name` of a report (fails the test when absent).
+const exec::CriterionCheck& check_named(const exec::SuccessReport& s, const std::string& name) {
+  static const exec::CriterionCheck none;
+  for (const exec::CriterionCheck& c : s.checks)
+    if (c.name == name) return c;
+  ADD_FAILURE() << "no success check " << name;
+  return none;
+}
+
+// The api and hierarchy modes (no templates, no robot model in the code): the builtin designer writes a
+// joint-space balancing law from the conversation alone (synth/builtin_designer.h). Measured on this quick task
+// (5 s): the data-flow design balances the pole (settled from 0.68 s, the cart within 0.062 m), its plant loop is
+// certified stable, but without a gravity model the arm sags (ee z 0.037 m > 0.01 m) until the parameter rounds
+// learn the gravity torque (z 0.005 m after it); what remains refuted is the orientation (0.04 rad > 0.02 rad:
+// the joint path is straight only to first order), so the gate stays closed. The old joint PD let the pole fall
+// (never settled) and was refuted as unstable.
+class JointLawModes : public ::testing::TestWithParam<PromptMode> {};
+
+TEST_P(JointLawModes, TheDesignBalancesThePoleButTheGateStaysClosed) {
   BuiltinDesigner designer;
   SynthesisOptions o = quick_options();
-  o.mode = PromptMode::kApi;
-  o.max_parameter_rounds = 2;
+  o.mode = GetParam();
   const SynthesisResult r = synthesize(task(), task_text(), designer, o);
-  EXPECT_EQ(r.exit_code, 1) << r.verdict;
-  EXPECT_FALSE(r.gate_open);
+  EXPECT_FALSE(r.gate_open) << r.verdict;
   EXPECT_FALSE(r.run.has_value());
+  EXPECT_EQ(r.exit_code, 1) << r.verdict;
   ASSERT_EQ(r.dialogues.size(), 2u);  // no strategy dialogue: the controller is fixed
   EXPECT_EQ(r.dialogues[0].name, "data_flow");
-  ASSERT_TRUE(r.certificate.has_value());
-  bool refuted = false;
-  for (const auto& ob : r.certificate->obligations)
-    refuted = refuted || (ob.name == "plant_stability" && ob.status == verify::ObligationStatus::kRefuted);
-  EXPECT_TRUE(refuted);
   EXPECT_NE(r.design_text.find("IdentityController"), std::string::npos);
+  if (GetParam() == PromptMode::kHierarchy) {
+    EXPECT_NE(r.design_text.find("# Level 1, task space"), std::string::npos);
+  }
+  // The final design (the data-flow answer: no parameter answer met every check) runs the whole 5 s and
+  // balances: the pole settles within the task's own 3 s and the cart stays within its 0.08 m.
+  ASSERT_TRUE(r.evaluation.has_value());
+  EXPECT_EQ(r.evaluation->rollout.status, exec::RunStatus::kCompleted) << r.evaluation->rollout.message;
+  EXPECT_GE(r.evaluation->rollout.end_time, task().duration - 1e-9);
+  EXPECT_TRUE(check_named(r.evaluation->success, "pole_settled").passed);
+  EXPECT_TRUE(check_named(r.evaluation->success, "ee_y_travel").passed);
+  ASSERT_TRUE(r.certificate.has_value());
+  for (const auto& ob : r.certificate->obligations)
+    if (ob.name == "plant_stability") {
+      EXPECT_EQ(ob.status, verify::ObligationStatus::kCertified) << ob.message;
+    }
+  // The parameter rounds answer the findings: the gravity torque learned from the joint offsets removes the
+  // sag, so the findings sent before the last answer no longer hold ee_z; each round rewrote the converter.
+  const auto& rounds = r.dialogues[1].repair_rounds;
+  ASSERT_EQ(rounds.size(), 4u);
+  bool sag_first = false, sag_last = false;
+  for (const std::string& f : rounds.front().findings_sent) sag_first = sag_first || f.rfind("ee_z FAILED", 0) == 0;
+  for (const std::string& f : rounds.back().findings_sent) sag_last = sag_last || f.rfind("ee_z FAILED", 0) == 0;
+  EXPECT_TRUE(sag_first);
+  EXPECT_FALSE(sag_last);
+  for (std::size_t i = 1; i < rounds.size(); ++i)
+    EXPECT_EQ(rounds[i].steps_changed, std::vector<std::string>{"tracking_converter"}) << "round " << i + 1;
 }
+
+INSTANTIATE_TEST_SUITE_P(ApiHierarchy, JointLawModes, ::testing::Values(PromptMode::kApi, PromptMode::kHierarchy),
+                         [](const ::testing::TestParamInfo<PromptMode>& i) { return std::string(to_string(i.param)); });
 
 }  // namespace
 }  // namespace mcv::synth
