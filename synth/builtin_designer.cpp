@@ -109,6 +109,52 @@ Eigen::MatrixXd free_along(const Eigen::MatrixXd& M, const Eigen::VectorXd& d) {
   return M - Md * Md.transpose() / d.dot(Md);
 }
 
+
+// A serial chain as the start pose shows it: each joint's axis and a point on it, and the end effector's frame
+// (all in the world frame at the start). Its forward kinematics is the product of exponentials: joint i turns
+// everything after it about its axis, moved by the joints before it.
+struct StartChain {
+  std::vector<Eigen::Vector3d> axis, point;
+  Eigen::Matrix3d R_ee;
+  Eigen::Vector3d p_ee;
+
+  // The end effector's frame and the geometric Jacobian (rotation first) at the start configuration + dq.
+  void kinematics(const Eigen::VectorXd& dq, Eigen::Matrix3d& R, Eigen::Vector3d& p, Eigen::MatrixXd& J) const {
+    const std::size_t n = axis.size();
+    Eigen::Matrix3d Rc = Eigen::Matrix3d::Identity();  // the motion of the joints before i
+    Eigen::Vector3d tc = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> z(n), o(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      z[i] = Rc * axis[i];
+      o[i] = Rc * point[i] + tc;
+      const Eigen::Matrix3d Ri = Eigen::AngleAxisd(dq[static_cast<Eigen::Index>(i)], z[i]).toRotationMatrix();
+      tc = o[i] + Ri * (tc - o[i]);
+      Rc = Ri * Rc;
+    }
+    R = Rc * R_ee;
+    p = Rc * p_ee + tc;
+    J.resize(6, static_cast<Eigen::Index>(n));
+    for (std::size_t i = 0; i < n; ++i) J.col(static_cast<Eigen::Index>(i)) << z[i], z[i].cross(p - o[i]);
+  }
+
+  // The least-norm joint motion that puts the end effector at its start pose moved by s along world y
+  // (Newton steps with the pseudo-inverse, from the start configuration).
+  Eigen::VectorXd along_y(double s) const {
+    Eigen::VectorXd dq = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(axis.size()));
+    for (int it = 0; it < 50; ++it) {
+      Eigen::Matrix3d R;
+      Eigen::Vector3d p;
+      Eigen::MatrixXd J;
+      kinematics(dq, R, p, J);
+      const Eigen::AngleAxisd rot(R_ee * R.transpose());
+      Eigen::VectorXd err(6);
+      err << rot.angle() * rot.axis(), p_ee + Eigen::Vector3d(0, s, 0) - p;
+      if (err.norm() < 1e-12) break;
+      dq += J.transpose() * (J * J.transpose()).ldlt().solve(err);
+    }
+    return dq;
+  }
+};
 }  // namespace
 
 void BuiltinDesigner::read_arm(const std::string& opening) {
@@ -124,6 +170,9 @@ void BuiltinDesigner::read_arm(const std::string& opening) {
   for (const std::vector<std::string>& chain : known_chains()) {
     if (chain.size() != static_cast<std::size_t>(q0.size())) continue;
     Eigen::MatrixXd J(6, q0.size());
+    StartChain start;
+    start.R_ee = rotation_of(ee);
+    start.p_ee = ee.tail<3>();
     bool found = true;
     for (std::size_t i = 0; i < chain.size() && found; ++i) {
       std::smatch b;
@@ -133,6 +182,8 @@ void BuiltinDesigner::read_arm(const std::string& opening) {
       found = pose.size() == 6;
       if (!found) break;
       const Eigen::Vector3d axis = rotation_of(pose).col(2);
+      start.axis.push_back(axis);
+      start.point.push_back(pose.tail<3>());
       J.col(static_cast<Eigen::Index>(i)) << axis, axis.cross(Eigen::Vector3d(ee.tail<3>() - pose.tail<3>()));
     }
     if (!found) continue;
@@ -143,11 +194,17 @@ void BuiltinDesigner::read_arm(const std::string& opening) {
     ey[4] = 1.0;
     joint_.d = J.transpose() * (J * J.transpose()).ldlt().solve(ey);
     joint_.c = J.row(4).transpose();
-    // The joint PD gains of the start configuration's hold: the shoulder and elbow joints stiff, the wrist's
-    // damping below the 1 kHz sampled-data limit of its small inertia.
-    Eigen::VectorXd kp = Eigen::VectorXd::Constant(q0.size(), 200.0), kd = Eigen::VectorXd::Constant(q0.size(), 10.0);
+    // The straight joint path q0 + d s leaves the straight line of the end effector at second order; the
+    // chain's kinematics (from the same body poses) gives the bend a: q(s) = q0 + d s + a s^2 along y.
+    const double h = 0.04;  // m, about the cart's travel
+    joint_.a = (start.along_y(h) + start.along_y(-h)) / (2.0 * h * h);
+    // The joint PD gains of the start configuration's hold: stiff (the arm must follow the cart's path d
+    // closely while the cart swings at a few hertz, and nothing else holds the pose), the damping low enough
+    // for the 1 kHz sampling of the small inertias (the wrist's, and the upper arm's between the nearly
+    // parallel base and upper-arm axes).
+    Eigen::VectorXd kp = Eigen::VectorXd::Constant(q0.size(), 1000.0), kd = Eigen::VectorXd::Constant(q0.size(), 10.0);
     for (Eigen::Index i = 4; i < q0.size(); ++i) {
-      kp[i] = 50.0;
+      kp[i] = 100.0;
       kd[i] = 0.3;
     }
     joint_.kd = kd;
@@ -196,8 +253,8 @@ std::string BuiltinDesigner::joint_law_converter() const {
     << in << "dq = measured_arm_position - controller_parameters[\"initial_arm_position\"]\n";
   if (hierarchy)
     o << in << "# Level 1, task space: the task state and the task control (the force on the cart along y)\n"
-      << in << "y0 = controller_parameters[\"initial_ee_pose\"][4]\n"
-      << in << "z = np.array([measured_ee_pose[4] - y0, pole[\"positions\"][0], measured_ee_twist[4],\n"
+      << in << "y = measured_ee_pose[4] - controller_parameters[\"initial_ee_pose\"][4]\n"
+      << in << "z = np.array([y, pole[\"positions\"][0], measured_ee_twist[4],\n"
       << in << "              pole[\"velocities\"][0]])\n"
       << in << "force_y = -np.dot(K, z)\n"
       << in << "# Level 2, joint space: the force through the Jacobian's y row, a joint PD holding the start\n"
@@ -205,15 +262,20 @@ std::string BuiltinDesigner::joint_law_converter() const {
       << in << "# last run (no gravity model is available)\n";
   else
     o << in << "# The cart's displacement along y and its rate from the joints (y = c . dq near the start)\n"
-      << in << "z = np.array([np.dot(c, dq), pole[\"positions\"][0], np.dot(c, measured_arm_velocity),\n"
+      << in << "y = np.dot(c, dq)\n"
+      << in << "z = np.array([y, pole[\"positions\"][0], np.dot(c, measured_arm_velocity),\n"
       << in << "              pole[\"velocities\"][0]])\n"
       << in << "force_y = -np.dot(K, z)\n"
       << in << "# Joint PD holding the start configuration in every direction but the cart's path d, the gravity\n"
       << in << "# torque learned from the last run (no gravity model is available), and the balancing force\n";
-  o << in << "S = " << matrix_literal(joint_.S, in) << "\n"
+  o << in << "# a: the bend of the joint path that keeps the end effector on its line along y (from the chain's\n"
+    << in << "# kinematics at the start): the PD holds q0 + a y^2, off the path d\n"
+    << in << "a = " << vector_literal(joint_.a) << "\n"
+    << in << "e = dq - a * y ** 2\n"
+    << in << "S = " << matrix_literal(joint_.S, in) << "\n"
     << in << "D = " << matrix_literal(joint_.D, in) << "\n"
     << in << "g = " << vector_literal(joint_.g) << "\n"
-    << in << "return g - S @ dq - D @ measured_arm_velocity + w * force_y\n";
+    << in << "return g - S @ e - D @ measured_arm_velocity + w * force_y\n";
   return o.str();
 }
 
@@ -257,8 +319,9 @@ std::vector<std::string> BuiltinDesigner::learn_gravity(const std::string& evide
   if (dq.cwiseAbs().maxCoeff() > 0.3 || std::abs(theta) > 0.5)
     return {"the last run ended far from the start (max joint offset " + short_num(dq.cwiseAbs().maxCoeff()) +
             " rad, pole angle " + short_num(theta) + " rad): no gravity estimate from it"};
-  const Eigen::Vector4d z(joint_.c.dot(dq), theta, 0.0, 0.0);
-  joint_.g = joint_.g - joint_.S * dq + joint_.w * (-lqr_gain().dot(z));  // the gain of the design that ran
+  const double y = joint_.c.dot(dq);
+  const Eigen::Vector4d z(y, theta, 0.0, 0.0);
+  joint_.g = joint_.g - joint_.S * (dq - joint_.a * y * y) + joint_.w * (-lqr_gain().dot(z));  // the gain of the design that ran
   ++joint_.gravity_updates;
   return {"the joints ended offset from the start by up to " + short_num(dq.cwiseAbs().maxCoeff()) +
           " rad under gravity: the torque my law applied there (at rest) becomes the constant gravity torque g = " +
@@ -562,9 +625,9 @@ std::string BuiltinDesigner::joint_law_parameters_answer(const std::string& evid
            "metrics to watch.\n\n" +
            block("metrics", metrics);
   // The gravity estimate first: it uses the gain of the design that ran.
+  const int updates_before = joint_.gravity_updates;
   std::vector<std::string> reasons = learn_gravity(evidence);
-  const bool learned = !reasons.empty() && joint_.gravity_updates > 0 &&
-                       reasons.front().compare(0, 10, "the joints") == 0;
+  const bool learned = joint_.gravity_updates > updates_before;
   if (evidence.find("- joint_offset_1:") == std::string::npos)
     reasons.push_back("the end effector's x, z or orientation drift comes from gravity, which nothing compensates "
                       "yet: I add the joint offsets to the metrics, whose final values in the next run give the "

@@ -96,6 +96,7 @@ class BuiltinDesigner : public ChatSource {
     Eigen::MatrixXd J;      // 6 x n start Jacobian, rotation first, from the body poses
     Eigen::VectorXd d;      // joint direction of a unit end-effector displacement along world y only
     Eigen::VectorXd c;      // the Jacobian's y row: dy = c . dq
+    Eigen::VectorXd a;      // the path's bend: q(s) = q0 + d s + a s^2 keeps the end effector on the y line
     Eigen::VectorXd w;      // joint torques of one newton along d, on the shoulder and elbow joints (d . w = 1)
     Eigen::MatrixXd S, D;   // joint stiffness and damping, zero along d
     Eigen::VectorXd kd;     // the joint damping gains D is made from

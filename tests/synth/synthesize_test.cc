@@ -562,50 +562,54 @@ const exec::CriterionCheck& check_named(const exec::SuccessReport& s, const std:
 
 // The api and hierarchy modes (no templates, no robot model in the code): the builtin designer writes a
 // joint-space balancing law from the conversation alone (synth/builtin_designer.h). Measured on this quick task
-// (5 s): the data-flow design balances the pole (settled from 0.68 s, the cart within 0.062 m), its plant loop is
-// certified stable, but without a gravity model the arm sags (ee z 0.037 m > 0.01 m) until the parameter rounds
-// learn the gravity torque (z 0.005 m after it); what remains refuted is the orientation (0.04 rad > 0.02 rad:
-// the joint path is straight only to first order), so the gate stays closed. The old joint PD let the pole fall
-// (never settled) and was refuted as unstable.
+// (5 s): the data-flow design balances the pole (settled from 1.1 s, the cart within 0.067 m) and its plant loop
+// is certified stable, but without a gravity model the arm sags (ee z 0.0108 m > 0.01 m, orientation 0.035 rad
+// > 0.02 rad); the first parameter answer adds the joint offsets to the metrics, the second turns their final
+// values into a constant gravity torque, and that design is certified and succeeds (executed: z 0.0007 m,
+// orientation 0.0102 rad, cart travel 0.068 m of 0.08 m, pole settled from 1.12 s of 3 s). The old joint PD of
+// these modes let the pole fall (never settled) and was refuted as unstable.
 class JointLawModes : public ::testing::TestWithParam<PromptMode> {};
 
-TEST_P(JointLawModes, TheDesignBalancesThePoleButTheGateStaysClosed) {
+TEST_P(JointLawModes, GravityLearnedFromTheJointOffsetsGivesACertifiedBalance) {
   BuiltinDesigner designer;
   SynthesisOptions o = quick_options();
   o.mode = GetParam();
   const SynthesisResult r = synthesize(task(), task_text(), designer, o);
-  EXPECT_FALSE(r.gate_open) << r.verdict;
-  EXPECT_FALSE(r.run.has_value());
-  EXPECT_EQ(r.exit_code, 1) << r.verdict;
+  EXPECT_EQ(r.exit_code, 0) << r.verdict;
+  EXPECT_TRUE(r.gate_open) << r.verdict;
+  ASSERT_TRUE(r.certificate.has_value());
+  std::vector<std::string> names;
+  for (const auto& ob : r.certificate->obligations) {
+    names.push_back(ob.name);
+    EXPECT_EQ(ob.status, verify::ObligationStatus::kCertified) << ob.name << ": " << ob.message;
+  }
+  // No task model or controller template: only what every task and the identity tracking controller bring.
+  EXPECT_EQ(names, (std::vector<std::string>{"interface", "plant_stability", "task_success"}));
+  ASSERT_TRUE(r.success.has_value());
+  EXPECT_EQ(r.success->status, exec::SuccessStatus::kSucceeded) << r.success->summary();
   ASSERT_EQ(r.dialogues.size(), 2u);  // no strategy dialogue: the controller is fixed
   EXPECT_EQ(r.dialogues[0].name, "data_flow");
   EXPECT_NE(r.design_text.find("IdentityController"), std::string::npos);
+  EXPECT_EQ(r.design_text.find("LQRController"), std::string::npos);
   if (GetParam() == PromptMode::kHierarchy) {
     EXPECT_NE(r.design_text.find("# Level 1, task space"), std::string::npos);
   }
-  // The final design (the data-flow answer: no parameter answer met every check) runs the whole 5 s and
-  // balances: the pole settles within the task's own 3 s and the cart stays within its 0.08 m.
-  ASSERT_TRUE(r.evaluation.has_value());
-  EXPECT_EQ(r.evaluation->rollout.status, exec::RunStatus::kCompleted) << r.evaluation->rollout.message;
-  EXPECT_GE(r.evaluation->rollout.end_time, task().duration - 1e-9);
-  EXPECT_TRUE(check_named(r.evaluation->success, "pole_settled").passed);
-  EXPECT_TRUE(check_named(r.evaluation->success, "ee_y_travel").passed);
-  ASSERT_TRUE(r.certificate.has_value());
-  for (const auto& ob : r.certificate->obligations)
-    if (ob.name == "plant_stability") {
-      EXPECT_EQ(ob.status, verify::ObligationStatus::kCertified) << ob.message;
-    }
-  // The parameter rounds answer the findings: the gravity torque learned from the joint offsets removes the
-  // sag, so the findings sent before the last answer no longer hold ee_z; each round rewrote the converter.
+  // The executed run: the task's own limits, which the certificate's task_success also checked on samples.
+  ASSERT_TRUE(r.run.has_value());
+  EXPECT_EQ(r.run->status, exec::RunStatus::kCompleted) << r.run->message;
+  EXPECT_LT(check_named(*r.success, "pole_settled").value, task().balance.settle_time);
+  EXPECT_LT(check_named(*r.success, "ee_orientation").value, task().balance.ee_orientation_tolerance);
+  // The rounds: the data-flow design sags (ee_z among the findings sent to the first parameter answer, which
+  // adds the metrics); the second answer rewrites the converter only, with the learned gravity, and is accepted.
   const auto& rounds = r.dialogues[1].repair_rounds;
-  ASSERT_EQ(rounds.size(), 4u);
-  bool sag_first = false, sag_last = false;
-  for (const std::string& f : rounds.front().findings_sent) sag_first = sag_first || f.rfind("ee_z FAILED", 0) == 0;
-  for (const std::string& f : rounds.back().findings_sent) sag_last = sag_last || f.rfind("ee_z FAILED", 0) == 0;
-  EXPECT_TRUE(sag_first);
-  EXPECT_FALSE(sag_last);
-  for (std::size_t i = 1; i < rounds.size(); ++i)
-    EXPECT_EQ(rounds[i].steps_changed, std::vector<std::string>{"tracking_converter"}) << "round " << i + 1;
+  ASSERT_EQ(rounds.size(), 2u);
+  bool sag = false;
+  for (const std::string& f : rounds[0].findings_sent) sag = sag || f.rfind("ee_z FAILED", 0) == 0;
+  EXPECT_TRUE(sag);
+  EXPECT_EQ(rounds[0].steps_changed, std::vector<std::string>{"metrics"});
+  EXPECT_EQ(rounds[1].steps_changed, std::vector<std::string>{"tracking_converter"});
+  EXPECT_EQ(rounds[1].verdict.rfind("accepted", 0), 0u) << rounds[1].verdict;
+  EXPECT_EQ(r.design_text.find("g = np.array([0, 0, 0, 0, 0, 0, 0])"), std::string::npos) << r.design_text;
 }
 
 INSTANTIATE_TEST_SUITE_P(ApiHierarchy, JointLawModes, ::testing::Values(PromptMode::kApi, PromptMode::kHierarchy),
