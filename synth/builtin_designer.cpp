@@ -210,8 +210,6 @@ void BuiltinDesigner::read_arm(const std::string& opening) {
     joint_.kd = kd;
     joint_.S = free_along(kp.asDiagonal(), joint_.d);
     joint_.D = free_along(kd.asDiagonal(), joint_.d);
-    // The balancing force enters as the Jacobian transpose of a force along y: c F does the work F along d.
-    joint_.w = joint_.c / joint_.c.dot(joint_.d);
     joint_.g = Eigen::VectorXd::Zero(q0.size());
     joint_.ok = true;
     return;
@@ -240,10 +238,9 @@ std::string BuiltinDesigner::joint_law_converter() const {
   else
     o << "def tau(measured_arm_position, measured_arm_velocity, measured_joint_states, controller_parameters):\n";
   o << in << "# Constants computed offline from the start pose (body poses: joint i turns about the z axis of its\n"
-    << in << "# child link). c: the start Jacobian's y row (dy = c . dq); w: the joint torques of one newton along\n"
-    << in << "# the cart's path d (d = J^+ e_y), on the shoulder and elbow joints only (d . w = 1)\n"
+    << in << "# child link). c: the start Jacobian's y row (dy = c . dq, and c F the joint torques of a force F\n"
+    << in << "# along y); the cart's joint path d = J^+ e_y (c . d = 1)\n"
     << in << "c = " << vector_literal(joint_.c) << "\n"
-    << in << "w = " << vector_literal(joint_.w) << "\n"
     << in << "# LQR gain of the cart-pole linearized about the upright pole, z = [y, theta, y', theta'],\n"
     << in << "# M = " << short_num(effective_cart_mass_) << " kg (cart + arm_inertia_along([0, 1, 0])), Q = diag("
     << short_num(weights_.q[0]) << ", " << short_num(weights_.q[1]) << ", " << short_num(weights_.q[2]) << ", "
@@ -275,7 +272,7 @@ std::string BuiltinDesigner::joint_law_converter() const {
     << in << "S = " << matrix_literal(joint_.S, in) << "\n"
     << in << "D = " << matrix_literal(joint_.D, in) << "\n"
     << in << "g = " << vector_literal(joint_.g) << "\n"
-    << in << "return g - S @ e - D @ measured_arm_velocity + w * force_y\n";
+    << in << "return g - S @ e - D @ measured_arm_velocity + c * force_y\n";
   return o.str();
 }
 
@@ -321,7 +318,7 @@ std::vector<std::string> BuiltinDesigner::learn_gravity(const std::string& evide
             " rad, pole angle " + short_num(theta) + " rad): no gravity estimate from it"};
   const double y = joint_.c.dot(dq);
   const Eigen::Vector4d z(y, theta, 0.0, 0.0);
-  joint_.g = joint_.g - joint_.S * (dq - joint_.a * y * y) + joint_.w * (-lqr_gain().dot(z));  // the gain of the design that ran
+  joint_.g = joint_.g - joint_.S * (dq - joint_.a * y * y) + joint_.c * (-lqr_gain().dot(z));  // the gain of the design that ran
   ++joint_.gravity_updates;
   return {"the joints ended offset from the start by up to " + short_num(dq.cwiseAbs().maxCoeff()) +
           " rad under gravity: the torque my law applied there (at rest) becomes the constant gravity torque g = " +
@@ -499,15 +496,17 @@ std::string BuiltinDesigner::data_flow_answer() const {
                              "along y and its rate from the joints through the start Jacobian's y row, an LQR "
                              "force on the cart designed offline on the cart-pole linearized about the upright "
                              "pole, and then: ") +
-           "that force enters the shoulder and elbow joints as the torques w of one newton along the least-norm "
-           "joint path d that moves the end effector along y alone (d = J^+ e_y with the start Jacobian J, which "
-           "I computed from the body poses at the start: each joint turns about its child link's z axis); a joint PD holds the start "
-           "configuration in every direction except d (so it does not resist the cart's motion); no robot model is available, so there is no "
+           "that force enters the joints through the y row c of the start Jacobian J, which I computed from the body "
+           "poses at the start (each joint turns about its child link's z axis); a joint PD holds the start "
+           "configuration in every direction except the least-norm joint path d = J^+ e_y that moves the end "
+           "effector along y alone (so it does not resist the cart's motion), about the bent "
+           "path q0 + a y^2 that keeps the end effector on its line along y (from the chain's kinematics, which the "
+           "same body poses give), stiff enough to follow the cart; no robot model is available, so there is no "
            "gravity compensation yet: I learn a constant gravity torque from the joint offsets of the runs in the "
            "parameter dialogue. The cart-pole's cart mass is the cart's " +
            short_num(cart_pole_.cart_mass) + " kg plus arm_inertia_along([0, 1, 0]) = " + short_num(arm_inertia_) +
-           " kg (a lower bound of the arm's inertia along d: the least-inertia motion along y, where d is the "
-           "least-norm one).\n\n" +
+           " kg (a lower bound of the arm's inertia along d: no motion of the end effector along y alone has "
+           "less).\n\n" +
            block("tracking_converter", joint_law_converter());
   if (mode_ == "api" || mode_ == "hierarchy")
     return "Without templates there is no robot model in the code, and I have no balancing rule for this scene or "
@@ -675,6 +674,19 @@ std::string BuiltinDesigner::joint_law_parameters_answer(const std::string& evid
 std::string BuiltinDesigner::summary_answer(int dialogue) const {
   std::ostringstream o;
   if (!balance_) return "The design holds the end effector at its start pose; no skill-specific control.";
+  if ((mode_ == "api" || mode_ == "hierarchy") && joint_.ok && dialogue != 1) {
+    if (dialogue == 2)
+      return "Converter: tau = g - S (dq - a y^2) - D dq' + c F, with dq = q - q0, y the cart's displacement along "
+             "y, F = -K [y, theta, y', theta'] the cart-pole LQR force, S and D a joint PD free along the cart's "
+             "joint path d, a the path's bend, c the start Jacobian's y row, g the gravity torque (zero until "
+             "learned from the joint offsets of a run).";
+    o << "Gravity torque learned " << joint_.gravity_updates << " time(s) from the joint offsets, g = "
+      << format_vector(joint_.g, 4) << "; weights Q = diag(" << short_num(weights_.q[0]) << ", "
+      << short_num(weights_.q[1]) << ", " << short_num(weights_.q[2]) << ", " << short_num(weights_.q[3])
+      << "), R = " << short_num(weights_.r) << ", cart mass " << short_num(effective_cart_mass_) << " kg, after "
+      << parameter_turns_ << " parameter turn(s).";
+    return o.str();
+  }
   switch (dialogue) {
     case 1:
       o << "Strategy: task state z = [y, theta, y', theta'] (cart position along world y from its start, PolePin "

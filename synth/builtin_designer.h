@@ -31,17 +31,25 @@
 // computes the LQR gain offline on the same model and writes the law u = -K z into the tracking converter's
 // wrench function of the PoseForceController. In `api` and `hierarchy` modes (no templates, no robot model in
 // the code; the tracking converter's tau(...) computes the joint torques) it writes a joint-space balancing law
-// from what the data-flow opening shows (JointLaw below): the start Jacobian from the measured body poses at
-// the start (the Gen3's or Panda's joints turn about their child link's z axis, in chain order), the joint
-// direction d that moves the end effector along world y only (d = J^+ e_y), a joint PD about the start
-// configuration that is stiff in every direction but d (so the cart is free to move along y), the cart-pole LQR
-// force (effective cart mass: the cart plus arm_inertia_along([0, 1, 0]), a lower bound of the arm's inertia
-// along d) applied as joint torques w along d on the shoulder and elbow joints, and a constant gravity torque learned in the parameter rounds:
-// it adds the joint offsets to the metrics and, from their final values in the next time series, takes the
-// torque its law applied at the end of that run as the gravity torque of the next design (integral action
-// across rounds, as no gravity model exists). In `api` mode the task state is computed from the joint
-// measurements (y = J_y (q - q0)); in `hierarchy` mode the code has two levels: the task state and the cart
-// force from the end-effector pose and twist, then the joint torques from that force.
+// from what the data-flow opening shows (JointLaw below):
+//   kinematics  the start pose's body frames and the knowledge that the Gen3's (or Panda's) joint i turns about
+//               the z axis of its child link, in chain order: the start Jacobian J, and the chain's product-of-
+//               exponentials kinematics; from them the least-norm joint direction d = J^+ e_y that moves the end
+//               effector along world y alone, and the path's bend a (q(s) = q0 + d s + a s^2 keeps the end
+//               effector on its line, by Newton steps on the kinematics);
+//   hold        a joint PD about q0 + a y^2, stiff (1000 N m/rad on the shoulder and elbow joints, 100 on the
+//               wrist) in every direction but d, so that it does not resist the cart's motion; damping low enough
+//               for the 1 kHz sampling (10 and 0.3 N m s/rad; halved when plant_stability finds the sampled-data
+//               loop alone unstable);
+//   balance     the cart-pole LQR force (cart mass: the cart plus arm_inertia_along([0, 1, 0]), a lower bound of
+//               the arm's inertia along d) as the joint torques c F, c the Jacobian's y row;
+//   gravity     no model: the first parameter answer adds the joint offsets to the metrics, the next ones take
+//               the torque the law applied at the end of the last run (at rest) as the constant gravity torque g
+//               of the next design (integral action across rounds).
+// In `api` mode the task state comes from the joints (y = c . (q - q0)); in `hierarchy` mode the code has two
+// levels: the task state and the cart force from the end-effector pose and twist, then the joint torques.
+// Measured (`mcverify synthesize --mode api|hierarchy --certify`): the design after the gravity is learned is
+// certified and succeeds on tests/bench/data/balance_quick.yaml and tasks/balance.yaml.
 
 #include <Eigen/Dense>
 #include <string>
@@ -97,7 +105,6 @@ class BuiltinDesigner : public ChatSource {
     Eigen::VectorXd d;      // joint direction of a unit end-effector displacement along world y only
     Eigen::VectorXd c;      // the Jacobian's y row: dy = c . dq
     Eigen::VectorXd a;      // the path's bend: q(s) = q0 + d s + a s^2 keeps the end effector on the y line
-    Eigen::VectorXd w;      // joint torques of one newton along d, on the shoulder and elbow joints (d . w = 1)
     Eigen::MatrixXd S, D;   // joint stiffness and damping, zero along d
     Eigen::VectorXd kd;     // the joint damping gains D is made from
     Eigen::VectorXd g;      // gravity torque learned from the last run (zero at first)

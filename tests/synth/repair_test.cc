@@ -283,6 +283,15 @@ TEST_P(FaultKinds, TheRepairingDesignerEndsCertifiedAndSucceeded) {
     const auto& steps = r.dialogues.back().accepted_steps;
     EXPECT_NE(std::find(steps.begin(), steps.end(), kind.step), steps.end()) << kind.step;
   }
+  // The repair-round records: the accepted answer that followed findings changed the fault's step (step texts
+  // compared with the designer's previous, faulty answer).
+  bool repaired = false;
+  for (const auto& d : r.dialogues)
+    for (const reports::RepairRound& rr : d.repair_rounds)
+      repaired = repaired || (!rr.findings_sent.empty() && rr.verdict.rfind("accepted", 0) == 0 &&
+                              std::find(rr.steps_changed.begin(), rr.steps_changed.end(), kind.step) !=
+                                  rr.steps_changed.end());
+  EXPECT_TRUE(repaired) << problems;
 }
 
 TEST_P(FaultKinds, TheStubbornDesignerNeverExecutesAndEndsWithAClearVerdict) {

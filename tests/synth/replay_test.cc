@@ -166,6 +166,50 @@ TEST(Transcript, EndRecordMarksCompletion) {
                                       {"two.jsonl: line 5", "after the end record of line 4"});
 }
 
+TEST(Transcript, RepairRoundRecordsAreReadApartAndReplayIgnoresThem) {
+  TempDir dir;
+  record(dir.file("plain.jsonl"), /*finish=*/false);
+  const std::string plain = read_text_file(dir.file("plain.jsonl"));
+  const std::size_t cut = plain.find('\n') + 1;  // after the first exchange's line
+  const Json round{{kRepairRoundRecord,
+                    {{"dialogue", "data_flow"},
+                     {"round", 1},
+                     {"findings_sent", Json::array()},
+                     {"steps_changed", {"tracking_converter"}},
+                     {"changed_from_accepted", {"tracking_converter"}},
+                     {"verdict", "rejected: line 3, column 7: unknown name `Ax`"}}}};
+  write_file_atomic(dir.file("rounds.jsonl"), plain.substr(0, cut) + round.dump() + "\n" + plain.substr(cut));
+  {
+    TranscriptWriter w(dir.file("rounds.jsonl"));  // appending continues after the records too
+    EXPECT_EQ(w.next_exchange(), 3u);
+    w.append_record(round);
+    w.finish();
+  }
+  {
+    TranscriptWriter w(dir.file("plain.jsonl"));
+    w.finish();
+  }
+  // With and without the records: the same exchanges, and replay gives the same answers.
+  for (const char* name : {"plain.jsonl", "rounds.jsonl"}) {
+    std::vector<Json> rounds;
+    bool complete = false;
+    EXPECT_EQ(read_transcript(dir.file(name), &complete, &rounds).size(), 3u) << name;
+    EXPECT_TRUE(complete);
+    EXPECT_EQ(rounds.size(), std::string(name) == "plain.jsonl" ? 0u : 2u);
+    ReplaySource replay(dir.file(name));
+    EXPECT_EQ(replay.complete(kFirst), "answer one");
+    EXPECT_EQ(replay.complete(second_turn()), "answer two");
+    EXPECT_TRUE(replay.exhausted());
+  }
+  std::vector<Json> rounds;
+  read_transcript(dir.file("rounds.jsonl"), nullptr, &rounds);
+  EXPECT_EQ(rounds.at(0).at("steps_changed"), Json({"tracking_converter"}));
+  // A repair-round record that is not an object is refused with its line.
+  write_file_atomic(dir.file("bad.jsonl"), plain.substr(0, cut) + "{\"repair_round\": 3}\n");
+  expect_throw_containing<InputError>([&] { read_transcript(dir.file("bad.jsonl")); },
+                                      {"bad.jsonl: line 2", "\"repair_round\" must be an object"});
+}
+
 TEST(Replay, RefusesAnIncompleteTranscript) {
   TempDir dir;
   // A run that stopped after its exchanges without finishing (interrupted, crashed): no end record.
