@@ -29,9 +29,27 @@
 //
 // Prompt modes (read from the system message's "Prompt mode: X" line): in `template` mode (no task level) it
 // computes the LQR gain offline on the same model and writes the law u = -K z into the tracking converter's
-// wrench function of the PoseForceController; in `api` and `hierarchy` modes (no templates, no robot model) it
-// has no rule that balances the pole without gravity compensation and writes a joint PD that holds the start
-// configuration, saying so: the verifier then refutes the design, which is what the ablation measures.
+// wrench function of the PoseForceController. In `api` and `hierarchy` modes (no templates, no robot model in
+// the code; the tracking converter's tau(...) computes the joint torques) it writes a joint-space balancing law
+// from what the data-flow opening shows (JointLaw below):
+//   kinematics  the start pose's body frames and the knowledge that the Gen3's (or Panda's) joint i turns about
+//               the z axis of its child link, in chain order: the start Jacobian J, and the chain's product-of-
+//               exponentials kinematics; from them the least-norm joint direction d = J^+ e_y that moves the end
+//               effector along world y alone, and the path's bend a (q(s) = q0 + d s + a s^2 keeps the end
+//               effector on its line, by Newton steps on the kinematics);
+//   hold        a joint PD about q0 + a y^2, stiff (1000 N m/rad on the shoulder and elbow joints, 100 on the
+//               wrist) in every direction but d, so that it does not resist the cart's motion; damping low enough
+//               for the 1 kHz sampling (10 and 0.3 N m s/rad; halved when plant_stability finds the sampled-data
+//               loop alone unstable);
+//   balance     the cart-pole LQR force (cart mass: the cart plus arm_inertia_along([0, 1, 0]), a lower bound of
+//               the arm's inertia along d) as the joint torques c F, c the Jacobian's y row;
+//   gravity     no model: the first parameter answer adds the joint offsets to the metrics, the next ones take
+//               the torque the law applied at the end of the last run (at rest) as the constant gravity torque g
+//               of the next design (integral action across rounds).
+// In `api` mode the task state comes from the joints (y = c . (q - q0)); in `hierarchy` mode the code has two
+// levels: the task state and the cart force from the end-effector pose and twist, then the joint torques.
+// Measured (`mcverify synthesize --mode api|hierarchy --certify`): the design after the gravity is learned is
+// certified and succeeds on tests/bench/data/balance_quick.yaml and tasks/balance.yaml.
 
 #include <Eigen/Dense>
 #include <string>
@@ -66,12 +84,32 @@ class BuiltinDesigner : public ChatSource {
   std::string strategy_answer() const;
   std::string data_flow_answer() const;
   std::string parameters_answer(const std::string& evidence);
+  std::string joint_law_parameters_answer(const std::string& evidence, const std::vector<std::string>& failed);
   std::string summary_answer(int dialogue) const;
   std::string controller_block() const;
   std::string wrench_converter() const;  // template mode: the LQR law in the converter
-  std::string joint_pd_converter() const;  // api / hierarchy modes
+  std::string joint_pd_converter() const;  // api / hierarchy modes without a known arm chain
+  std::string joint_law_converter() const;  // api / hierarchy modes
+  std::string joint_law_metrics() const;
+  std::vector<std::string> learn_gravity(const std::string& evidence);
+  Eigen::RowVector4d lqr_gain() const;
   void cart_pole_model(Eigen::MatrixXd& A, Eigen::MatrixXd& B) const;
   void read_task(const std::string& opening);
+  void read_arm(const std::string& opening);
+
+  // The api/hierarchy modes' joint-space balancing law (see the top of this file), all from the conversation.
+  struct JointLaw {
+    bool ok = false;
+    Eigen::VectorXd q0;     // start configuration (controller_parameters["initial_arm_position"])
+    Eigen::MatrixXd J;      // 6 x n start Jacobian, rotation first, from the body poses
+    Eigen::VectorXd d;      // joint direction of a unit end-effector displacement along world y only
+    Eigen::VectorXd c;      // the Jacobian's y row: dy = c . dq
+    Eigen::VectorXd a;      // the path's bend: q(s) = q0 + d s + a s^2 keeps the end effector on the y line
+    Eigen::MatrixXd S, D;   // joint stiffness and damping, zero along d
+    Eigen::VectorXd kd;     // the joint damping gains D is made from
+    Eigen::VectorXd g;      // gravity torque learned from the last run (zero at first)
+    int gravity_updates = 0;
+  };
 
   std::string prompts_dir_;
   bool balance_ = false, initialised_ = false;
@@ -81,6 +119,7 @@ class BuiltinDesigner : public ChatSource {
   Weights weights_;
   int parameter_turns_ = 0;
   std::string mode_ = "full";
+  JointLaw joint_;
 };
 
 }  // namespace mcv::synth
