@@ -76,16 +76,6 @@ Eigen::Matrix3d rotation_of(const Eigen::VectorXd& pose) {
       .toRotationMatrix();
 }
 
-// The arms' kinematic chains as their published descriptions name them: joint i turns about the z axis of
-// the i-th link, its child.
-const std::vector<std::vector<std::string>>& known_chains() {
-  static const std::vector<std::vector<std::string>> chains = {
-      {"shoulder_link", "half_arm_1_link", "half_arm_2_link", "forearm_link", "spherical_wrist_1_link",
-       "spherical_wrist_2_link", "bracelet_link"},
-      {"panda_link1", "panda_link2", "panda_link3", "panda_link4", "panda_link5", "panda_link6", "panda_link7"}};
-  return chains;
-}
-
 std::string vector_literal(const Eigen::VectorXd& v) {
   std::string s = "np.array([";
   for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + format_number(v[i], 9);
@@ -167,53 +157,46 @@ void BuiltinDesigner::read_arm(const std::string& opening) {
   if (!std::regex_search(opening, m, ee_re)) return;
   const Eigen::VectorXd ee = parse_vector(m.str(1));
   if (ee.size() != 6 || q0.size() == 0) return;
-  for (const std::vector<std::string>& chain : known_chains()) {
-    if (chain.size() != static_cast<std::size_t>(q0.size())) continue;
-    Eigen::MatrixXd J(6, q0.size());
-    StartChain start;
-    start.R_ee = rotation_of(ee);
-    start.p_ee = ee.tail<3>();
-    bool found = true;
-    for (std::size_t i = 0; i < chain.size() && found; ++i) {
-      std::smatch b;
-      found = std::regex_search(opening, b, std::regex("\n +" + chain[i] + R"(: \[([^\]]*)\])"));
-      if (!found) break;
-      const Eigen::VectorXd pose = parse_vector(b.str(1));
-      found = pose.size() == 6;
-      if (!found) break;
-      const Eigen::Vector3d axis = rotation_of(pose).col(2);
-      start.axis.push_back(axis);
-      start.point.push_back(pose.tail<3>());
-      J.col(static_cast<Eigen::Index>(i)) << axis, axis.cross(Eigen::Vector3d(ee.tail<3>() - pose.tail<3>()));
-    }
-    if (!found) continue;
-    joint_.q0 = q0;
-    joint_.J = J;
-    // The least-norm joint motion that moves the end effector along world y only: d = J' (J J')^-1 e_y.
-    Eigen::VectorXd ey = Eigen::VectorXd::Zero(6);
-    ey[4] = 1.0;
-    joint_.d = J.transpose() * (J * J.transpose()).ldlt().solve(ey);
-    joint_.c = J.row(4).transpose();
-    // The straight joint path q0 + d s leaves the straight line of the end effector at second order; the
-    // chain's kinematics (from the same body poses) gives the bend a: q(s) = q0 + d s + a s^2 along y.
-    const double h = 0.04;  // m, about the cart's travel
-    joint_.a = (start.along_y(h) + start.along_y(-h)) / (2.0 * h * h);
-    // The joint PD gains of the start configuration's hold: stiff (the arm must follow the cart's path d
-    // closely while the cart swings at a few hertz, and nothing else holds the pose), the damping low enough
-    // for the 1 kHz sampling of the small inertias (the wrist's, and the upper arm's between the nearly
-    // parallel base and upper-arm axes).
-    Eigen::VectorXd kp = Eigen::VectorXd::Constant(q0.size(), 1000.0), kd = Eigen::VectorXd::Constant(q0.size(), 10.0);
-    for (Eigen::Index i = 4; i < q0.size(); ++i) {
-      kp[i] = 100.0;
-      kd[i] = 0.3;
-    }
-    joint_.kd = kd;
-    joint_.S = free_along(kp.asDiagonal(), joint_.d);
-    joint_.D = free_along(kd.asDiagonal(), joint_.d);
-    joint_.g = Eigen::VectorXd::Zero(q0.size());
-    joint_.ok = true;
-    return;
+  // The joints' axes at the start, as the opening lists them (in the order of the arm position).
+  static const std::regex joint_re(R"(\n +\S+: (?:revolute|continuous), axis \[([^\]]*)\] through \[([^\]]*)\], moves body \S+)");
+  StartChain start;
+  start.R_ee = rotation_of(ee);
+  start.p_ee = ee.tail<3>();
+  Eigen::MatrixXd J(6, q0.size());
+  for (auto it = std::sregex_iterator(opening.begin(), opening.end(), joint_re); it != std::sregex_iterator(); ++it) {
+    const Eigen::VectorXd axis = parse_vector((*it).str(1)), point = parse_vector((*it).str(2));
+    if (axis.size() != 3 || point.size() != 3 || start.axis.size() >= static_cast<std::size_t>(q0.size())) return;
+    const Eigen::Vector3d z = axis.normalized();
+    J.col(static_cast<Eigen::Index>(start.axis.size())) << z, z.cross(Eigen::Vector3d(ee.tail<3>() - point));
+    start.axis.push_back(z);
+    start.point.push_back(point);
   }
+  if (start.axis.size() != static_cast<std::size_t>(q0.size())) return;
+  joint_.q0 = q0;
+  joint_.J = J;
+  // The least-norm joint motion that moves the end effector along world y only: d = J' (J J')^-1 e_y.
+  Eigen::VectorXd ey = Eigen::VectorXd::Zero(6);
+  ey[4] = 1.0;
+  joint_.d = J.transpose() * (J * J.transpose()).ldlt().solve(ey);
+  joint_.c = J.row(4).transpose();
+  // The straight joint path q0 + d s leaves the straight line of the end effector at second order; the
+  // chain's kinematics (from the same body poses) gives the bend a: q(s) = q0 + d s + a s^2 along y.
+  const double h = 0.04;  // m, about the cart's travel
+  joint_.a = (start.along_y(h) + start.along_y(-h)) / (2.0 * h * h);
+  // The joint PD gains of the start configuration's hold: stiff (the arm must follow the cart's path d
+  // closely while the cart swings at a few hertz, and nothing else holds the pose), the damping low enough
+  // for the 1 kHz sampling of the small inertias (the wrist's, and the upper arm's between the nearly
+  // parallel base and upper-arm axes).
+  Eigen::VectorXd kp = Eigen::VectorXd::Constant(q0.size(), 1000.0), kd = Eigen::VectorXd::Constant(q0.size(), 10.0);
+  for (Eigen::Index i = 4; i < q0.size(); ++i) {
+    kp[i] = 100.0;
+    kd[i] = 0.3;
+  }
+  joint_.kd = kd;
+  joint_.S = free_along(kp.asDiagonal(), joint_.d);
+  joint_.D = free_along(kd.asDiagonal(), joint_.d);
+  joint_.g = Eigen::VectorXd::Zero(q0.size());
+  joint_.ok = true;
 }
 
 Eigen::RowVector4d BuiltinDesigner::lqr_gain() const {
@@ -237,8 +220,8 @@ std::string BuiltinDesigner::joint_law_converter() const {
       << "        measured_joint_states, controller_parameters):\n";
   else
     o << "def tau(measured_arm_position, measured_arm_velocity, measured_joint_states, controller_parameters):\n";
-  o << in << "# Constants computed offline from the start pose (body poses: joint i turns about the z axis of its\n"
-    << in << "# child link). c: the start Jacobian's y row (dy = c . dq, and c F the joint torques of a force F\n"
+  o << in << "# Constants computed offline from the start pose (the joints' axes at the start, as the measurement\n"
+    << in << "# list gives them). c: the start Jacobian's y row (dy = c . dq, and c F the joint torques of a force F\n"
     << in << "# along y); the cart's joint path d = J^+ e_y (c . d = 1)\n"
     << in << "c = " << vector_literal(joint_.c) << "\n"
     << in << "# LQR gain of the cart-pole linearized about the upright pole, z = [y, theta, y', theta'],\n"
@@ -497,7 +480,7 @@ std::string BuiltinDesigner::data_flow_answer() const {
                              "force on the cart designed offline on the cart-pole linearized about the upright "
                              "pole, and then: ") +
            "that force enters the joints through the y row c of the start Jacobian J, which I computed from the body "
-           "poses at the start (each joint turns about its child link's z axis); a joint PD holds the start "
+           "poses and the joints' axes at the start (as the measurement list gives them); a joint PD holds the start "
            "configuration in every direction except the least-norm joint path d = J^+ e_y that moves the end "
            "effector along y alone (so it does not resist the cart's motion), about the bent "
            "path q0 + a y^2 that keeps the end effector on its line along y (from the chain's kinematics, which the "

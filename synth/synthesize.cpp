@@ -16,6 +16,7 @@
 #include "core/hash.h"
 #include "core/version.h"
 #include "exec/task_run.h"
+#include "models/urdf_loader.h"
 #include "synth/extract.h"
 #include "synth/prompt.h"
 #include "synth/report_facts.h"
@@ -448,6 +449,23 @@ PromptMode prompt_mode_from_string(const std::string& s) {
   throw InputError("--mode: expected one of api, hierarchy, template, full, found \"" + s + "\"");
 }
 
+// The arm's joint axes at the start, from the robot's description (URDF), in the world frame: what a designer
+// needs to write kinematics from the body poses without knowing the robot's conventions.
+std::string arm_joints_text(const CompileContext& context) {
+  const models::RobotDescription robot = models::load_urdf(models::urdf_path(context.robot));
+  const Eigen::VectorXd& q = context.sample.arm_position;
+  if (static_cast<std::size_t>(q.size()) != robot.bodies.size()) return "";
+  std::ostringstream o;
+  o << "\n- the arm's joints at the start, in the order of measured_arm_position (world frame, from the robot's "
+       "description; a revolute joint turns the bodies after it about its axis):";
+  for (const models::TreeBody& b : robot.bodies) {
+    const Eigen::Isometry3d X = robot.link_pose(b.link, q);
+    o << "\n    " << b.joint << ": " << models::to_string(b.type) << ", axis " << fmt_vector(X.linear() * b.axis)
+      << " through " << fmt_vector(X.translation()) << ", moves body " << b.link;
+  }
+  return o.str();
+}
+
 std::string measurements_text(const CompileContext& context) {
   const models::Measurements& y = context.sample;
   std::ostringstream o;
@@ -467,6 +485,7 @@ std::string measurements_text(const CompileContext& context) {
   o << "\n- measured_body_poses: dict body name -> vector (6) [roll, pitch, yaw, x, y, z]:";
   for (const auto& [name, p] : y.body_poses) o << "\n    " << name << ": " << fmt_vector(p);
   o << "\n- measured_body_velocities: dict body name -> vector (6) [wx, wy, wz, vx, vy, vz] (bodies as above)";
+  o << arm_joints_text(context);
   o << "\n- controller_parameters: dict of constants of the run:";
   for (const auto& [name, v] : context.controller_parameters)
     o << "\n    " << name << ": vector (" << v.size() << ") " << fmt_vector(v);
