@@ -37,8 +37,9 @@ controllers::LinearModel balance_linear_model(double effective_cart_mass, const 
 }
 
 BalanceDesign make_balance_design(const TaskSpec& task, const BalanceDesignOptions& options) {
-  require(task.scene.has_cart_pole, task.source + ": the balance design needs a scene.cart_pole");
-  const models::CartPoleSpec& cp = task.scene.cart_pole;
+  const models::CartPoleSpec* cart_pole = task.scene.find<models::CartPoleSpec>();
+  require(cart_pole != nullptr, task.source + ": the balance design needs a scene.cart_pole");
+  const models::CartPoleSpec& cp = *cart_pole;
   const std::string arm_name = models::to_string(task.robot);
   const controllers::ArmModel arm_model = controllers::setup_arm_model(arm_name);
   const controllers::ArmModel tracking_model = options.tracking_model_with_objects

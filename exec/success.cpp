@@ -6,6 +6,7 @@
 
 #include "controllers/pose_math.h"
 #include "core/error.h"
+#include "exec/task_spec.h"
 
 namespace mcv::exec {
 namespace {
@@ -92,6 +93,107 @@ SuccessReport evaluate_balance(const Trajectory& trajectory, const BalanceCriter
   const bool ok = std::all_of(report.checks.begin(), report.checks.end(), [](const auto& c) { return c.passed; });
   report.status = ok ? SuccessStatus::kSucceeded : SuccessStatus::kFailed;
   return report;
+}
+
+SuccessReport evaluate_open_door(const Trajectory& trajectory, const OpenDoorCriterion& criterion,
+                                 const models::PlantSpec& plant_spec) {
+  require(!trajectory.samples.empty(), "evaluate_open_door: the trajectory is empty");
+  const auto it = std::find(trajectory.joint_names.begin(), trajectory.joint_names.end(), criterion.hinge_joint);
+  require(it != trajectory.joint_names.end(),
+          "evaluate_open_door: the trajectory has no joint \"" + criterion.hinge_joint + "\"");
+  const auto hinge = static_cast<Eigen::Index>(it - trajectory.joint_names.begin());
+  models::Plant plant(plant_spec);
+  plant.wrench(criterion.grasp_sensor);  // throws naming the plant's sensors
+  const int n_arm = plant.n_arm();
+  const Eigen::VectorXd effort = plant.effort_limits();
+  const auto& joints = plant.joints();
+
+  const double t0 = trajectory.samples.front().time;
+  double opened_at = INFINITY, peak_angle = -INFINITY, peak_force = 0.0, peak_torque = 0.0;
+  double closest = INFINITY;  // smallest distance of a limited arm joint to its limit
+  std::string closest_joint = "none";
+  for (const TrajectorySample& s : trajectory.samples) {
+    const double angle = s.q[hinge];
+    peak_angle = std::isnan(angle) || angle > peak_angle ? angle : peak_angle;
+    if (angle >= criterion.min_angle && !std::isfinite(opened_at)) opened_at = s.time - t0;
+    plant.set_state(s.q, s.qdot);
+    const double force = plant.wrench(criterion.grasp_sensor).tail<3>().norm();
+    peak_force = std::isnan(force) || force > peak_force ? force : peak_force;
+    for (int i = 0; i < n_arm; ++i) {
+      const double ratio = std::abs(s.tau[i]) / effort[i];
+      peak_torque = std::isnan(ratio) || ratio > peak_torque ? ratio : peak_torque;
+      const double room = std::min(s.q[i] - joints[i].lower, joints[i].upper - s.q[i]);
+      if (std::isnan(room) || room < closest) {
+        closest = room;
+        closest_joint = joints[i].name;
+      }
+    }
+  }
+  const double covered = trajectory.samples.back().time - t0 + trajectory.control_period;
+
+  SuccessReport report;
+  report.checks.push_back(check("duration_shortfall", std::max(0.0, criterion.min_duration - covered), 0.0,
+                                "seconds missing from the required run length"));
+  report.checks.push_back(check("door_open_time", opened_at, covered,
+                                "time until " + criterion.hinge_joint + " >= " +
+                                    std::to_string(criterion.min_angle * 180 / M_PI) + " deg (peak " +
+                                    std::to_string(peak_angle * 180 / M_PI) + " deg), s"));
+  report.checks.push_back(check("grasp_force", peak_force, criterion.max_grasp_force,
+                                "peak |force| of " + criterion.grasp_sensor + ", N"));
+  report.checks.push_back(check("joint_torque", peak_torque, criterion.torque_limit_fraction,
+                                "peak |tau_i| / effort limit_i over the arm's joints"));
+  report.checks.push_back(check("joint_limit_margin", std::max(0.0, criterion.joint_limit_margin - closest), 0.0,
+                                "shortfall of the closest approach to a joint limit (" + closest_joint + ", " +
+                                    std::to_string(closest) + ") below the margin " +
+                                    std::to_string(criterion.joint_limit_margin)));
+  const bool ok = std::all_of(report.checks.begin(), report.checks.end(), [](const auto& c) { return c.passed; });
+  report.status = ok ? SuccessStatus::kSucceeded : SuccessStatus::kFailed;
+  return report;
+}
+
+const std::vector<SuccessKind>& success_kinds() {
+  static const std::vector<SuccessKind> kinds = [] {
+    std::vector<SuccessKind> k;
+    k.push_back({"balance",
+                 {"pole_joint", "angle_tolerance", "settle_time", "ee_xz_tolerance", "ee_orientation_tolerance",
+                  "ee_y_max_deviation", "ee_y_final_tolerance"},
+                 [](const SuccessFieldReader& r, TaskSpec& t) {
+                   BalanceCriterion& b = t.balance;
+                   b.pole_joint = r.name("pole_joint", b.pole_joint);
+                   b.angle_tolerance = r.number("angle_tolerance", b.angle_tolerance, true);
+                   b.settle_time = r.number("settle_time", b.settle_time, false, true);
+                   b.ee_xz_tolerance = r.number("ee_xz_tolerance", b.ee_xz_tolerance, true);
+                   b.ee_orientation_tolerance = r.number("ee_orientation_tolerance", b.ee_orientation_tolerance, true);
+                   b.ee_y_max_deviation = r.number("ee_y_max_deviation", b.ee_y_max_deviation, true);
+                   b.ee_y_final_tolerance = r.number("ee_y_final_tolerance", b.ee_y_final_tolerance, true);
+                   b.min_duration = t.duration;
+                 },
+                 [](const Trajectory& tr, const TaskSpec& t) { return evaluate_balance(tr, t.balance); }});
+    k.push_back({"open_door",
+                 {"hinge_joint", "grasp_sensor", "min_angle_deg", "max_grasp_force", "torque_limit_fraction",
+                  "joint_limit_margin"},
+                 [](const SuccessFieldReader& r, TaskSpec& t) {
+                   OpenDoorCriterion& d = t.open_door;
+                   d.hinge_joint = r.name("hinge_joint", d.hinge_joint);
+                   d.grasp_sensor = r.name("grasp_sensor", d.grasp_sensor);
+                   d.min_angle = r.number("min_angle_deg", d.min_angle * 180 / M_PI, true) * M_PI / 180;
+                   d.max_grasp_force = r.number("max_grasp_force", d.max_grasp_force, true);
+                   d.torque_limit_fraction = r.number("torque_limit_fraction", d.torque_limit_fraction, true);
+                   d.joint_limit_margin = r.number("joint_limit_margin", d.joint_limit_margin, false, true);
+                   d.min_duration = t.duration;
+                 },
+                 [](const Trajectory& tr, const TaskSpec& t) {
+                   return evaluate_open_door(tr, t.open_door, t.plant_spec());
+                 }});
+    return k;
+  }();
+  return kinds;
+}
+
+const SuccessKind* find_success_kind(const std::string& name) {
+  for (const SuccessKind& k : success_kinds())
+    if (k.name == name) return &k;
+  return nullptr;
 }
 
 }  // namespace mcv::exec

@@ -1,6 +1,8 @@
 #pragma once
 // Machine-checkable success criteria of tasks, evaluated on a recorded trajectory.
 
+#include <cmath>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -8,6 +10,8 @@
 #include "exec/executor.h"
 
 namespace mcv::exec {
+
+struct TaskSpec;
 
 // Balance (tasks/balance.yaml): the pole settles and stays upright while the end effector holds its pose.
 // Deviations are measured from the first sample's end-effector pose; "settle" means |angle| < angle_tolerance
@@ -20,6 +24,18 @@ struct BalanceCriterion {
   double ee_orientation_tolerance = 0.02; // rad, max angle between R(t) and R(0) over the run
   double ee_y_max_deviation = 0.08;       // m, max |y - y0| over the run (the cart's travel)
   double ee_y_final_tolerance = 0.01;     // m, |y - y0| at the last sample
+  double min_duration = 0.0;              // s: the run must cover at least this long (0: any)
+};
+
+// Open the door (tasks/open_door.yaml, issue 11): the door opens by min_angle within the run, the grasp force
+// stays bounded, the arm's torques within the URDF effort limits and its joints off their limits.
+struct OpenDoorCriterion {
+  std::string hinge_joint = "DoorHinge";
+  std::string grasp_sensor = "Grasp";     // a wrench sensor of the plant (models::Plant::wrench)
+  double min_angle = 80.0 * M_PI / 180;   // rad (success.min_angle_deg in the task file)
+  double max_grasp_force = 80.0;          // N, peak |force| of the grasp sensor
+  double torque_limit_fraction = 1.0;     // peak |tau_i| / effort_i at most this
+  double joint_limit_margin = 0.01;       // rad (or m): every limited arm joint stays this far inside
   double min_duration = 0.0;              // s: the run must cover at least this long (0: any)
 };
 
@@ -43,5 +59,35 @@ struct SuccessReport {
 
 // Throws mcv::InputError when the trajectory is empty or lacks the pole joint.
 SuccessReport evaluate_balance(const Trajectory& trajectory, const BalanceCriterion& criterion);
+
+// Checks door_open_time (first time the hinge reaches min_angle, limit: the run's end), grasp_force (peak
+// |force| of the grasp sensor, computed from every recorded state [q; qdot] on a plant built from `plant`: the
+// bushing's force is a function of the state), joint_torque (peak max_i |tau_i| / effort_i) and
+// joint_limit_margin (shortfall of the closest approach to a limit below the margin). Throws mcv::InputError
+// when the trajectory is empty, lacks the hinge joint, or the plant has no such sensor.
+SuccessReport evaluate_open_door(const Trajectory& trajectory, const OpenDoorCriterion& criterion,
+                                 const models::PlantSpec& plant);
+
+// The fields of one task's success: mapping, read for a success kind (implemented by the task reader, whose
+// errors name the file, field and line). Absent or null keys give the fallback.
+class SuccessFieldReader {
+ public:
+  virtual ~SuccessFieldReader() = default;
+  // positive: > 0; nonnegative: >= 0.
+  virtual double number(const std::string& key, double fallback, bool positive, bool nonnegative = false) const = 0;
+  virtual std::string name(const std::string& key, const std::string& fallback) const = 0;
+};
+
+// A registered success kind (success.kind in a task file): its keys besides kind, how they are read into the
+// task, and its evaluation on a recorded trajectory of the task. The task reader and evaluate_task loop over
+// this registry.
+struct SuccessKind {
+  std::string name;
+  std::vector<std::string> keys;
+  std::function<void(const SuccessFieldReader&, TaskSpec&)> read;
+  std::function<SuccessReport(const Trajectory&, const TaskSpec&)> evaluate;
+};
+const std::vector<SuccessKind>& success_kinds();
+const SuccessKind* find_success_kind(const std::string& name);  // nullptr when unknown
 
 }  // namespace mcv::exec

@@ -27,7 +27,9 @@ RunResult run_task_from(const ControlSystem& system, const TaskSpec& task, model
 }
 
 SuccessReport evaluate_task(const RunResult& run, const TaskSpec& task) {
-  SuccessReport report = evaluate_balance(run.trajectory, task.balance);
+  const SuccessKind* kind = find_success_kind(task.success_kind);
+  require(kind != nullptr, task.source + ": unknown success kind \"" + task.success_kind + "\"");
+  SuccessReport report = kind->evaluate(run.trajectory, task);
   if (run.status != RunStatus::kCompleted) {
     report.status = SuccessStatus::kFailed;
     report.checks.insert(report.checks.begin(),

@@ -21,7 +21,8 @@ RunOptions run_options(const TaskSpec& task);
 RunResult run_task_from(const ControlSystem& system, const TaskSpec& task, models::Plant& plant,
                         const Eigen::VectorXd& x0);
 
-// The task's success criterion (evaluate_balance with task.balance, whose min_duration is the task's duration).
+// The task's success criterion: its registered kind's evaluation (exec/success.h; e.g. evaluate_balance with
+// task.balance, whose min_duration is the task's duration).
 // A run that stopped early (diverged, integrator failure) fails with a first check "run_completed" saying why.
 SuccessReport evaluate_task(const RunResult& run, const TaskSpec& task);
 

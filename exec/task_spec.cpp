@@ -117,21 +117,41 @@ class Reader {
   std::string path_;
 };
 
+// One scene element (models/scene.h): every key one of the kind's parameters, each in its range, then the
+// kind's checks across fields, each error at the field's line.
+std::shared_ptr<const models::SceneElement> read_scene_element(const Reader& r, const YAML::Node& node,
+                                                               const models::SceneElementKind& kind) {
+  const std::string f = "scene." + kind.name;
+  if (!node.IsMap()) r.fail(node, f, "expected a mapping, found " + r.found(node));
+  r.known_keys(node, f, kind.keys());
+  std::shared_ptr<models::SceneElement> e = kind.make();
+  for (const models::SceneParameter& p : kind.parameters) {
+    const YAML::Node n = node[p.key];
+    if (!n.IsDefined() || n.IsNull()) continue;
+    const double v = p.flag ? (r.boolean_or(node, p.key, f + "." + p.key, false) ? 1.0 : 0.0)
+                            : r.number(n, f + "." + p.key);
+    const std::string what = p.check(v);
+    if (!what.empty()) r.fail(n, f + "." + p.key, what + ", found " + r.found(n));
+    p.set(*e, v);
+  }
+  if (const models::SceneFieldProblem bad = e->check_fields()) {
+    const YAML::Node n = node[bad.key];
+    r.fail(n.IsDefined() ? n : node, f + "." + bad.key, bad.what);
+  }
+  return e;
+}
+
 void read_scene(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   const YAML::Node scene = root["scene"];
   if (!scene.IsDefined() || scene.IsNull()) return;
   if (!scene.IsMap()) r.fail(scene, "scene", "expected a mapping, found " + r.found(scene));
-  r.known_keys(scene, "scene", {"cart_pole", "boxes"});
-  if (const YAML::Node cp = scene["cart_pole"]; cp.IsDefined()) {
-    if (!cp.IsMap()) r.fail(cp, "scene.cart_pole", "expected a mapping, found " + r.found(cp));
-    r.known_keys(cp, "scene.cart_pole", {"cart_mass", "pole_mass", "pole_length", "uniform_pole", "pin_damping"});
-    t.scene.has_cart_pole = true;
-    models::CartPoleSpec& c = t.scene.cart_pole;
-    c.cart_mass = r.number_or(cp, "cart_mass", "scene.cart_pole.cart_mass", c.cart_mass, true);
-    c.pole_mass = r.number_or(cp, "pole_mass", "scene.cart_pole.pole_mass", c.pole_mass, true);
-    c.pole_length = r.number_or(cp, "pole_length", "scene.cart_pole.pole_length", c.pole_length, true);
-    c.uniform_pole = r.boolean_or(cp, "uniform_pole", "scene.cart_pole.uniform_pole", c.uniform_pole);
-    c.pin_damping = r.number_or(cp, "pin_damping", "scene.cart_pole.pin_damping", c.pin_damping, false, true);
+  std::vector<std::string> keys;
+  for (const models::SceneElementKind* k : models::scene_element_kinds()) keys.push_back(k->name);
+  keys.push_back("boxes");
+  r.known_keys(scene, "scene", keys);
+  for (const auto& kv : scene) {
+    const models::SceneElementKind* kind = models::find_scene_element_kind(kv.first.Scalar());
+    if (kind != nullptr) t.scene.elements.push_back(read_scene_element(r, kv.second, *kind));
   }
   if (const YAML::Node boxes = scene["boxes"]; boxes.IsDefined()) {
     if (!boxes.IsSequence()) r.fail(boxes, "scene.boxes", "expected a list, found " + r.found(boxes));
@@ -158,6 +178,9 @@ void read_initial_state(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   if (const YAML::Node arm = init["arm"]; arm.IsDefined()) {
     if (arm.IsScalar() && arm.Scalar() == "home") {
       t.arm_at_home = true;
+    } else if (arm.IsScalar() && arm.Scalar() == "start") {
+      t.arm_at_home = false;
+      t.arm_at_start = true;
     } else {
       t.arm_at_home = false;
       t.initial_arm = r.vector(arm, "initial_state.arm", -1);
@@ -172,29 +195,38 @@ void read_initial_state(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   }
 }
 
+// The task reader's fields of success: for a success kind (exec/success.h).
+class SuccessFields final : public SuccessFieldReader {
+ public:
+  SuccessFields(const Reader& r, const YAML::Node& node) : r_(r), node_(node) {}
+  double number(const std::string& key, double fallback, bool positive, bool nonnegative) const override {
+    return r_.number_or(node_, key, "success." + key, fallback, positive, nonnegative);
+  }
+  std::string name(const std::string& key, const std::string& fallback) const override {
+    if (!node_[key].IsDefined()) return fallback;
+    return r_.string(node_, key, "success." + key);
+  }
+
+ private:
+  const Reader& r_;
+  const YAML::Node& node_;
+};
+
 void read_success(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   const YAML::Node s = r.require_map(root, "success", "success");
   t.success_kind = r.string(s, "kind", "success.kind");
-  const std::vector<std::string> kinds = {"balance"};
-  if (t.success_kind != "balance") {
+  std::vector<std::string> kinds;
+  for (const SuccessKind& k : success_kinds()) kinds.push_back(k.name);
+  const SuccessKind* kind = find_success_kind(t.success_kind);
+  if (kind == nullptr) {
     const std::string hint = did_you_mean(t.success_kind, kinds);
     r.fail(s["kind"], "success.kind", "unknown kind \"" + t.success_kind + "\"" + (hint.empty() ? "" : "; " + hint) +
                                           " (known: " + join_names(kinds) + ")");
   }
-  r.known_keys(s, "success", {"kind", "pole_joint", "angle_tolerance", "settle_time", "ee_xz_tolerance",
-                              "ee_orientation_tolerance", "ee_y_max_deviation", "ee_y_final_tolerance"});
-  BalanceCriterion& b = t.balance;
-  if (const YAML::Node pj = s["pole_joint"]; pj.IsDefined()) b.pole_joint = r.string(s, "pole_joint", "success.pole_joint");
-  b.angle_tolerance = r.number_or(s, "angle_tolerance", "success.angle_tolerance", b.angle_tolerance, true);
-  b.settle_time = r.number_or(s, "settle_time", "success.settle_time", b.settle_time, false, true);
-  b.ee_xz_tolerance = r.number_or(s, "ee_xz_tolerance", "success.ee_xz_tolerance", b.ee_xz_tolerance, true);
-  b.ee_orientation_tolerance = r.number_or(s, "ee_orientation_tolerance", "success.ee_orientation_tolerance",
-                                           b.ee_orientation_tolerance, true);
-  b.ee_y_max_deviation =
-      r.number_or(s, "ee_y_max_deviation", "success.ee_y_max_deviation", b.ee_y_max_deviation, true);
-  b.ee_y_final_tolerance =
-      r.number_or(s, "ee_y_final_tolerance", "success.ee_y_final_tolerance", b.ee_y_final_tolerance, true);
-  b.min_duration = t.duration;
+  std::vector<std::string> keys = {"kind"};
+  keys.insert(keys.end(), kind->keys.begin(), kind->keys.end());
+  r.known_keys(s, "success", keys);
+  kind->read(SuccessFields(r, s), t);
 }
 
 void read_generalisation(const Reader& r, const YAML::Node& root, TaskSpec& t) {
@@ -372,12 +404,23 @@ models::PlantSpec TaskSpec::plant_spec() const {
   // RungeKuttaMerson at 1e-8, for about half its CPU time (benchmarks/RESULTS.md, "Executor").
   spec.options.integrator = models::PlantOptions::Integrator::kExplicitHeun;
   spec.options.fixed_step = control_period();
+  if (scene.stiff()) {
+    // A stiff scene (the door's regularised dry friction: slope k_df / qd0 = 3000 N m s/rad on ~0.1 kg m^2) is
+    // unstable under the explicit rules at the control period: Simbody's error-controlled RungeKutta3, its steps
+    // bounded by the period so that no tick is crossed (PlantOptions).
+    spec.options.integrator = models::PlantOptions::Integrator::kRungeKutta3;
+    spec.options.fixed_step = 0.0;
+    spec.options.max_step = control_period();
+    spec.options.integrator_accuracy = kStiffSceneAccuracy;
+  }
   return spec;
 }
 
 void TaskSpec::apply_initial_state(models::Plant& plant) const {
   Eigen::VectorXd q = Eigen::VectorXd::Zero(plant.nq());
-  const Eigen::VectorXd arm = arm_at_home ? models::home_configuration(robot) : initial_arm;
+  const Eigen::VectorXd arm = arm_at_start  ? plant.start_arm_configuration()
+                              : arm_at_home ? models::home_configuration(robot)
+                                            : initial_arm;
   require(arm.size() == plant.n_arm(), source + ": field \"initial_state.arm\": expected " +
                                            std::to_string(plant.n_arm()) + " joint angles, found " +
                                            std::to_string(arm.size()));

@@ -4,15 +4,23 @@
 //   description: words given to the designer   (required)
 //   robot: kinova_gen3 | franka_panda      (required)
 //   scene:                                 (optional; no objects when absent)
-//     cart_pole: {cart_mass: kg, pole_mass: kg, pole_length: m, uniform_pole: bool, pin_damping: N m s/rad}
+//     <kind>: {parameter: value, ...}     one per registered scene element kind (models/scene.h): cart_pole
+//                                          {cart_mass, pole_mass, pole_length, uniform_pole, pin_damping}, door
+//                                          {handle_x, ..., radius, radius_lower, radius_upper, ...}; every key
+//                                          one of the kind's parameters, each in its documented range
 //     boxes: [{name, center: [x, y, z], size: [sx, sy, sz]}]
 //   initial_state:                         (optional)
-//     arm: home | [q1, ..., qn]            (default home)
+//     arm: home | start | [q1, ..., qn]    (default home; start: Plant::start_arm_configuration(), where the
+//                                           scene needs the arm, e.g. the door's grasp by inverse kinematics)
 //     joints: {JointName: position}        (default: every object joint at 0)
 //   control_rate: Hz                       (default 1000, at most kMaxControlRate)
 //   duration: s                            (default 10; duration * control_rate at most kMaxControlTicks)
-//   success: {kind: balance, pole_joint, angle_tolerance, settle_time, ee_xz_tolerance,
-//             ee_orientation_tolerance, ee_y_max_deviation, ee_y_final_tolerance}   (required; defaults per field)
+//   success: {kind: K, ...}                (required; K a registered success kind, exec/success.h, with its keys
+//                                           and per-field defaults:
+//             balance: pole_joint, angle_tolerance, settle_time, ee_xz_tolerance, ee_orientation_tolerance,
+//                      ee_y_max_deviation, ee_y_final_tolerance
+//             open_door: hinge_joint, grasp_sensor, min_angle_deg, max_grasp_force, torque_limit_fraction,
+//                        joint_limit_margin)
 //   generalisation: {trials: N, ranges: {parameter: [lo, hi]}}   (optional; parameters: kGeneralisationParameters)
 //   initial_set:                           (optional; the set sampled claims draw plant states from)
 //     arm_position: rad                    (half-width about the initial arm configuration, every joint;
@@ -62,6 +70,10 @@ struct ObligationSettings {
 // verify::kMaxSampleCount (10^6).
 inline constexpr double kMaxControlRate = 100000.0;  // Hz
 inline constexpr double kMaxControlTicks = 3.6e6;
+// The integrator accuracy of a stiff scene's plant (plant_spec()).
+// On the door pulled open by a constant 60 N for 1 s, 1e-4 ends within 1e-6 rad of 1e-6 at a quarter of the cost
+// (3.5 times fewer realizations); a stuck door still needs ~15 steps per millisecond (the friction's slope).
+inline constexpr double kStiffSceneAccuracy = 1e-4;
 
 // The parameters generalisation.ranges may vary: the cart-pole's scene parameters and the pole's initial angle.
 inline const std::vector<std::string> kGeneralisationParameters = {"cart_mass", "pole_mass", "pole_length",
@@ -96,12 +108,14 @@ struct TaskSpec {
   models::ArmType robot = models::ArmType::kKinovaGen3;
   models::SceneSpec scene;
   bool arm_at_home = true;
+  bool arm_at_start = false;                    // initial_state.arm: start (then arm_at_home is false)
   Eigen::VectorXd initial_arm;                  // used when !arm_at_home
   std::map<std::string, double> initial_joints; // joint name -> position
   double control_rate = 1000.0;                 // Hz
   double duration = 10.0;                       // s
   std::string success_kind = "balance";
   BalanceCriterion balance;                     // when success_kind == "balance"
+  OpenDoorCriterion open_door;                  // when success_kind == "open_door"
   int generalisation_trials = 10;
   std::vector<GeneralisationRange> generalisation;
   std::map<std::string, ObligationSettings> obligations;
@@ -110,7 +124,9 @@ struct TaskSpec {
 
   double control_period() const { return 1.0 / control_rate; }
   // The plant this task runs on: robot, scene, default options except the integrator, which is the explicit
-  // Heun rule with fixed_step = control_period() (PlantOptions; accuracy in benchmarks/RESULTS.md "Executor").
+  // Heun rule with fixed_step = control_period() (PlantOptions; accuracy in benchmarks/RESULTS.md "Executor"),
+  // or, for a stiff scene (SceneSpec::stiff(), the door), RungeKutta3 at kStiffSceneAccuracy with steps of at
+  // most control_period().
   models::PlantSpec plant_spec() const;
   // Sets the plant to the task's initial state (arm configuration, object joints, zero velocity, time 0).
   // Throws mcv::InputError naming the joint when the plant has no joint of that name.

@@ -18,6 +18,8 @@
 
 #include "core/error.h"
 #include "core/suggest.h"
+#include "models/ik.h"
+#include "models/scene_builder.h"
 #include "models/spatial.h"
 #include "models/urdf_loader.h"
 
@@ -38,35 +40,6 @@ ArmFacts arm_facts(ArmType arm) {
     case ArmType::kFrankaPanda: return {"franka_panda", "panda_link8"};
   }
   throw InputError("unknown arm type");
-}
-
-SimTK::Vec3 to_simtk(const Eigen::Vector3d& v) { return SimTK::Vec3(v[0], v[1], v[2]); }
-Eigen::Vector3d to_eigen(const SimTK::Vec3& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
-
-SimTK::Rotation to_simtk(const Eigen::Matrix3d& R) {
-  SimTK::Mat33 m;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) m(i, j) = R(i, j);
-  return SimTK::Rotation(m, true);  // orthonormal by construction (Eigen rotations)
-}
-
-SimTK::Transform to_simtk(const Eigen::Isometry3d& X) {
-  return SimTK::Transform(to_simtk(Eigen::Matrix3d(X.linear())), to_simtk(Eigen::Vector3d(X.translation())));
-}
-
-Eigen::Isometry3d to_eigen(const SimTK::Transform& X) {
-  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  const SimTK::Mat33& R = X.R().asMat33();
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) out.linear()(i, j) = R(i, j);
-  out.translation() = to_eigen(X.p());
-  return out;
-}
-
-// Rigid-body mass properties about the body origin from URDF-style data (inertia about the COM).
-SimTK::MassProperties mass_properties(double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& I) {
-  const SimTK::Inertia central(SimTK::Vec3(I(0, 0), I(1, 1), I(2, 2)), SimTK::Vec3(I(0, 1), I(0, 2), I(1, 2)));
-  return SimTK::MassProperties(mass, to_simtk(com), central.shiftFromMassCenter(-to_simtk(com), mass));
 }
 
 Eigen::VectorXd to_eigen(const SimTK::Vector& v) {
@@ -101,6 +74,35 @@ std::string unknown_name(const char* what, const std::string& name, const std::v
 }
 
 }  // namespace
+
+SimTK::Vec3 to_simtk(const Eigen::Vector3d& v) { return SimTK::Vec3(v[0], v[1], v[2]); }
+Eigen::Vector3d to_eigen(const SimTK::Vec3& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
+
+SimTK::Rotation to_simtk(const Eigen::Matrix3d& R) {
+  SimTK::Mat33 m;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) m(i, j) = R(i, j);
+  return SimTK::Rotation(m, true);  // orthonormal by construction (Eigen rotations)
+}
+
+SimTK::Transform to_simtk(const Eigen::Isometry3d& X) {
+  return SimTK::Transform(to_simtk(Eigen::Matrix3d(X.linear())), to_simtk(Eigen::Vector3d(X.translation())));
+}
+
+Eigen::Isometry3d to_eigen(const SimTK::Transform& X) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  const SimTK::Mat33& R = X.R().asMat33();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out.linear()(i, j) = R(i, j);
+  out.translation() = to_eigen(X.p());
+  return out;
+}
+
+// Rigid-body mass properties about the body origin from URDF-style data (inertia about the COM).
+SimTK::MassProperties mass_properties(double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& I) {
+  const SimTK::Inertia central(SimTK::Vec3(I(0, 0), I(1, 1), I(2, 2)), SimTK::Vec3(I(0, 1), I(0, 2), I(1, 2)));
+  return SimTK::MassProperties(mass, to_simtk(com), central.shiftFromMassCenter(-to_simtk(com), mass));
+}
 
 ArmType arm_type_from_name(const std::string& name) {
   std::vector<std::string> names;
@@ -296,7 +298,99 @@ struct Plant::Impl {
   mutable Eigen::Matrix<double, 6, Eigen::Dynamic> hinge;
   Eigen::VectorXd applied_torques;  // n_arm, held since the last advance()/set_applied_torques()
   SimTK::Vector mobility_scratch;   // nq
+
+  // The scene's own force elements (forward_dynamics adds them), wrench sensors and the arm's start.
+  std::vector<SimTK::Force> scene_forces;
+  struct WrenchSensor {
+    std::string name;
+    bool at_end_effector = false;
+    WrenchReader read;
+  };
+  std::vector<WrenchSensor> sensors;
+  Eigen::VectorXd start_arm;  // n_arm
+  mutable SimTK::Vector_<SimTK::SpatialVec> scene_body_forces;
+  mutable SimTK::Vector_<SimTK::Vec3> scene_particle_forces;
+  mutable SimTK::Vector scene_mobility_forces;
+
+  void add_frame(const std::string& name, SimTK::MobilizedBodyIndex body, const SimTK::Transform& X) {
+    require(frame_by_name.count(name) == 0, "scene: body name \"" + name + "\" is used twice");
+    frame_by_name[name] = static_cast<int>(frames.size());
+    frames.push_back(NamedFrame{name, body, X});
+  }
+  void build_scene(const Eigen::Isometry3d& X_G_ee_home);
+  class Builder;
+  // Adds the scene force elements' generalized forces at s (realized to Velocity) to f (nq).
+  void add_scene_forces(const SimTK::State& s, SimTK::Vector& f,
+                        SimTK::Vector_<SimTK::SpatialVec>& body_forces) const;
+  Vector6d sensor_wrench(const WrenchSensor& w) const { return w.read(realized(SimTK::Stage::Velocity)); }
 };
+
+// The builder scene elements see: the plant's Impl under construction.
+class Plant::Impl::Builder final : public SceneBuilder {
+ public:
+  Builder(Plant::Impl& p, const Eigen::Isometry3d& X_G_ee_home) : p_(p), X_G_ee_home_(X_G_ee_home) {}
+  SimTK::SimbodyMatterSubsystem& matter() override { return p_.matter; }
+  SimTK::GeneralForceSubsystem& forces() override { return p_.forces; }
+  ArmType arm() const override { return p_.spec.arm; }
+  const RobotDescription& robot() const override { return p_.robot; }
+  SimTK::MobilizedBodyIndex ee_body() const override { return p_.ee_body; }
+  const SimTK::Transform& ee_frame_on_body() const override { return p_.frames[p_.ee_frame].X_BF; }
+  const Eigen::Isometry3d& ee_home_pose() const override { return X_G_ee_home_; }
+  void add_frame(const std::string& name, SimTK::MobilizedBodyIndex body, const SimTK::Transform& X) override {
+    p_.add_frame(name, body, X);
+  }
+  void add_joint(JointInfo joint, SimTK::MobilizedBodyIndex body) override {
+    joint.index = static_cast<int>(p_.joints.size());
+    joint.actuated = false;
+    p_.joints.push_back(joint);
+    p_.coordinate_body.push_back(body);
+  }
+  void add_scene_force(const SimTK::Force& force) override { p_.scene_forces.push_back(force); }
+  void add_wrench_sensor(const std::string& name, bool at_end_effector, WrenchReader read) override {
+    for (const auto& w : p_.sensors) require(w.name != name, "scene: wrench sensor \"" + name + "\" is used twice");
+    p_.sensors.push_back({name, at_end_effector, std::move(read)});
+  }
+  void set_arm_target(const Eigen::Isometry3d& X_G_target, const Eigen::Isometry3d& X_ee_tool) override {
+    require(!has_target, "scene: more than one element sets the arm's start (an arm target)");
+    has_target = true;
+    target = X_G_target;
+    tool = X_ee_tool;
+  }
+
+  bool has_target = false;
+  Eigen::Isometry3d target = Eigen::Isometry3d::Identity(), tool = Eigen::Isometry3d::Identity();
+
+ private:
+  Plant::Impl& p_;
+  Eigen::Isometry3d X_G_ee_home_;
+};
+
+void Plant::Impl::build_scene(const Eigen::Isometry3d& X_G_ee_home) {
+  Builder builder(*this, X_G_ee_home);
+  for (const auto& element : spec.scene.elements) {
+    require(element != nullptr, "scene: an empty element");
+    element->build(builder);
+  }
+  start_arm = home_configuration(spec.arm);
+  if (!builder.has_target) return;
+  const IkResult ik = solve_ik(robot, arm_facts(spec.arm).ee_link, builder.tool, builder.target, start_arm);
+  if (!ik.converged) {
+    throw InputError("scene: the arm cannot reach the pose a scene element needs at the start (inverse kinematics "
+                     "from home: " + std::to_string(ik.position_error) + " m, " +
+                     std::to_string(ik.orientation_error) + " rad off after " + std::to_string(ik.iterations) +
+                     " iterations)");
+  }
+  start_arm = ik.q;
+}
+
+void Plant::Impl::add_scene_forces(const SimTK::State& s, SimTK::Vector& f,
+                                   SimTK::Vector_<SimTK::SpatialVec>& body_forces) const {
+  for (const SimTK::Force& force : scene_forces) {
+    force.calcForceContribution(s, scene_body_forces, scene_particle_forces, scene_mobility_forces);
+    f += scene_mobility_forces;
+    body_forces += scene_body_forces;
+  }
+}
 
 Plant::Impl::Impl(const PlantSpec& s)
     : spec(s), matter(system), forces(system), torques(forces, matter) {
@@ -306,12 +400,6 @@ Plant::Impl::Impl(const PlantSpec& s)
   const Eigen::VectorXd q_home = home_configuration(spec.arm);
   require(q_home.size() == n_arm, urdf_path(spec.arm) + ": expected " + std::to_string(q_home.size()) +
                                       " movable joints, found " + std::to_string(n_arm));
-
-  auto add_frame = [this](const std::string& name, SimTK::MobilizedBodyIndex body, const SimTK::Transform& X) {
-    require(frame_by_name.count(name) == 0, "scene: body name \"" + name + "\" is used twice");
-    frame_by_name[name] = static_cast<int>(frames.size());
-    frames.push_back(NamedFrame{name, body, X});
-  };
 
   // Arm bodies, in q order.
   std::vector<SimTK::MobilizedBodyIndex> body_index;
@@ -353,47 +441,8 @@ Plant::Impl::Impl(const PlantSpec& s)
   ee_body = frames[ee_frame].body;
   const Eigen::Isometry3d X_G_ee_home = robot.link_pose(facts.ee_link, q_home);
 
-  // Scene: the balance cart-pole.
-  if (spec.scene.has_cart_pole) {
-    const CartPoleSpec& cp = spec.scene.cart_pole;
-    require(std::isfinite(cp.cart_mass) && cp.cart_mass > 0.0, "scene cart_pole: cart_mass must be > 0 kg");
-    require(std::isfinite(cp.pole_mass) && cp.pole_mass > 0.0, "scene cart_pole: pole_mass must be > 0 kg");
-    require(std::isfinite(cp.pole_length) && cp.pole_length > 0.0, "scene cart_pole: pole_length must be > 0 m");
-    require(std::isfinite(cp.pin_damping) && cp.pin_damping >= 0.0, "scene cart_pole: pin_damping must be >= 0");
-    // The cart: a point mass at the end-effector origin, welded to the end-effector frame.
-    SimTK::MobilizedBody::Weld cart(matter.updMobilizedBody(ee_body), frames[ee_frame].X_BF,
-                                    SimTK::Body::Rigid(SimTK::MassProperties(cp.cart_mass, SimTK::Vec3(0),
-                                                                             SimTK::Inertia(0))),
-                                    SimTK::Transform());
-    add_frame("Cart", cart.getMobilizedBodyIndex(), SimTK::Transform());
-    // PolePin frame F on the cart: z along world x, y along world z at the home pose (x = world y completes
-    // it). The pole lies along the Pole frame's +y axis, so PolePin = 0 is upright and a positive angle (right
-    // handed about world +x) tilts the tip towards world -y.
-    Eigen::Matrix3d R_G_F;
-    R_G_F.col(0) = Eigen::Vector3d::UnitY();
-    R_G_F.col(1) = Eigen::Vector3d::UnitZ();
-    R_G_F.col(2) = Eigen::Vector3d::UnitX();
-    const Eigen::Matrix3d R_ee_F = X_G_ee_home.linear().transpose() * R_G_F;
-    const Eigen::Vector3d com(0.0, cp.uniform_pole ? cp.pole_length / 2 : cp.pole_length, 0.0);
-    Eigen::Matrix3d I_com = Eigen::Matrix3d::Zero();
-    if (cp.uniform_pole) {
-      const double I = cp.pole_mass * cp.pole_length * cp.pole_length / 12.0;  // thin rod about its centre
-      I_com.diagonal() << I, 0.0, I;
-    }
-    SimTK::MobilizedBody::Pin pole(cart, SimTK::Transform(to_simtk(R_ee_F)),
-                                   SimTK::Body::Rigid(mass_properties(cp.pole_mass, com, I_com)),
-                                   SimTK::Transform());
-    add_frame("Pole", pole.getMobilizedBodyIndex(), SimTK::Transform());
-    coordinate_body.push_back(pole.getMobilizedBodyIndex());
-    JointInfo j;
-    j.name = "PolePin";
-    j.type = "continuous";
-    j.index = static_cast<int>(joints.size());
-    j.actuated = false;
-    j.effort_limit = 0.0;
-    j.damping = cp.pin_damping;
-    joints.push_back(j);
-  }
+  // Scene elements (scene.h), in scene order: their bodies, joints, force elements and sensors.
+  build_scene(X_G_ee_home);
 
   // Scene: static boxes, frames on the ground at their centres (world-aligned).
   for (const BoxSpec& box : spec.scene.boxes) {
@@ -458,7 +507,7 @@ Plant::Impl::Impl(const PlantSpec& s)
   composite_gravity.resize(nb);
   gravity_scratch.resize(nb);
   hinge.resize(6, nq);
-  for (int i = 0; i < n_arm; ++i) state.updQ()[i] = q_home[i];
+  for (int i = 0; i < n_arm; ++i) state.updQ()[i] = start_arm[i];
   applied_torques = Eigen::VectorXd::Zero(n_arm);
   set_torques(state, applied_torques);
 
@@ -498,6 +547,7 @@ Plant::Impl::Impl(const PlantSpec& s)
     case PlantOptions::Integrator::kVerlet:
       integrator = std::make_unique<SimTK::VerletIntegrator>(system);
       break;
+
   }
   require(integrator != nullptr, "plant options: unknown integrator");
   integrator->setAccuracy(spec.options.integrator_accuracy);
@@ -635,6 +685,7 @@ std::unique_ptr<Plant> Plant::clone() const {
   s.setTime(mine.getTime());
   s.updQ() = mine.getQ();
   s.updU() = mine.getU();
+  s.updZ() = mine.getZ();
   copy->impl_->applied_torques = impl_->applied_torques;
   copy->impl_->set_torques(s, impl_->applied_torques);
   return copy;
@@ -664,6 +715,20 @@ Eigen::VectorXd Plant::effort_limits() const {
   Eigen::VectorXd e(impl_->n_arm);
   for (int i = 0; i < impl_->n_arm; ++i) e[i] = impl_->joints[i].effort_limit;
   return e;
+}
+
+Eigen::VectorXd Plant::start_arm_configuration() const { return impl_->start_arm; }
+
+std::vector<std::string> Plant::wrench_sensor_names() const {
+  std::vector<std::string> names;
+  for (const Impl::WrenchSensor& w : impl_->sensors) names.push_back(w.name);
+  return names;
+}
+
+Vector6d Plant::wrench(const std::string& sensor) const {
+  for (const Impl::WrenchSensor& w : impl_->sensors)
+    if (w.name == sensor) return impl_->sensor_wrench(w);
+  throw InputError(unknown_name("wrench sensor", sensor, wrench_sensor_names()));
 }
 
 std::string Plant::ee_frame_name() const { return impl_->frames[impl_->ee_frame].name; }
@@ -738,7 +803,13 @@ Eigen::VectorXd Plant::forward_dynamics(const Eigen::VectorXd& tau) const {
   for (int i = 0; i < impl_->nq; ++i) f[i] = (i < impl_->n_arm ? tau[i] : 0.0) - impl_->damping[i] * u[i];
   SimTK::Vector udot;
   SimTK::Vector_<SimTK::SpatialVec> A_GB;
-  impl_->matter.calcAcceleration(s, f, impl_->gravity_body_forces(s), udot, A_GB);
+  if (impl_->scene_forces.empty()) {
+    impl_->matter.calcAcceleration(s, f, impl_->gravity_body_forces(s), udot, A_GB);
+  } else {
+    SimTK::Vector_<SimTK::SpatialVec> body_forces = impl_->gravity_body_forces(s);
+    impl_->add_scene_forces(s, f, body_forces);
+    impl_->matter.calcAcceleration(s, f, body_forces, udot, A_GB);
+  }
   return to_eigen(udot);
 }
 
@@ -810,6 +881,8 @@ void Plant::measurements(Measurements& m) const {
     return;
   }
   m.ee_wrench = -p.weld_reaction();
+  for (const Impl::WrenchSensor& w : p.sensors)
+    if (w.at_end_effector) m.ee_wrench += w.read(s);
 }
 
 double Plant::kinetic_energy() const {

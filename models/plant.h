@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "models/scene.h"
+
 namespace mcv::models {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
@@ -34,35 +36,11 @@ struct JointInfo {
   std::string name;
   std::string type;         // "revolute" | "continuous" | "prismatic"
   int index = 0;            // position in q
-  bool actuated = true;     // arm joints are; object joints (PolePin) are not
+  bool actuated = true;     // arm joints are; object joints (PolePin, DoorHinge) are not
   double lower = -INFINITY, upper = INFINITY;  // position limits (rad or m); infinite for continuous
   double velocity_limit = INFINITY;
   double effort_limit = INFINITY;
   double damping = 0.0;     // viscous, N m s/rad
-};
-
-// The balance cart-pole (ARCHITECTURE.md, robots-and-scenes.md): the cart welded to the end effector, the pole on
-// the unactuated pin "PolePin" whose axis is the world x axis at the home pose; PolePin = 0 is the pole pointing
-// up along world z. Bodies "Cart" and "Pole".
-struct CartPoleSpec {
-  double cart_mass = 0.1;    // kg
-  double pole_mass = 0.01;   // kg, a point mass at the pole's tip unless uniform_pole
-  double pole_length = 0.25; // m
-  bool uniform_pole = false; // true: a uniform rod (COM at length/2, I = m l^2 / 12)
-  double pin_damping = 0.0;  // N m s/rad
-};
-
-// A static box welded to the ground (obstacles, tables). Body named `name`.
-struct BoxSpec {
-  std::string name;
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // world, m
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();    // full extents, m
-};
-
-struct SceneSpec {
-  bool has_cart_pole = false;
-  CartPoleSpec cart_pole;
-  std::vector<BoxSpec> boxes;
 };
 
 struct PlantOptions {
@@ -140,6 +118,7 @@ struct Measurements {
   Vector6d ee_pose = Vector6d::Zero();         // measured_ee_pose
   Vector6d ee_twist = Vector6d::Zero();        // measured_ee_twist
   Vector6d ee_wrench = Vector6d::Zero();       // measured_ee_wrench: wrench the environment applies at the EE
+                                               // (the weld's, plus end-effector wrench sensors: the grasp)
   struct JointState { Eigen::VectorXd positions, velocities; };
   std::map<std::string, JointState> joint_states;  // measured_joint_states, every joint incl. PolePin
   std::map<std::string, Vector6d> body_poses;      // measured_body_poses, every body incl. Cart, Pole
@@ -154,8 +133,9 @@ struct PlantSpec {
 
 class Plant {
  public:
-  // Loads the robot's URDF (liburdfdom), adds the scene, realizes the system; state at the home configuration,
-  // zero velocity, time 0. Throws mcv::InputError for a bad URDF or scene.
+  // Loads the robot's URDF (liburdfdom), adds the scene (every element's build(), in scene order), realizes the
+  // system; state at start_arm_configuration(), object joints at 0, zero velocity, time 0. Throws
+  // mcv::InputError for a bad URDF or scene (naming the element's field: "scene.door.radius: ...").
   explicit Plant(const PlantSpec& spec);
   ~Plant();
   Plant(const Plant&) = delete;
@@ -171,6 +151,14 @@ class Plant {
   Eigen::VectorXd effort_limits() const;  // n_arm
   // Name of the end-effector frame: "end_effector_link" (Gen3), "panda_link8" (the Panda's flange).
   std::string ee_frame_name() const;
+  // The arm configuration the plant starts in (n_arm): home, or, when a scene element sets an arm target (the
+  // door's grasp), the inverse-kinematics solution from home that puts the target frame there (converged to
+  // 1e-9 m and rad, or the constructor throws mcv::InputError naming the element).
+  Eigen::VectorXd start_arm_configuration() const;
+  // The scene's wrench sensors (e.g. "Grasp" of the door): [torque; force] in the world frame, about the point
+  // the sensor documents, at the current state. wrench() throws mcv::InputError naming the known sensors.
+  std::vector<std::string> wrench_sensor_names() const;
+  Vector6d wrench(const std::string& sensor) const;
 
   // State.
   double time() const;
@@ -186,7 +174,10 @@ class Plant {
   void set_applied_torques(const Eigen::VectorXd& tau);
 
   // Dynamics at the current state. Torques tau are n_arm (object joints are unactuated).
-  // M(q) qddot + bias(q, qdot) = [tau; 0] - damping(qdot) (+ weld constraint forces when welded).
+  // M(q) qddot + bias(q, qdot) = [tau; 0] - damping(qdot) + f_scene(q, qdot) (+ weld constraint forces when
+  // welded), f_scene the scene elements' force elements (the door's hinge and grasp bushing; none for the
+  // cart-pole). bias_forces() and gravity_forces() are the rigid-body terms only; forward_dynamics includes
+  // f_scene.
   Eigen::MatrixXd mass_matrix() const;          // nq x nq
   Eigen::VectorXd bias_forces() const;          // nq: Coriolis + centrifugal + gravity
   Eigen::VectorXd gravity_forces() const;       // nq: gravity only (the torques that hold the pose statically)

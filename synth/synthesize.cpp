@@ -297,8 +297,8 @@ std::string task_in_words(const exec::TaskSpec& task, const CompileContext& cont
   o << task.description;
   if (!task.description.empty() && task.description.back() != '\n') o << "\n";
   const models::SceneSpec& sc = task.scene;
-  if (sc.has_cart_pole) {
-    const models::CartPoleSpec& cp = sc.cart_pole;
+  if (const models::CartPoleSpec* cart_pole = sc.find<models::CartPoleSpec>()) {
+    const models::CartPoleSpec& cp = *cart_pole;
     o << "\nScene: a cart-pole: cart_mass " << fmt(cp.cart_mass) << " kg, pole_mass " << fmt(cp.pole_mass) << " kg ("
       << (cp.uniform_pole ? "a uniform rod" : "a point mass at the tip") << "), pole_length " << fmt(cp.pole_length)
       << " m, pin_damping " << fmt(cp.pin_damping) << " N m s/rad; pole joint \"" << task.balance.pole_joint

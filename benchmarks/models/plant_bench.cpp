@@ -16,7 +16,7 @@ PlantSpec scene(bool cart_pole, bool rk3 = false) {
   PlantSpec spec;
   if (rk3) spec.options.integrator = mcv::models::PlantOptions::Integrator::kRungeKutta3;
   spec.arm = ArmType::kKinovaGen3;
-  spec.scene.has_cart_pole = cart_pole;
+  if (cart_pole) spec.scene.add(mcv::models::CartPoleSpec());
   return spec;
 }
 

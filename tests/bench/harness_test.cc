@@ -241,8 +241,8 @@ TEST(Generalise, PerturbedTaskSetsTheParameterExactlyAndWidensTheInitialSet) {
   const std::string text = read_text_file("tasks/balance.yaml");
   write_file_atomic((dir / "mass.yaml").string(), perturbed_task_text(text, "pole_mass", 0.123456789012345678));
   const exec::TaskSpec mass = exec::load_task_spec((dir / "mass.yaml").string());
-  ASSERT_TRUE(mass.scene.has_cart_pole);
-  EXPECT_EQ(mass.scene.cart_pole.pole_mass, 0.123456789012345678);  // bit for bit (%.17g)
+  ASSERT_NE(mass.scene.find<models::CartPoleSpec>(), nullptr);
+  EXPECT_EQ(mass.scene.find<models::CartPoleSpec>()->pole_mass, 0.123456789012345678);  // bit for bit (%.17g)
   EXPECT_EQ(mass.admissible_strategies.size(), 2u);                 // everything else kept
   write_file_atomic((dir / "angle.yaml").string(), perturbed_task_text(text, "initial_pole_angle", -0.4));
   const exec::TaskSpec angle = exec::load_task_spec((dir / "angle.yaml").string());

@@ -64,7 +64,7 @@ TEST(ArmControllers, ArgumentAndMeasurementErrors) {
   EXPECT_THROW(c.compute(y, {{"target_pose", Eigen::VectorXd::Zero(6)}}, {}, ws.get()), InputError);
   const ArmModel with_pole = setup_arm_with_objects_model("kinova_gen3", [] {
     models::SceneSpec s;
-    s.has_cart_pole = true;
+    s.add(models::CartPoleSpec());
     return s;
   }());
   const PoseForceController c2(with_pole, Eigen::VectorXd::Zero(6));

@@ -30,9 +30,9 @@ TEST(Balance, LqrOnCartPlusArmInertiaModelSucceeds) {
   const BalanceDesign design = make_balance_design(task);
   // The cart the LQR designs for is the 0.1 kg cart plus the arm's operational-space inertia along y at home,
   // which dominates (the arm is heavier than the cart).
-  EXPECT_GT(design.arm_inertia_y.held, 10 * task.scene.cart_pole.cart_mass);
+  EXPECT_GT(design.arm_inertia_y.held, 10 * task.scene.find<models::CartPoleSpec>()->cart_mass);
   EXPECT_GE(design.arm_inertia_y.held, design.arm_inertia_y.free);
-  EXPECT_DOUBLE_EQ(design.effective_cart_mass, task.scene.cart_pole.cart_mass + design.arm_inertia_y.held);
+  EXPECT_DOUBLE_EQ(design.effective_cart_mass, task.scene.find<models::CartPoleSpec>()->cart_mass + design.arm_inertia_y.held);
 
   const RunResult r = run_balance(task, design);
   ASSERT_EQ(r.status, RunStatus::kCompleted) << r.message;

@@ -16,10 +16,10 @@ TEST(TaskSpec, BalanceFile) {
   EXPECT_EQ(t.name, "balance");
   EXPECT_FALSE(t.description.empty());
   EXPECT_EQ(t.robot, models::ArmType::kKinovaGen3);
-  ASSERT_TRUE(t.scene.has_cart_pole);
-  EXPECT_DOUBLE_EQ(t.scene.cart_pole.cart_mass, 0.1);
-  EXPECT_DOUBLE_EQ(t.scene.cart_pole.pole_mass, 0.01);
-  EXPECT_DOUBLE_EQ(t.scene.cart_pole.pole_length, 0.25);
+  ASSERT_NE(t.scene.find<models::CartPoleSpec>(), nullptr);
+  EXPECT_DOUBLE_EQ(t.scene.find<models::CartPoleSpec>()->cart_mass, 0.1);
+  EXPECT_DOUBLE_EQ(t.scene.find<models::CartPoleSpec>()->pole_mass, 0.01);
+  EXPECT_DOUBLE_EQ(t.scene.find<models::CartPoleSpec>()->pole_length, 0.25);
   EXPECT_TRUE(t.arm_at_home);
   EXPECT_DOUBLE_EQ(t.initial_joints.at("PolePin"), 0.1);
   EXPECT_DOUBLE_EQ(t.control_rate, 1000.0);
@@ -72,7 +72,7 @@ constexpr const char* kMinimal = "name: t\ndescription: d\nrobot: kinova_gen3\ns
 
 TEST_F(BadTaskFile, MinimalFileTakesDefaults) {
   const TaskSpec t = load_task_spec(write(kMinimal));
-  EXPECT_FALSE(t.scene.has_cart_pole);
+  EXPECT_EQ(t.scene.find<models::CartPoleSpec>(), nullptr);
   EXPECT_DOUBLE_EQ(t.control_rate, 1000.0);
 }
 

@@ -98,7 +98,7 @@ TEST_P(BothArms, ForwardDynamicsSatisfiesEquationsOfMotion) {
 // the integrator (accuracy 1e-8 per step) and the ticking; 1e-6 of the energy scale allows ~1e-9 per tick.
 TEST(Energy, ConservedWithoutDampingOrTorque) {
   PlantSpec spec;
-  spec.scene.has_cart_pole = true;
+  spec.scene.add(CartPoleSpec());
   spec.options.joint_damping = false;
   Plant plant(spec);
   Rng rng(kSeed + 3);
@@ -137,7 +137,7 @@ INSTANTIATE_TEST_SUITE_P(Arms, BothArms, ::testing::Values(ArmType::kKinovaGen3,
 // The integrator carried over between ticks gives the same trajectory as one restarted at every tick.
 TEST(Advance, ContinuationEqualsRestart) {
   PlantSpec spec;
-  spec.scene.has_cart_pole = true;
+  spec.scene.add(CartPoleSpec());
   Plant carried(spec), restarted(spec);
   Rng rng(kSeed + 4);
   const Eigen::VectorXd qdot0 = random_velocity(carried.nq(), rng, 0.3);
@@ -158,7 +158,7 @@ TEST(Advance, ContinuationEqualsRestart) {
 // RungeKutta3 and RungeKuttaMerson at accuracy 1e-8 solve the same problem: trajectories agree over 0.5 s.
 TEST(Advance, IntegratorsAgree) {
   PlantSpec spec;
-  spec.scene.has_cart_pole = true;
+  spec.scene.add(CartPoleSpec());
   Plant merson(spec);
   spec.options.integrator = PlantOptions::Integrator::kRungeKutta3;
   Plant rk3(spec);

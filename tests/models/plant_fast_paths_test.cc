@@ -22,7 +22,7 @@ constexpr double kSameOperatorTolerance = 1e-12;
 
 PlantSpec scene_spec() {
   PlantSpec spec;
-  spec.scene.has_cart_pole = true;
+  spec.scene.add(CartPoleSpec());
   spec.scene.boxes.push_back(BoxSpec{"table", Eigen::Vector3d(0.5, 0.0, 0.3), Eigen::Vector3d(0.4, 0.4, 0.05)});
   return spec;
 }

@@ -23,7 +23,7 @@ constexpr std::uint64_t kSeed = 20240603;
 PlantSpec spec_for(ArmType arm, bool cart_pole = false) {
   PlantSpec spec;
   spec.arm = arm;
-  spec.scene.has_cart_pole = cart_pole;
+  if (cart_pole) spec.scene.add(CartPoleSpec());
   return spec;
 }
 
@@ -135,7 +135,7 @@ INSTANTIATE_TEST_SUITE_P(Arms, BothArms, ::testing::Values(ArmType::kKinovaGen3,
 // positive angle (right-handed about +x) tilting the tip towards -y.
 TEST(CartPole, GeometryAtHome) {
   PlantSpec spec = spec_for(ArmType::kKinovaGen3, true);
-  const double L = spec.scene.cart_pole.pole_length;
+  const double L = spec.scene.find<CartPoleSpec>()->pole_length;
   Plant plant(spec);
   ASSERT_EQ(plant.nq(), 8);
   const int pin = plant.joint_index("PolePin");
@@ -167,7 +167,7 @@ TEST(CartPole, GeometryAtHome) {
 
 TEST(CartPole, PoleJacobianMatchesFiniteDifferences) {
   Plant plant(spec_for(ArmType::kKinovaGen3, true));
-  const double L = plant.spec().scene.cart_pole.pole_length;
+  const double L = plant.spec().scene.find<CartPoleSpec>()->pole_length;
   Rng rng(kSeed + 3);
   std::uniform_real_distribution<double> perturb(-0.3, 0.3);
   Eigen::VectorXd q = plant.q();

@@ -127,7 +127,7 @@ TEST(UrdfLoader, RejectsBadInput) {
 TEST(PlantInput, BadNamesAndSizesAreInputErrors) {
   expect_input_error([] { arm_type_from_name("ur5"); }, {"\"ur5\"", "kinova_gen3", "franka_panda"});
   PlantSpec spec;
-  spec.scene.has_cart_pole = true;
+  spec.scene.add(CartPoleSpec());
   Plant plant(spec);
   expect_input_error([&] { plant.set_q(Eigen::VectorXd::Zero(7)); }, {"expected 8 positions, got 7"});
   expect_input_error([&] { plant.set_qdot(Eigen::VectorXd::Zero(9)); }, {"expected 8 velocities, got 9"});
@@ -142,8 +142,9 @@ TEST(PlantInput, BadNamesAndSizesAreInputErrors) {
   flat.scene.boxes = {BoxSpec{"Flat", Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 1, 0)}};
   expect_input_error([&] { Plant p(flat); }, {"\"Flat\"", "size"});
   PlantSpec massless;
-  massless.scene.has_cart_pole = true;
-  massless.scene.cart_pole.pole_mass = 0.0;
+  CartPoleSpec no_mass;
+  no_mass.pole_mass = 0.0;
+  massless.scene.add(no_mass);
   expect_input_error([&] { Plant p(massless); }, {"pole_mass"});
 }
 
