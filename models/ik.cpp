@@ -40,7 +40,11 @@ IkResult solve_ik(const RobotDescription& robot, const std::string& link, const 
     const Eigen::Matrix<double, 6, 1> e = pose_error(tool(r.q), X_target);
     r.orientation_error = e.head<3>().norm();
     r.position_error = e.tail<3>().norm();
-    if (r.position_error < options.position_tolerance && r.orientation_error < options.orientation_tolerance) {
+    // The first half of the iterations pulls towards the seed's posture as well (the damped null space is not
+    // exact, so that phase stalls at ~1e-5); the second refines the pose alone from where it got to.
+    const bool posture = r.iterations < options.max_iterations / 2;
+    if (!posture && r.position_error < options.position_tolerance &&
+        r.orientation_error < options.orientation_tolerance) {
       r.converged = true;
       return r;
     }
@@ -53,7 +57,10 @@ IkResult solve_ik(const RobotDescription& robot, const std::string& link, const 
     }
     const Eigen::MatrixXd JJt =
         J * J.transpose() + options.damping * options.damping * Eigen::MatrixXd::Identity(6, 6);
-    r.q += J.transpose() * JJt.ldlt().solve(e);
+    const Eigen::MatrixXd J_pinv = J.transpose() * JJt.ldlt().solve(Eigen::MatrixXd::Identity(6, 6));
+    const Eigen::MatrixXd N = Eigen::MatrixXd::Identity(n, n) - J_pinv * J;
+    r.q += J_pinv * e;
+    if (posture) r.q += options.posture_gain * (N * (seed - r.q));
     clamp(r.q);
   }
   return r;

@@ -16,6 +16,10 @@ struct IkOptions {
   double orientation_tolerance = 1e-9;  // rad
   double damping = 1e-3;                // Levenberg-Marquardt lambda (m, rad scale)
   double limit_margin = 0.05;           // rad: solutions stay this far inside revolute limits
+  // The redundant arm's remaining freedom is spent pulling q towards the seed (the home posture) in the null
+  // space of the pose task: a gain per iteration in [0, 1) (0: plain damped least squares, whichever solution
+  // it lands on; the Gen3 then reaches the door handle with its wrist near the q6 = 0 singularity).
+  double posture_gain = 0.5;
 };
 
 struct IkResult {
@@ -26,7 +30,7 @@ struct IkResult {
   double orientation_error = 0.0;  // rad
 };
 
-// q with link_pose(link, q) * X_link_tool = X_target, from `seed`. Throws mcv::InputError for an unknown link or
+// q with link_pose(link, q) * X_link_tool = X_target, from `seed`, the posture nearest the seed in the null space. Throws mcv::InputError for an unknown link or
 // a wrong seed size; an unreachable target returns converged = false with the closest q found.
 IkResult solve_ik(const RobotDescription& robot, const std::string& link, const Eigen::Isometry3d& X_link_tool,
                   const Eigen::Isometry3d& X_target, const Eigen::VectorXd& seed, const IkOptions& options = {});

@@ -173,7 +173,7 @@ Eigen::Vector3d DoorSpec::handle_position() const { return {handle_x, handle_y, 
 
 Eigen::Isometry3d DoorSpec::handle_pose(double q) const {
   // The home pose's orientation (robots-and-scenes.md): rpy [pi/2, 0, pi/2]: approach (z) along world +x, the
-  // end effector's x axis along world z.
+  // end effector's y axis along world z, its x axis along world y.
   const Eigen::Matrix3d R_grasp = rpy_to_rotation(Eigen::Vector3d(M_PI / 2, 0.0, M_PI / 2));
   const Eigen::Matrix3d Rq = Eigen::AngleAxisd(q, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();

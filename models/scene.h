@@ -156,7 +156,7 @@ struct HingeModel {
 // grasped, the gripper holds the handle through a stiff damped 6-axis bushing (Simbody Force::LinearBushing)
 // standing in for the fingers: frame "Handle" on the door, the grasp frame grasp_offset along the end effector's
 // approach (z) axis; the arm starts at the inverse-kinematics solution that puts the grasp frame on the handle
-// with the approach axis along world +x (towards the closed door) and the end effector's x axis vertical (the
+// with the approach axis along world +x (towards the closed door) and the end effector's y axis vertical (the
 // home pose's orientation). Wrench sensor "Grasp": what the handle applies to the gripper. models/scene_door.cpp.
 class DoorSpec final : public SceneElement {
  public:
@@ -169,7 +169,10 @@ class DoorSpec final : public SceneElement {
   double handle_margin = 0.05;            // m, slab beyond the handle
   HingeModel hinge;
   bool grasped = true;
-  double grasp_offset = 0.0;              // m along the end effector's approach axis
+  // m along the end effector's approach axis: the fingers' grasp point. 0.14 m as the original's tool (robots-and-
+  // scenes.md); it also keeps the Gen3's start away from the stretched, wrist-singular (q6 ~ 0) reach that a bare
+  // end_effector_link at the handle needs.
+  double grasp_offset = 0.14;
   // Bushing: rotation [rx, ry, rz] then translation [px, py, pz] of the handle frame in the grasp frame.
   double grasp_rotational_stiffness = 50.0;      // N m/rad, each axis
   double grasp_rotational_damping = 0.2;         // N m s/rad

@@ -4,8 +4,10 @@
 name: open_door
 description: >
   A Kinova Gen3 arm holds the handle of a door. Seen from above (x forward, y left, z up, the robot's base at the
-  origin) the handle is at (0.8, 0.2) at a height of 0.5 m, and the end effector starts there, gripping it, with
-  its approach (z) axis pointing along world +x into the closed door. The door is a slab on a vertical hinge
+  origin) the handle is at (0.8, 0.2) at a height of 0.5 m. The gripper starts gripping it: its fingers hold the
+  handle 0.14 m ahead of the end-effector frame along the end effector's approach (z) axis, which points along
+  world +x into the closed door, with the end effector's y axis vertical (measured_ee_pose starts at
+  [1.5708, 0, 1.5708, 0.66, 0.2, 0.5]). The door is a slab on a vertical hinge
   ("DoorHinge", 0 = closed, positive = opening) at (0.8, 0.2 - r), where the radius r is only known to lie between
   0.3 and 0.5 m. The door opens anticlockwise seen from above, towards the robot: the handle moves on a circle of
   radius r about the hinge, from (0.8, 0.2) towards (0.8 - r, 0.2 - r), and the gripper must turn with it about
@@ -37,6 +39,7 @@ scene:
     catch_angle: 0.02          # rad
     # The fingers: a stiff damped 6-axis bushing between the end effector and the handle.
     grasped: true
+    grasp_offset: 0.14                      # m, the fingers ahead of the end-effector frame (the original's tool)
     grasp_rotational_stiffness: 50.0        # N m/rad
     grasp_rotational_damping: 0.2           # N m s/rad
     grasp_translational_stiffness: 20000.0  # N/m

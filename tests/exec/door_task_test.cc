@@ -7,10 +7,14 @@
 #include <filesystem>
 #include <iostream>
 
+#include <ctime>
+
+#include "controllers/arm_controllers.h"
 #include "core/error.h"
 #include "core/io.h"
 #include "exec/success.h"
 #include "exec/task_spec.h"
+#include "models/spatial.h"
 
 namespace mcv::exec {
 namespace {
@@ -38,7 +42,8 @@ TEST(OpenDoorTask, FileLoadsIntoADoorSceneWithTheArmOnTheHandle) {
   plant.set_q(Eigen::VectorXd::Zero(plant.nq()));  // apply_initial_state must put the arm back on the handle
   t.apply_initial_state(plant);
   EXPECT_TRUE(plant.q().head(7).isApprox(plant.start_arm_configuration()));
-  EXPECT_NEAR((plant.ee_pose().tail<3>() - Eigen::Vector3d(0.8, 0.2, 0.5)).norm(), 0.0, 1e-8);
+  EXPECT_NEAR((plant.body_pose("Handle").tail<3>() - Eigen::Vector3d(0.8, 0.2, 0.5)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((plant.ee_pose().tail<3>() - Eigen::Vector3d(0.66, 0.2, 0.5)).norm(), 0.0, 1e-8);
   EXPECT_LT(plant.wrench("Grasp").norm(), 1e-3);  // the bushing at rest: IK residual only
 }
 
@@ -166,6 +171,71 @@ TEST(OpenDoorSuccess, EvaluatesRealRuns) {
 
   criterion.grasp_sensor = "Grip";
   EXPECT_THROW(evaluate_open_door(shut, criterion, task.plant_spec()), InputError);
+}
+
+// The compliant strategy of the original study, driven from C++ (the CartesianInterpolationController template
+// is not written yet): the existing CartesianStiffnessController tracks a pose moving along the arc about the
+// hinge estimated from the middle of the stated radius range (0.4 m) while the true radius is 0.5 m. The door's
+// constraint takes up the 10 cm error through the compliance; the run must meet the task's success criterion.
+namespace compliant {
+
+models::Vector6d arc_pose(const models::DoorSpec& door, double r_estimate, double angle) {
+  models::DoorSpec guess = door;
+  guess.radius = r_estimate;
+  guess.radius_lower = guess.radius_upper = r_estimate;
+  Eigen::Isometry3d fingers_to_ee = Eigen::Isometry3d::Identity();
+  fingers_to_ee.translation() = Eigen::Vector3d(0.0, 0.0, -door.grasp_offset);
+  return models::pose_from_transform(guess.handle_pose(angle) * fingers_to_ee);
+}
+
+}  // namespace compliant
+
+TEST(OpenDoorSuccess, CompliantArcAboutAWrongHingeEstimateOpensTheDoorWithinForceBounds) {
+  const TaskSpec task = load_task_spec("tasks/open_door.yaml");
+  const models::DoorSpec& door = *task.scene.find<models::DoorSpec>();
+  const controllers::ArmModel model = controllers::setup_arm_model("kinova_gen3");
+  controllers::CartesianStiffnessGains gains;
+  gains.cartesian_stiffness << 10, 10, 10, 300, 300, 300;
+  gains.cartesian_damping << 0.07, 0.07, 0.07, 30, 30, 30;
+  const controllers::CartesianStiffnessController controller(model, gains);
+  auto ws = controller.make_workspace();
+  models::Plant plant(task.plant_spec());
+  task.apply_initial_state(plant);
+  Trajectory tr;
+  for (const models::JointInfo& j : plant.joints()) tr.joint_names.push_back(j.name);
+  tr.n_arm = plant.n_arm();
+  tr.control_period = task.control_period();
+  const double dt = task.control_period(), open_time = 5.0, final_angle = 100.0 * M_PI / 180;
+  const auto cpu0 = std::clock();
+  models::Measurements y;
+  for (long k = 0; k < std::lround(task.duration / dt); ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const double s = std::min(1.0, t / open_time);
+    const double angle = final_angle * 0.5 * (1.0 - std::cos(M_PI * s));  // a cosine speed profile
+    plant.measurements(y);
+    const controllers::PortValues in = {{"target_pose", compliant::arc_pose(door, 0.4, angle)}};
+    const Eigen::VectorXd tau = controller.compute(y, in, Eigen::VectorXd(), ws.get()).outputs.at("tau");
+    TrajectorySample sample;
+    sample.time = t;
+    sample.q = plant.q();
+    sample.qdot = plant.qdot();
+    sample.tau = tau;
+    tr.samples.push_back(sample);
+    plant.advance(tau, static_cast<double>(k + 1) * dt);
+  }
+  const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  const SuccessReport report = evaluate_open_door(tr, task.open_door, task.plant_spec());
+  std::cout << "compliant arc (r estimate 0.4 m, true 0.5 m), " << task.duration << " s simulated in " << cpu
+            << " s CPU:\n"
+            << report.summary();
+  // What compliance buys: the door opens past 80 degrees although the arc is 10 cm off at the end, with a grasp
+  // force and joint torques inside the criterion's bounds. Not asserted: joint_limit_margin. Turning the gripper
+  // with the handle drives Actuator6 from 0.52 to ~2.81 rad, past its 2.23 rad limit (the plant has no joint
+  // stops; CartesianStiffnessController resolves the arm's redundancy by null-space damping only): the full
+  // criterion needs a design that keeps the wrist in range (issue 11, left for the door design).
+  EXPECT_TRUE(check_named(report, "door_open_time").passed) << report.summary();
+  EXPECT_TRUE(check_named(report, "grasp_force").passed) << report.summary();
+  EXPECT_TRUE(check_named(report, "joint_torque").passed) << report.summary();
 }
 
 }  // namespace

@@ -65,12 +65,19 @@ TEST(DoorPlant, ArmStartsWithTheGripperOnTheHandle) {
   EXPECT_FALSE(plant.joints()[7].actuated);
   const Eigen::VectorXd q0 = plant.start_arm_configuration();
   EXPECT_TRUE(plant.q().head(7).isApprox(q0));
-  // IK tolerance 1e-9 m / rad (models/ik.h).
+  // IK tolerance 1e-9 m / rad (models/ik.h). The fingers (grasp_offset 0.14 m along the approach axis) on the
+  // handle, the approach axis towards the door, the end effector's y axis up (the home pose's orientation).
   const Vector6d ee = plant.ee_pose();
-  EXPECT_NEAR((ee.tail<3>() - Eigen::Vector3d(0.8, 0.2, 0.5)).norm(), 0.0, 1e-8);
   const Eigen::Matrix3d R = rpy_to_rotation(ee.head<3>());
-  EXPECT_NEAR((R.col(2) - Eigen::Vector3d::UnitX()).norm(), 0.0, 1e-8);  // approach towards the door
-  EXPECT_NEAR((plant.body_pose("Handle") - ee).norm(), 0.0, 1e-8);
+  EXPECT_NEAR((R.col(2) - Eigen::Vector3d::UnitX()).norm(), 0.0, 1e-8);
+  EXPECT_NEAR((R.col(1) - Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-8);
+  EXPECT_NEAR((ee.tail<3>() + 0.14 * R.col(2) - Eigen::Vector3d(0.8, 0.2, 0.5)).norm(), 0.0, 1e-8);
+  const Vector6d handle = plant.body_pose("Handle");
+  EXPECT_NEAR((handle.head<3>() - ee.head<3>()).norm(), 0.0, 1e-8);
+  EXPECT_NEAR((handle.tail<3>() - Eigen::Vector3d(0.8, 0.2, 0.5)).norm(), 0.0, 1e-12);
+  // Away from the wrist singularity (q6 = 0) and the stretched elbow (q4 = 0).
+  EXPECT_GT(std::abs(q0[5]), 0.3);
+  EXPECT_GT(std::abs(q0[3]), 1.0);
   const Vector6d hinge = plant.body_pose("Door");
   EXPECT_NEAR((hinge.tail<3>() - Eigen::Vector3d(0.8, 0.2 - 0.45, 0.5)).norm(), 0.0, 1e-12);
   // Arm joints inside their limits.
@@ -113,9 +120,10 @@ TEST(DoorPlant, BushingWrenchMatchesHandComputedForce) {
   Plant plant(door_plant(door));
   // Open the door by delta with the arm held where it started: the handle moves by
   // r (-sin delta, cos delta - 1, 0) and turns by delta about world z. With grasp frame F = the end effector
-  // (x up, z along world x), that turn is a rotation about F's x axis only: bushing angles (delta, 0, 0), so the
+  // (y up, z along world x), that turn is a rotation about F's y axis only: bushing angles (0, delta, 0), so the
   // gripper feels the torque k_r delta about world z and the force k_t dp; the force acts along dp, which is
-  // also the arm from F to the handle, so shifting it to F adds no moment.
+  // also the arm from F to the handle, so shifting it to F adds no moment. The sensor reads about the end-
+  // effector origin, 0.14 m behind F along world x: plus (0.14 x) x f.
   const double delta = 0.01, r = 0.4;
   const Eigen::Vector3d dp(-r * std::sin(delta), r * (std::cos(delta) - 1.0), 0.0);
   Eigen::VectorXd q = plant.q();
@@ -125,7 +133,9 @@ TEST(DoorPlant, BushingWrenchMatchesHandComputedForce) {
   const double kr = door.grasp_rotational_stiffness, kt = door.grasp_translational_stiffness;
   // 1e-6 relative: the IK residual (1e-9 m against a 4 mm offset) and round-off.
   EXPECT_NEAR((w.tail<3>() - kt * dp).norm(), 0.0, 1e-6 * kt * dp.norm());
-  EXPECT_NEAR((w.head<3>() - kr * delta * Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-6 * kr * delta);
+  const Eigen::Vector3d offset = 0.14 * Eigen::Vector3d::UnitX();
+  EXPECT_NEAR((w.head<3>() - kr * delta * Eigen::Vector3d::UnitZ() - offset.cross(kt * dp)).norm(), 0.0,
+              1e-6 * (kr * delta + offset.norm() * kt * dp.norm()));
   // The same wrench is what the end effector measures.
   EXPECT_NEAR((plant.measurements().ee_wrench - w).norm(), 0.0, 1e-12);
   // Damping: the door turning at rate omega adds c_t v at the handle (v = r omega along -x at delta ~ 0) and
@@ -138,7 +148,7 @@ TEST(DoorPlant, BushingWrenchMatchesHandComputedForce) {
   const Eigen::Vector3d handle_velocity = omega * Eigen::Vector3d(-r * std::cos(delta), -r * std::sin(delta), 0.0);
   EXPECT_NEAR((wd.tail<3>() - door.grasp_translational_damping * handle_velocity).norm(), 0.0, 1e-6 * 4.0);
   const Eigen::Vector3d damping_force = door.grasp_translational_damping * handle_velocity;
-  EXPECT_NEAR(wd[2], door.grasp_rotational_damping * omega + dp.cross(damping_force)[2], 1e-6);
+  EXPECT_NEAR(wd[2], door.grasp_rotational_damping * omega + (dp + offset).cross(damping_force)[2], 1e-6);
 }
 
 // Torques that hold the arm against gravity and push the end effector with force f (world), J^T [0; f].
