@@ -152,6 +152,34 @@ void BM_TickPlantSide(benchmark::State& st) {
   st.counters["sim_s_per_s"] = benchmark::Counter(1e-3, benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// One 1 ms tick of the door scene on its plant options (tasks/open_door.yaml through TaskSpec::plant_spec():
+// RungeKutta3 at 1e-4, steps of at most 1 ms). Argument 0: the door held shut (gravity compensation only: the
+// latch and the regularised stiction hold it, the stiff case); 1: pulled open by 60 N along its arc (sliding).
+// Episodes of 1 s from the closed door.
+void BM_DoorTick(benchmark::State& st) {
+  PlantSpec spec;
+  mcv::models::DoorSpec door;
+  door.radius = 0.5;
+  spec.scene.add(door);
+  spec.options.integrator = mcv::models::PlantOptions::Integrator::kRungeKutta3;
+  spec.options.integrator_accuracy = 1e-4;
+  spec.options.max_step = 1e-3;
+  Plant plant(spec);
+  const Eigen::VectorXd q0 = plant.q();
+  const int hinge = plant.joint_index("DoorHinge");
+  const double pull = st.range(0) == 1 ? 60.0 : 0.0;
+  int k = 0;
+  for (auto _ : st) {
+    if (k == 1000) restart(plant, q0, k);
+    const double q = plant.q()[hinge];
+    const Eigen::Vector3d tangent(-std::cos(q), -std::sin(q), 0.0);
+    const Eigen::VectorXd tau =
+        plant.gravity_forces().head(7) + plant.ee_jacobian().leftCols(7).bottomRows(3).transpose() * (pull * tangent);
+    plant.advance(tau, ++k * 1e-3);
+  }
+  st.counters["sim_s_per_s"] = benchmark::Counter(1e-3, benchmark::Counter::kIsIterationInvariantRate);
+}
+
 // Argument: 0 = Gen3 alone (7 coordinates), 1 = balance scene (Gen3 + cart + pole, 8 coordinates).
 BENCHMARK(BM_SetState)->Arg(0)->Arg(1);
 BENCHMARK(BM_ForwardDynamics)->Arg(0)->Arg(1);
@@ -162,6 +190,7 @@ BENCHMARK(BM_Measurements)->Arg(0)->Arg(1);
 BENCHMARK(BM_EvaluateDynamics)->Arg(0)->Arg(1);
 BENCHMARK(BM_MeasurementsReused)->Arg(0)->Arg(1);
 // Second argument: 0 = RungeKuttaMerson (default), 1 = RungeKutta3; both at accuracy 1e-8.
+BENCHMARK(BM_DoorTick)->Arg(0)->Arg(1);
 BENCHMARK(BM_AdvanceOneTick)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1});
 BENCHMARK(BM_TickPlantSide)->Args({1, 0})->Args({1, 1});
 
