@@ -103,16 +103,10 @@ const SceneElementKind& DoorSpec::kind_info() {
     k.doc = "a door slab on the vertical revolute hinge DoorHinge, its handle held through a 6-axis bushing";
     auto hinge = [](std::string key, double HingeModel::*field, std::string unit, std::string doc, double lower,
                     double upper, bool open) {
-      SceneParameter p;
-      p.key = std::move(key);
-      p.unit = std::move(unit);
-      p.doc = std::move(doc);
-      p.lower = lower;
-      p.upper = upper;
-      p.lower_open = open;
-      p.get = [field](const SceneElement& e) { return static_cast<const D&>(e).hinge.*field; };
-      p.set = [field](SceneElement& e, double v) { static_cast<D&>(e).hinge.*field = v; };
-      return p;
+      return scene_number_via(
+          std::move(key), [field](const SceneElement& e) { return static_cast<const D&>(e).hinge.*field; },
+          [field](SceneElement& e, double v) { static_cast<D&>(e).hinge.*field = v; }, std::move(unit),
+          std::move(doc), lower, upper, open);
     };
     constexpr double inf = INFINITY;
     k.parameters = {

@@ -77,10 +77,11 @@ class SceneElement {
 const std::vector<const SceneElementKind*>& scene_element_kinds();
 const SceneElementKind* find_scene_element_kind(const std::string& name);
 
-// A number parameter bound to a double field of Element.
-template <class Element>
-SceneParameter scene_number(std::string key, double Element::*field, std::string unit, std::string doc,
-                            double lower = -INFINITY, double upper = INFINITY, bool lower_open = false) {
+// A number parameter read and written through `get` and `set` (a field of the element or of a struct in it).
+inline SceneParameter scene_number_via(std::string key, std::function<double(const SceneElement&)> get,
+                                       std::function<void(SceneElement&, double)> set, std::string unit,
+                                       std::string doc, double lower = -INFINITY, double upper = INFINITY,
+                                       bool lower_open = false) {
   SceneParameter p;
   p.key = std::move(key);
   p.unit = std::move(unit);
@@ -88,9 +89,19 @@ SceneParameter scene_number(std::string key, double Element::*field, std::string
   p.lower = lower;
   p.upper = upper;
   p.lower_open = lower_open;
-  p.get = [field](const SceneElement& e) { return static_cast<const Element&>(e).*field; };
-  p.set = [field](SceneElement& e, double v) { static_cast<Element&>(e).*field = v; };
+  p.get = std::move(get);
+  p.set = std::move(set);
   return p;
+}
+
+// A number parameter bound to a double field of Element.
+template <class Element>
+SceneParameter scene_number(std::string key, double Element::*field, std::string unit, std::string doc,
+                            double lower = -INFINITY, double upper = INFINITY, bool lower_open = false) {
+  return scene_number_via(
+      std::move(key), [field](const SceneElement& e) { return static_cast<const Element&>(e).*field; },
+      [field](SceneElement& e, double v) { static_cast<Element&>(e).*field = v; }, std::move(unit), std::move(doc),
+      lower, upper, lower_open);
 }
 
 // A flag parameter bound to a bool field of Element.
