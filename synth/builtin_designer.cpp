@@ -359,11 +359,7 @@ void BuiltinDesigner::cart_pole_model(Eigen::MatrixXd& A, Eigen::MatrixXd& B) co
 }
 
 std::string BuiltinDesigner::wrench_converter() const {
-  Eigen::MatrixXd A, B;
-  cart_pole_model(A, B);
-  const Eigen::Vector4d q(weights_.q[0], weights_.q[1], weights_.q[2], weights_.q[3]);
-  const verify::LqrResult lqr =
-      verify::lqr_continuous(A, B, Eigen::MatrixXd(q.asDiagonal()), Eigen::MatrixXd::Constant(1, 1, weights_.r));
+  const Eigen::RowVector4d K = lqr_gain();
   const std::string pole = pole_joint_;
   std::ostringstream o;
   o << "import numpy as np\n"
@@ -375,8 +371,7 @@ std::string BuiltinDesigner::wrench_converter() const {
     << short_num(effective_cart_mass_) << " kg), Q = diag(" << short_num(weights_.q[0]) << ", "
     << short_num(weights_.q[1]) << ", " << short_num(weights_.q[2]) << ", " << short_num(weights_.q[3])
     << "), R = " << short_num(weights_.r) << "\n"
-    << "    K = np.array([" << full(lqr.K(0, 0)) << ", " << full(lqr.K(0, 1)) << ", " << full(lqr.K(0, 2)) << ", "
-    << full(lqr.K(0, 3)) << "])\n"
+    << "    K = np.array([" << full(K[0]) << ", " << full(K[1]) << ", " << full(K[2]) << ", " << full(K[3]) << "])\n"
     << "    pole = measured_joint_states[\"" << pole << "\"]\n"
     << "    z = np.array([measured_ee_pose[4] - controller_parameters[\"initial_ee_pose\"][4], pole[\"positions\"][0],\n"
     << "                  measured_ee_twist[4], pole[\"velocities\"][0]])\n"
