@@ -1,5 +1,6 @@
 #include "controllers/arm_controllers.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "controllers/pose_math.h"
@@ -242,6 +243,16 @@ std::vector<ResolvedPort> PoseForceController::input_ports() const {
   return {{"target_pose", 6, false}, {"target_twist", 6, true}, {"wrench", 6, true}};
 }
 std::vector<ResolvedPort> PoseForceController::output_ports() const { return {{"tau", n_arm_, false}}; }
+
+std::optional<double> PoseForceController::error_settling_time() const {
+  double slowest = 0.0;
+  for (int i : pose_index_) {
+    const std::optional<double> t = second_order_settling_time(gains_.pose_stiffness(i), gains_.pose_damping(i));
+    if (!t) return std::nullopt;
+    slowest = std::max(slowest, *t);
+  }
+  return slowest;
+}
 
 ControllerOutput PoseForceController::compute(const models::Measurements& y, const PortValues& inputs,
                                               const Eigen::VectorXd& state, ControllerWorkspace* ws) const {

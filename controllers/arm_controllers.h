@@ -117,6 +117,9 @@ class PoseForceController final : public ArmController {
   ControllerOutput compute(const models::Measurements& y, const PortValues& inputs, const Eigen::VectorXd& state,
                            ControllerWorkspace* workspace) const override;
 
+  // The slowest pose axis's 5 % settling time (each pose axis is a model-exact unit-inertia spring-damper); 0 with
+  // no pose axis (the force axes apply the commanded wrench at once); nullopt when a pose axis never settles.
+  std::optional<double> error_settling_time() const override;
   const Vector6d& mask() const { return mask_; }
   const PoseForceGains& gains() const { return gains_; }
 

@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,15 @@ struct ControllerOutput {
   bool any_saturated() const;
 };
 
+// The fraction of an initial error at which error_settling_time() calls the error dynamics settled (5 %, the
+// control engineer's usual settling band).
+inline constexpr double kSettlingFraction = 0.05;
+
+// The settling time of e'' + kd e' + kp e = 0 to kSettlingFraction: the smallest t with |exp(A s)| <= fraction for
+// every s >= t, A = [[0, 1], [-kp, -kd]] in the coordinates [e, e' / sqrt(kp)] (so that a unit error and a unit
+// scaled rate count alike); nullopt unless kp > 0 and kd > 0 (an undamped or position-free loop never settles).
+std::optional<double> second_order_settling_time(double kp, double kd, double fraction = kSettlingFraction);
+
 class Controller {
  public:
   virtual ~Controller() = default;
@@ -58,6 +68,12 @@ class Controller {
   virtual Eigen::VectorXd initial_state() const { return Eigen::VectorXd(); }
   // Scratch space for compute(); nullptr when the controller needs none.
   virtual std::unique_ptr<ControllerWorkspace> make_workspace() const { return nullptr; }
+
+  // How long this controller's own error dynamics take to settle to kSettlingFraction of an initial error, when the
+  // controller makes them model-exact (e.g. unit-inertia spring-dampers in operational space), in seconds;
+  // nullopt when they depend on the robot's inertia or never settle. A task model that assumes the tracking
+  // controller realizes its command holds after this transient (exec/obligations/model_fidelity.cpp).
+  virtual std::optional<double> error_settling_time() const { return std::nullopt; }
 
   // Evaluates the controller. Every required input port must be present with its resolved size; unknown port
   // names are rejected. Throws mcv::InputError naming the controller, the port, the expected and the found size.

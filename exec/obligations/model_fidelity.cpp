@@ -1,12 +1,21 @@
 // model_fidelity: the task model, closed by the task controller's linearization and held at the control period as
-// on the robot, predicts the plant's task-state response: from plant states x0 sampled in the task's
-// initial-state set, z0 = the task state the task converter computes at x0, the model's z(t) and the plant's
-// (the executor's one-period map) agree over the horizon within the normalized tolerance
-//   e = max_t ||z_model(t) - z_plant(t)|| / max(1e-6, ||z0||, max_t ||z_plant(t)||) <= tolerance.
-// Catches sign errors and missing terms in designer-written matrices.
+// on the robot, predicts the plant's task-state response once the tracking controller realizes the task
+// controller's command. From plant states x0 sampled in the task's initial-state set, the plant (the executor's
+// one-period map) runs over [0, ts + H]; the model starts at the task state the task converter computes at the
+// plant's state at ts, and the two agree over [ts, ts + H] within the normalized tolerance
+//   e = max_t ||z_model(t) - z_plant(t)|| / max(1e-6, ||z_plant(ts)||, max_t ||z_plant(t)||) <= tolerance.
+// ts is the tracking transient: the tracking controller's own error settling time (Controller::
+// error_settling_time, 5 %) rounded up to whole control periods, 0 when the tracking controller's error dynamics
+// are not model-exact (then the claim holds from the sampled state itself). Why: a sampled state perturbs the
+// arm in directions the task state does not see (e.g. the pose axes of a hybrid controller); their transient is
+// the tracking loop's, not a fault of the task model, and from a small task state it alone can exceed any
+// relative tolerance (issue 12: the verifier ablation's one falsely refuted correct design). Catches sign errors
+// and missing terms in designer-written matrices.
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <string>
 
 #include "core/format.h"
 #include "exec/obligations/registry.h"
@@ -45,40 +54,60 @@ struct FidelityWorker final : SampleWorker {
   verify::TrajectoryIntegrator plant_run, model_run;
 };
 
+// The tracking transient ts (see above) and where it comes from, in words.
+struct Transient {
+  double seconds = 0.0;
+  std::string source;
+};
+
+Transient tracking_transient(const CertificationContext& c) {
+  const controllers::Controller& tracking = c.design.system->tracking_controller();
+  const std::optional<double> settle = tracking.error_settling_time();
+  if (!settle)
+    return {0.0, tracking.info().name + "'s error dynamics are not model-exact: the claim holds from the sampled state"};
+  const double periods = std::ceil(*settle / c.period - 1e-9);
+  return {periods * c.period, "5 % settling time " + format_number(*settle) + " s of " + tracking.info().name +
+                                  "'s model-exact error dynamics, rounded up to " +
+                                  std::to_string(std::lround(periods)) + " control periods"};
+}
+
 class FidelityClaim final : public SampledClaim {
  public:
   FidelityClaim(const CertificationContext& c, double horizon, double tolerance)
-      : c_(c), model_(model_loop(c.task_loop, c.period)), tolerance_(tolerance) {
+      : c_(c), model_(model_loop(c.task_loop, c.period)), tolerance_(tolerance), transient_(tracking_transient(c)) {
     const int points = std::max(10, static_cast<int>(std::lround(horizon * 50.0)));
     for (int k = 1; k <= points; ++k) record_times.push_back(horizon * k / points);
     settings["time_points"] = points;
     settings["method"] = "task model (linear, ZOH at the control period) against the executor's one-period map";
+    settings["transient_seconds"] = transient_.seconds;
+    settings["transient"] = transient_.source;
   }
   std::unique_ptr<SampleWorker> make_worker() const override { return std::make_unique<FidelityWorker>(c_, *model_); }
   std::string claim_text() const override {
-    return "the task model predicts the plant's task state within normalized error " + format_number(tolerance_);
+    return "after the tracking transient (" + format_number(transient_.seconds) +
+           " s) the task model predicts the plant's task state within normalized error " + format_number(tolerance_);
   }
 
   SampleOutcome evaluate(SampleWorker& worker, const Eigen::VectorXd& x0) const override {
     auto& w = static_cast<FidelityWorker&>(worker);
     SampleOutcome o;
-    const Eigen::VectorXd z0 = w.probe.step_at(x0.data()).task_state;
-    const double T = record_times.back();
-    const verify::TrajectoryResult a = w.model_run.run(z0, 0.0, T, record_times);
-    const verify::TrajectoryResult b = w.plant_run.run(x0, 0.0, T, record_times);
-    if (a.status != verify::TrajectoryStatus::kCompleted || b.status != verify::TrajectoryStatus::kCompleted) {
-      o.evaluated = false;
-      o.what = "integration failed: " + (a.status != verify::TrajectoryStatus::kCompleted ? a.message : b.message);
-      return o;
-    }
+    const double ts = transient_.seconds, H = record_times.back();
+    std::vector<double> plant_times{ts};  // the plant at ts, then at ts + record_times
+    for (double t : record_times) plant_times.push_back(ts + t);
+    const verify::TrajectoryResult b = w.plant_run.run(x0, 0.0, ts + H, plant_times);
+    if (b.status != verify::TrajectoryStatus::kCompleted) return not_evaluated(b);
+    const Eigen::VectorXd z0 = w.probe.step_at(b.recorded.col(0).data()).task_state;
+    const verify::TrajectoryResult a = w.model_run.run(z0, 0.0, H, record_times);
+    if (a.status != verify::TrajectoryStatus::kCompleted) return not_evaluated(a);
     double err = 0.0, scale = std::max(kScaleFloor, z0.norm());
     for (std::size_t k = 0; k < record_times.size(); ++k) {
-      const Eigen::VectorXd z = w.probe.step_at(b.recorded.col(static_cast<Eigen::Index>(k)).data()).task_state;
+      const auto i = static_cast<Eigen::Index>(k);
+      const Eigen::VectorXd z = w.probe.step_at(b.recorded.col(i + 1).data()).task_state;
       scale = std::max(scale, z.norm());
-      const double e = (a.recorded.col(static_cast<Eigen::Index>(k)) - z).norm();
+      const double e = (a.recorded.col(i) - z).norm();
       if (e > err) {
         err = e;
-        o.time = record_times[k];
+        o.time = ts + record_times[k];
         o.state = z;
       }
     }
@@ -87,14 +116,22 @@ class FidelityClaim final : public SampledClaim {
     if (!o.passed)
       o.what = "normalized error between the task model's and the plant's task-state response " +
                format_number(o.value) + " exceeds " + format_number(tolerance_) + " (at t = " + format_number(o.time) +
-               " s the plant has z = " + format_vector(o.state) + "; z(0) = " + format_vector(z0) + ")";
+               " s the plant has z = " + format_vector(o.state) + "; the model started at t = " + format_number(ts) +
+               " s from z = " + format_vector(z0) + ")";
     return o;
   }
 
  private:
+  static SampleOutcome not_evaluated(const verify::TrajectoryResult& r) {
+    SampleOutcome o;
+    o.evaluated = false;
+    o.what = "integration failed: " + r.message;
+    return o;
+  }
   const CertificationContext& c_;
   std::unique_ptr<verify::ClosedLoop> model_;
   double tolerance_;
+  Transient transient_;
 };
 
 class ModelFidelityObligation final : public SampledObligation {
@@ -102,7 +139,8 @@ class ModelFidelityObligation final : public SampledObligation {
   const char* name() const override { return "model_fidelity"; }
   const char* summary() const override {
     return "the task model closed by the task controller predicts the plant's task-state response from i.i.d. "
-           "samples of the initial-state set over the horizon, within a normalized tolerance";
+           "samples of the initial-state set over the horizon after the tracking controller's settling time, within "
+           "a normalized tolerance";
   }
   bool has_tolerance() const override { return true; }
   ObligationSettings defaults(const TaskSpec& task) const override {

@@ -136,6 +136,17 @@ TEST(Gate, ToleranceWidenedInTheSettingsOrPlacedInTheEvidenceIsRefused) {
   expect_refused(r, "\"residual_tol\" is not part of the recomputed evidence");
 }
 
+TEST(Gate, LengthenedTrackingTransientIsRefused) {
+  // A producer that starts model_fidelity's comparison later than the tracking controller's settling time would
+  // skip the part of the response where a wrong model shows first; the checker derives ts from the design.
+  Json cert = genuine();
+  Json& s = obligation(cert, "model_fidelity")["settings"];
+  ASSERT_GT(s.at("transient_seconds").get<double>(), 0.0) << s.dump(1);  // PoseForceController: model-exact
+  s["transient_seconds"] = 2.0;
+  const GateReport r = gate(cert, design_text());
+  expect_refused(r, "model_fidelity.settings.transient_seconds");
+}
+
 TEST(Gate, WrongRiccatiSolutionWithConsistentHashesIsRefused) {
   Json cert = genuine();
   Json& x = obligation(cert, "riccati")["evidence"]["X"];
