@@ -10,6 +10,7 @@
 #include "core/hash.h"
 #include "core/interrupt.h"
 #include "exec/plant_closed_loop.h"
+#include "exec/success.h"
 #include "verify/linearize.h"
 
 namespace mcv::exec {
@@ -312,6 +313,13 @@ std::vector<std::string> templates_bringing(const std::string& name) {
   return out;
 }
 
+std::vector<std::string> success_kinds_bringing(const std::string& name) {
+  std::vector<std::string> out;
+  for (const SuccessKind& k : success_kinds())
+    if (std::find(k.obligations.begin(), k.obligations.end(), name) != k.obligations.end()) out.push_back(k.name);
+  return out;
+}
+
 }  // namespace
 
 std::vector<NotRequired> not_required_obligations(const DesignUnderTest& design, const TaskSpec& task) {
@@ -320,9 +328,11 @@ std::vector<NotRequired> not_required_obligations(const DesignUnderTest& design,
   for (const ObligationProcedure* p : obligation_registry()) {
     const std::string name = p->name();
     if (std::find(required.begin(), required.end(), name) != required.end()) continue;
-    const std::vector<std::string> bringers = templates_bringing(name);
+    const std::vector<std::string> bringers = templates_bringing(name), kinds = success_kinds_bringing(name);
     std::string why = bringers.empty() ? "no template brings it"
                                        : "brought only by " + join_names(bringers) + ", which this design does not use";
+    if (!kinds.empty())
+      why += "; tasks of kind " + join_names(kinds) + " bring it, this task is of kind " + task.success_kind;
     why += " (the design's templates: " + (used.empty() ? std::string("none") : join_names(used)) + ")";
     if (task.obligations.count(name)) why += "; the task file's settings for it were not used";
     out.push_back({name, why});
@@ -330,8 +340,10 @@ std::vector<NotRequired> not_required_obligations(const DesignUnderTest& design,
   return out;
 }
 
-std::vector<std::string> required_obligations(const DesignUnderTest& design, const TaskSpec&) {
+std::vector<std::string> required_obligations(const DesignUnderTest& design, const TaskSpec& task) {
   std::vector<std::string> names(kTaskObligations.begin(), kTaskObligations.end());
+  if (const SuccessKind* kind = find_success_kind(task.success_kind))
+    names.insert(names.end(), kind->obligations.begin(), kind->obligations.end());
   for (const std::string& name : design_templates(design)) {
     const controllers::TemplateInfo& t = controllers::find_template(name);
     names.insert(names.end(), t.obligations.begin(), t.obligations.end());

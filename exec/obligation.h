@@ -10,7 +10,9 @@
 // Which obligations a design must discharge (required_obligations): those its templates bring
 // (controllers::TemplateInfo::obligations of its task model, task controller and tracking controller) and those
 // every task brings: interface, plant_stability (whatever runs on a robot must be well wired and stable) and
-// task_success (the task's success criterion from its initial-state set). Missing means not certified.
+// task_success (the task's success criterion from its initial-state set), plus those its success kind brings
+// (exec/success.h SuccessKind::obligations: open_door brings actuator_limits, the runs keeping the arm's joints
+// within the robot's velocity and position limits). Missing means not certified.
 //
 // Sample streams (what makes a sampled bound hold): a claim's samples are i.i.d. uniform draws from the task's
 // initial-state set, column i from sample_stream(seed, i). In a dialogue (kDialogue) the seed comes from the
@@ -207,7 +209,7 @@ const std::vector<const ObligationProcedure*>& obligation_registry();
 const ObligationProcedure* find_obligation(const std::string& name);
 std::string obligation_names();  // "interface, riccati, ..." for messages
 
-// The obligations every task brings, whatever the design.
+// The obligations every task brings, whatever the design (its success kind may bring more).
 inline constexpr std::array<const char*, 3> kTaskObligations = {"interface", "plant_stability", "task_success"};
 
 // The registry names of the templates `design` is built from: its task model's template (the model template of its

@@ -168,7 +168,12 @@ const std::vector<SuccessKind>& success_kinds() {
                    b.ee_y_final_tolerance = r.number("ee_y_final_tolerance", b.ee_y_final_tolerance, true);
                    b.min_duration = t.duration;
                  },
-                 [](const Trajectory& tr, const TaskSpec& t) { return evaluate_balance(tr, t.balance); }});
+                 [](const Trajectory& tr, const TaskSpec& t) { return evaluate_balance(tr, t.balance); },
+                 // Not actuator_limits yet: the builtin designer's balance design drives Actuator5 to 114 % of its
+                 // velocity limit while catching the pole from 0.1 rad (the pose/force controller's dynamically
+                 // consistent inverse moves the light wrist joints); softer LQR weights fail the task first
+                 // (docs/CERTIFICATE.md). Reports list actuator_limits among the obligations that did not run.
+                 {}});
     k.push_back({"open_door",
                  {"hinge_joint", "grasp_sensor", "min_angle_deg", "max_grasp_force", "torque_limit_fraction",
                   "joint_limit_margin"},
@@ -184,7 +189,8 @@ const std::vector<SuccessKind>& success_kinds() {
                  },
                  [](const Trajectory& tr, const TaskSpec& t) {
                    return evaluate_open_door(tr, t.open_door, t.plant_spec());
-                 }});
+                 },
+                 {"actuator_limits"}});
     return k;
   }();
   return kinds;

@@ -86,6 +86,8 @@ struct SuccessKind {
   std::vector<std::string> keys;
   std::function<void(const SuccessFieldReader&, TaskSpec&)> read;
   std::function<SuccessReport(const Trajectory&, const TaskSpec&)> evaluate;
+  // Obligations a task of this kind brings beyond exec::kTaskObligations (exec/obligation.h), e.g. actuator_limits.
+  std::vector<std::string> obligations;
 };
 const std::vector<SuccessKind>& success_kinds();
 const SuccessKind* find_success_kind(const std::string& name);  // nullptr when unknown

@@ -8,7 +8,7 @@ const std::vector<const ObligationProcedure*>& obligation_registry() {
   static const std::vector<const ObligationProcedure*> registry = {
       &interface_obligation(),       &riccati_obligation(),         &model_stability_obligation(),
       &plant_stability_obligation(), &model_fidelity_obligation(), &task_convergence_obligation(),
-      &task_success_obligation()};
+      &task_success_obligation(),   &actuator_limits_obligation()};
   return registry;
 }
 
