@@ -23,4 +23,4 @@ add_library(mcv_exec
   task_run.cpp
   task_spec.cpp)
 mcverify_module(mcv_exec)
-target_link_libraries(mcv_exec PUBLIC mcv_controllers mcv_models mcv_core PRIVATE yaml-cpp)
+target_link_libraries(mcv_exec PUBLIC mcv_controllers mcv_geometry mcv_models mcv_core PRIVATE yaml-cpp)

@@ -7,6 +7,7 @@
 #include "controllers/pose_math.h"
 #include "core/error.h"
 #include "exec/task_spec.h"
+#include "geometry/scene_collision.h"
 
 namespace mcv::exec {
 namespace {
@@ -151,6 +152,45 @@ SuccessReport evaluate_open_door(const Trajectory& trajectory, const OpenDoorCri
   return report;
 }
 
+SuccessReport evaluate_pick_and_place(const Trajectory& trajectory, const PickPlaceCriterion& criterion,
+                                      const models::PlantSpec& plant_spec) {
+  require(!trajectory.samples.empty(), "evaluate_pick_and_place: the trajectory is empty");
+  models::Plant plant(plant_spec);
+  const geometry::SceneCollision scene(plant);
+  require(scene.carries(), "evaluate_pick_and_place: the scene carries no object (a pick_and_place element)");
+  std::vector<double> times;
+  std::vector<Eigen::VectorXd> q, qdot;
+  for (const TrajectorySample& s : trajectory.samples) {
+    times.push_back(s.time);
+    q.push_back(s.q);
+    qdot.push_back(s.qdot);
+  }
+  const geometry::RunClearance c = scene.check_run(plant, times, q, qdot, criterion.clearance);
+  const double t0 = trajectory.samples.front().time;
+  const double covered = trajectory.samples.back().time - t0 + trajectory.control_period;
+  SuccessReport report;
+  report.checks.push_back(check("duration_shortfall", std::max(0.0, criterion.min_duration - covered), 0.0,
+                                "seconds missing from the required run length"));
+  report.checks.push_back(check("picked", std::isnan(c.pick_time) ? INFINITY : c.pick_time - t0, covered,
+                                "time of the grasp (gripper at the pick pose, nearly at rest), s"));
+  report.checks.push_back(check("placed", std::isnan(c.place_time) ? INFINITY : c.place_time - t0, covered,
+                                "time of the release at the place pose after the grasp, s"));
+  std::ostringstream what;
+  if (c.violated) {
+    what << "clearance shortfall: " << c.violation_link << " to " << c.violation_obstacle << " at t = "
+         << c.violation_time << " s" << (c.between_ticks ? " (between ticks)" : "") << ", distance "
+         << c.violation_distance << " m below " << criterion.clearance << " m";
+  } else {
+    what << "clearance shortfall (continuous time; closest at ticks " << c.min_distance << " m, " << c.min_link
+         << " to " << c.min_obstacle << " at t = " << c.min_time << " s), m";
+  }
+  report.checks.push_back(
+      check("clearance", c.violated ? criterion.clearance - c.violation_distance : 0.0, 0.0, what.str()));
+  const bool ok = std::all_of(report.checks.begin(), report.checks.end(), [](const auto& k) { return k.passed; });
+  report.status = ok ? SuccessStatus::kSucceeded : SuccessStatus::kFailed;
+  return report;
+}
+
 const std::vector<SuccessKind>& success_kinds() {
   static const std::vector<SuccessKind> kinds = [] {
     std::vector<SuccessKind> k;
@@ -184,6 +224,15 @@ const std::vector<SuccessKind>& success_kinds() {
                  },
                  [](const Trajectory& tr, const TaskSpec& t) {
                    return evaluate_open_door(tr, t.open_door, t.plant_spec());
+                 }});
+    k.push_back({"pick_and_place",
+                 {"clearance"},
+                 [](const SuccessFieldReader& r, TaskSpec& t) {
+                   t.pick_and_place.clearance = r.number("clearance", t.pick_and_place.clearance, false, true);
+                   t.pick_and_place.min_duration = t.duration;
+                 },
+                 [](const Trajectory& tr, const TaskSpec& t) {
+                   return evaluate_pick_and_place(tr, t.pick_and_place, t.plant_spec());
                  }});
     return k;
   }();

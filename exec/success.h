@@ -39,6 +39,15 @@ struct OpenDoorCriterion {
   double min_duration = 0.0;              // s: the run must cover at least this long (0: any)
 };
 
+// Safe pick and place (tasks/pick_and_place.yaml, issue 10): the scene's carried object is attached at the grasp
+// pose and detached at the place pose (models::CarriedObject's rule: within its position and orientation
+// tolerances, nearly at rest), and every distance between the arm (with the object while held) and the scene's
+// obstacles stays >= clearance in continuous time (geometry::SceneCollision::check_run).
+struct PickPlaceCriterion {
+  double clearance = 0.03;   // m, d_min
+  double min_duration = 0.0; // s: the run must cover at least this long (0: any)
+};
+
 struct CriterionCheck {
   std::string name;      // e.g. "pole_settled", "ee_x"
   bool passed = false;
@@ -67,6 +76,12 @@ SuccessReport evaluate_balance(const Trajectory& trajectory, const BalanceCriter
 // when the trajectory is empty, lacks the hinge joint, or the plant has no such sensor.
 SuccessReport evaluate_open_door(const Trajectory& trajectory, const OpenDoorCriterion& criterion,
                                  const models::PlantSpec& plant);
+
+// Checks picked (time of the attach), placed (time of the detach after it) and clearance (the first distance
+// below the clearance, naming the link, the obstacle, the time and the distance; 0 when none). Throws
+// mcv::InputError when the trajectory is empty or the scene carries no object.
+SuccessReport evaluate_pick_and_place(const Trajectory& trajectory, const PickPlaceCriterion& criterion,
+                                      const models::PlantSpec& plant);
 
 // The fields of one task's success: mapping, read for a success kind (implemented by the task reader, whose
 // errors name the file, field and line). Absent or null keys give the fallback.

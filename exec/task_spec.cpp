@@ -11,6 +11,7 @@
 #include "controllers/template.h"
 #include "core/suggest.h"
 #include "exec/obligation.h"
+#include "geometry/scene_collision.h"
 #include "verify/certificate.h"
 #include "verify/sampling.h"
 
@@ -117,6 +118,21 @@ class Reader {
   std::string path_;
 };
 
+// A list of point clouds: [[[x, y, z], ...], ...].
+std::vector<models::PointCloud> read_clouds(const Reader& r, const YAML::Node& node, const std::string& field) {
+  if (!node.IsSequence()) r.fail(node, field, "expected a list of point clouds, found " + r.found(node));
+  std::vector<models::PointCloud> clouds;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const std::string fi = field + "[" + std::to_string(i) + "]";
+    if (!node[i].IsSequence()) r.fail(node[i], fi, "expected a list of points [x, y, z], found " + r.found(node[i]));
+    models::PointCloud cloud;
+    for (std::size_t j = 0; j < node[i].size(); ++j)
+      cloud.push_back(r.vector(node[i][j], fi + "[" + std::to_string(j) + "]", 3));
+    clouds.push_back(std::move(cloud));
+  }
+  return clouds;
+}
+
 // One scene element (models/scene.h): every key one of the kind's parameters, each in its range, then the
 // kind's checks across fields, each error at the field's line.
 std::shared_ptr<const models::SceneElement> read_scene_element(const Reader& r, const YAML::Node& node,
@@ -134,9 +150,14 @@ std::shared_ptr<const models::SceneElement> read_scene_element(const Reader& r, 
     if (!what.empty()) r.fail(n, f + "." + p.key, what + ", found " + r.found(n));
     p.set(*e, v);
   }
+  for (const models::SceneCloudsParameter& c : kind.clouds) {
+    const YAML::Node n = node[c.key];
+    if (n.IsDefined() && !n.IsNull()) c.set(*e, read_clouds(r, n, f + "." + c.key));
+  }
   if (const models::SceneFieldProblem bad = e->check_fields()) {
-    const YAML::Node n = node[bad.key];
-    r.fail(n.IsDefined() ? n : node, f + "." + bad.key, bad.what);
+    YAML::Node n = node[bad.key];
+    if (bad.index >= 0 && n.IsSequence() && static_cast<std::size_t>(bad.index) < n.size()) n = n[bad.index];
+    r.fail(n.IsDefined() ? n : node, f + "." + bad.field(), bad.what);
   }
   return e;
 }
@@ -478,6 +499,21 @@ void TaskSpec::initial_box(const models::Plant& plant, Eigen::VectorXd& lower, E
   }
 }
 
+namespace {
+
+// An obstacle overlapping the arm where it starts is bad input (issue 10), found on the task's own plant.
+void check_scene_clear_of_start(const TaskSpec& t) {
+  const bool obstacles = std::any_of(t.scene.elements.begin(), t.scene.elements.end(),
+                                     [](const auto& e) { return !e->collision_obstacles().empty(); });
+  if (!obstacles) return;
+  models::Plant plant(t.plant_spec());
+  t.apply_initial_state(plant);
+  if (const auto o = geometry::start_overlap(plant))
+    throw InputError(t.source + ": field \"" + o->field + "\": " + o->what);
+}
+
+}  // namespace
+
 TaskSpec load_task_spec(const std::string& path) {
   YAML::Node root;
   try {
@@ -519,6 +555,7 @@ TaskSpec load_task_spec(const std::string& path) {
   read_initial_set(r, root, t);
   read_obligations(r, root, t);
   read_admissible_strategies(r, root, t);
+  check_scene_clear_of_start(t);
   return t;
 }
 

@@ -20,7 +20,8 @@
 //             balance: pole_joint, angle_tolerance, settle_time, ee_xz_tolerance, ee_orientation_tolerance,
 //                      ee_y_max_deviation, ee_y_final_tolerance
 //             open_door: hinge_joint, grasp_sensor, min_angle_deg, max_grasp_force, torque_limit_fraction,
-//                        joint_limit_margin)
+//                        joint_limit_margin
+//             pick_and_place: clearance)
 //   generalisation: {trials: N, ranges: {parameter: [lo, hi]}}   (optional; parameters: kGeneralisationParameters)
 //   initial_set:                           (optional; the set sampled claims draw plant states from)
 //     arm_position: rad                    (half-width about the initial arm configuration, every joint;
@@ -116,6 +117,7 @@ struct TaskSpec {
   std::string success_kind = "balance";
   BalanceCriterion balance;                     // when success_kind == "balance"
   OpenDoorCriterion open_door;                  // when success_kind == "open_door"
+  PickPlaceCriterion pick_and_place;            // when success_kind == "pick_and_place"
   int generalisation_trials = 10;
   std::vector<GeneralisationRange> generalisation;
   std::map<std::string, ObligationSettings> obligations;
@@ -137,7 +139,8 @@ struct TaskSpec {
   void initial_box(const models::Plant& plant, Eigen::VectorXd& lower, Eigen::VectorXd& upper) const;
 };
 
-// Loads and validates a task file. Throws mcv::InputError "<path>: field \"scene.cart_pole.cart_mass\" (line 9):
+// Loads and validates a task file. A scene with collision obstacles must leave the arm's start configuration clear
+// of them (geometry::check_start_clear; the error names the obstacle's field). Throws mcv::InputError "<path>: field \"scene.cart_pole.cart_mass\" (line 9):
 // expected a positive number, found \"abc\"" and the like.
 TaskSpec load_task_spec(const std::string& path);
 

@@ -7,7 +7,7 @@ if(NOT TARGET mcv_models)
   message(STATUS "geometry: mcv_models missing, mcv_geometry not built")
   return()
 endif()
-add_library(mcv_geometry capsules.cpp collision_world.cpp hull.cpp)
+add_library(mcv_geometry capsules.cpp collision_world.cpp hull.cpp scene_collision.cpp)
 mcverify_module(mcv_geometry)
 target_link_libraries(mcv_geometry PUBLIC mcv_models mcv_core Eigen3::Eigen PRIVATE fcl CGAL::CGAL)
 # FCL's and CGAL's interface flags may carry -std=c++11: the project's standard after them.

@@ -82,7 +82,10 @@ Obstacle point_cloud_obstacle(const std::string& name, const std::vector<Eigen::
 }
 
 CollisionWorld::CollisionWorld(std::vector<Capsule> capsules, std::vector<Obstacle> obstacles)
-    : capsules_(std::move(capsules)), obstacles_(std::move(obstacles)), impl_(std::make_unique<Impl>()) {
+    : capsules_(std::move(capsules)),
+      obstacles_(std::move(obstacles)),
+      exempt_(capsules_.size() * obstacles_.size(), 0),
+      impl_(std::make_unique<Impl>()) {
   for (const Capsule& c : capsules_) {
     if (!(std::isfinite(c.radius) && c.radius >= 0.0) || !c.p1.allFinite() || !c.p2.allFinite())
       throw InputError("capsule " + c.label + ": expected finite end points and a non-negative radius");
@@ -107,26 +110,41 @@ std::vector<Eigen::Isometry3d> CollisionWorld::link_poses(const models::Plant& p
   return poses;
 }
 
+void CollisionWorld::exempt(int capsule, int obstacle) {
+  require(capsule >= 0 && capsule < static_cast<int>(capsules_.size()) && obstacle >= 0 &&
+              obstacle < static_cast<int>(obstacles_.size()),
+          "CollisionWorld::exempt: no such pair");
+  exempt_[static_cast<std::size_t>(capsule) * obstacles_.size() + static_cast<std::size_t>(obstacle)] = 1;
+}
+
+bool CollisionWorld::exempted(int capsule, int obstacle) const {
+  return exempt_[static_cast<std::size_t>(capsule) * obstacles_.size() + static_cast<std::size_t>(obstacle)] != 0;
+}
+
+PairDistance CollisionWorld::pair_distance(int capsule, int obstacle, const Eigen::Isometry3d& link_pose) const {
+  const auto i = static_cast<std::size_t>(capsule), j = static_cast<std::size_t>(obstacle);
+  const fcl::CollisionObjectd cap(impl_->capsules[i], link_pose * impl_->capsule_frames[i]);
+  const fcl::CollisionObjectd obs(impl_->obstacles[j], obstacles_[j].pose);
+  const fcl::DistanceResultd r = query(cap, obs);
+  PairDistance d;
+  d.capsule = capsule;
+  d.obstacle = obstacle;
+  d.distance = r.min_distance;
+  d.on_capsule = r.nearest_points[0];
+  d.on_obstacle = r.nearest_points[1];
+  const Eigen::Vector3d gap = d.on_capsule - d.on_obstacle;
+  if (gap.norm() > 0.0) d.normal = (d.distance >= 0.0 ? 1.0 : -1.0) * gap.normalized();
+  return d;
+}
+
 std::vector<PairDistance> CollisionWorld::distances(const std::vector<Eigen::Isometry3d>& link_poses) const {
   require(link_poses.size() == capsules_.size(), "CollisionWorld::distances: expected one link pose per capsule");
   std::vector<PairDistance> out;
   out.reserve(capsules_.size() * obstacles_.size());
-  for (std::size_t i = 0; i < capsules_.size(); ++i) {
-    const fcl::CollisionObjectd cap(impl_->capsules[i], link_poses[i] * impl_->capsule_frames[i]);
-    for (std::size_t j = 0; j < obstacles_.size(); ++j) {
-      const fcl::CollisionObjectd obs(impl_->obstacles[j], obstacles_[j].pose);
-      const fcl::DistanceResultd r = query(cap, obs);
-      PairDistance d;
-      d.capsule = static_cast<int>(i);
-      d.obstacle = static_cast<int>(j);
-      d.distance = r.min_distance;
-      d.on_capsule = r.nearest_points[0];
-      d.on_obstacle = r.nearest_points[1];
-      const Eigen::Vector3d gap = d.on_capsule - d.on_obstacle;
-      if (gap.norm() > 0.0) d.normal = (d.distance >= 0.0 ? 1.0 : -1.0) * gap.normalized();
-      out.push_back(d);
-    }
-  }
+  for (std::size_t i = 0; i < capsules_.size(); ++i)
+    for (std::size_t j = 0; j < obstacles_.size(); ++j)
+      if (!exempted(static_cast<int>(i), static_cast<int>(j)))
+        out.push_back(pair_distance(static_cast<int>(i), static_cast<int>(j), link_poses[i]));
   return out;
 }
 
@@ -137,23 +155,31 @@ PairDistance CollisionWorld::closest(const std::vector<Eigen::Isometry3d>& link_
                            [](const PairDistance& a, const PairDistance& b) { return a.distance < b.distance; });
 }
 
+SweepHit CollisionWorld::sweep_pair(int capsule, int obstacle, const Eigen::Isometry3d& from,
+                                    const Eigen::Isometry3d& to, double clearance) const {
+  require(std::isfinite(clearance) && clearance >= 0.0, "CollisionWorld::sweep: expected a clearance >= 0");
+  const auto i = static_cast<std::size_t>(capsule), j = static_cast<std::size_t>(obstacle);
+  fcl::ContinuousCollisionRequestd request(50, 1e-6, fcl::CCDM_LINEAR, fcl::GST_LIBCCD,
+                                           fcl::CCDC_CONSERVATIVE_ADVANCEMENT);
+  const Geometry cap = capsule_geometry(capsules_[i], clearance);
+  const Eigen::Isometry3d a = from * impl_->capsule_frames[i], b = to * impl_->capsule_frames[i];
+  fcl::ContinuousCollisionResultd result;
+  fcl::continuousCollide(cap.get(), a, b, impl_->obstacles[j].get(), obstacles_[j].pose, obstacles_[j].pose, request,
+                         result);
+  if (!result.is_collide) return {};
+  return SweepHit{true, std::clamp(result.time_of_contact, 0.0, 1.0), capsule, obstacle};
+}
+
 SweepHit CollisionWorld::sweep(const std::vector<Eigen::Isometry3d>& from, const std::vector<Eigen::Isometry3d>& to,
                                double clearance) const {
   require(from.size() == capsules_.size() && to.size() == capsules_.size(),
           "CollisionWorld::sweep: expected one link pose per capsule at each end");
-  require(std::isfinite(clearance) && clearance >= 0.0, "CollisionWorld::sweep: expected a clearance >= 0");
-  fcl::ContinuousCollisionRequestd request(50, 1e-6, fcl::CCDM_LINEAR, fcl::GST_LIBCCD,
-                                           fcl::CCDC_CONSERVATIVE_ADVANCEMENT);
   SweepHit best;
   for (std::size_t i = 0; i < capsules_.size(); ++i) {
-    const Geometry cap = capsule_geometry(capsules_[i], clearance);
-    const Eigen::Isometry3d a = from[i] * impl_->capsule_frames[i], b = to[i] * impl_->capsule_frames[i];
     for (std::size_t j = 0; j < obstacles_.size(); ++j) {
-      fcl::ContinuousCollisionResultd result;
-      fcl::continuousCollide(cap.get(), a, b, impl_->obstacles[j].get(), obstacles_[j].pose, obstacles_[j].pose,
-                             request, result);
-      if (!result.is_collide || result.time_of_contact >= best.fraction) continue;
-      best = SweepHit{true, std::clamp(result.time_of_contact, 0.0, 1.0), static_cast<int>(i), static_cast<int>(j)};
+      if (exempted(static_cast<int>(i), static_cast<int>(j))) continue;
+      const SweepHit h = sweep_pair(static_cast<int>(i), static_cast<int>(j), from[i], to[i], clearance);
+      if (h.hit && h.fraction < best.fraction) best = h;
     }
   }
   return best;

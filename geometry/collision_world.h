@@ -64,15 +64,26 @@ class CollisionWorld {
   const std::vector<Capsule>& capsules() const { return capsules_; }
   const std::vector<Obstacle>& obstacles() const { return obstacles_; }
 
+  // Leaves the pair (capsule, obstacle) out of distances(), closest() and sweep() (a held object and the surface
+  // it rests on, the arm's base and the table it is mounted on).
+  void exempt(int capsule, int obstacle);
+  bool exempted(int capsule, int obstacle) const;
+
   // The world pose of each capsule's link at the plant's current state (one entry per capsule).
   std::vector<Eigen::Isometry3d> link_poses(const models::Plant& plant) const;
-  // Every capsule-obstacle pair, capsule-major. Thread safe (nothing is cached between calls).
+  // Every capsule-obstacle pair that is not exempt, capsule-major. Thread safe (nothing is cached between calls).
   std::vector<PairDistance> distances(const std::vector<Eigen::Isometry3d>& link_poses) const;
   // The pair of smallest signed distance.
   PairDistance closest(const std::vector<Eigen::Isometry3d>& link_poses) const;
   // Continuous check between two link-pose sets (see above); clearance >= 0, m.
   SweepHit sweep(const std::vector<Eigen::Isometry3d>& from, const std::vector<Eigen::Isometry3d>& to,
                  double clearance) const;
+
+  // The continuous check of one pair (as sweep()).
+  SweepHit sweep_pair(int capsule, int obstacle, const Eigen::Isometry3d& from, const Eigen::Isometry3d& to,
+                      double clearance) const;
+  // The distance of one pair at its capsule's link pose.
+  PairDistance pair_distance(int capsule, int obstacle, const Eigen::Isometry3d& link_pose) const;
 
   // dd/dq (1 x nq) of pair `d` at the plant's current state (the state the distances were computed at).
   Eigen::RowVectorXd gradient(const models::Plant& plant, const PairDistance& d) const;
@@ -81,6 +92,7 @@ class CollisionWorld {
   struct Impl;
   std::vector<Capsule> capsules_;
   std::vector<Obstacle> obstacles_;
+  std::vector<char> exempt_;  // capsule-major
   std::unique_ptr<Impl> impl_;
 };
 

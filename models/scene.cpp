@@ -36,7 +36,16 @@ const SceneParameter* SceneElementKind::find(const std::string& key) const {
 std::vector<std::string> SceneElementKind::keys() const {
   std::vector<std::string> out;
   for (const SceneParameter& p : parameters) out.push_back(p.key);
+  for (const SceneCloudsParameter& c : clouds) out.push_back(c.key);
   return out;
+}
+
+bool CarriedObject::at(const Eigen::Isometry3d& X, const Eigen::Vector3d& w, const Eigen::Vector3d& v,
+                       const Eigen::Isometry3d& target) const {
+  const double position = (X.translation() - target.translation()).norm();
+  const double angle = Eigen::AngleAxisd(target.linear().transpose() * X.linear()).angle();
+  return position <= position_tolerance && angle <= orientation_tolerance && v.norm() <= rest_speed &&
+         w.norm() <= rest_rate;
 }
 
 SceneFieldProblem SceneElement::problem() const {
@@ -52,7 +61,7 @@ void SceneElement::validate() const {
   if (!bad) return;
   const SceneParameter* p = kind().find(bad.key);
   const std::string value = p == nullptr ? "" : ", found " + format_number(p->get(*this));
-  throw InputError("scene." + kind().name + "." + bad.key + ": " + bad.what + value);
+  throw InputError("scene." + kind().name + "." + bad.field() + ": " + bad.what + value);
 }
 
 bool SceneSpec::stiff() const {
@@ -60,7 +69,8 @@ bool SceneSpec::stiff() const {
 }
 
 const std::vector<const SceneElementKind*>& scene_element_kinds() {
-  static const std::vector<const SceneElementKind*> kinds = {&CartPoleSpec::kind_info(), &DoorSpec::kind_info()};
+  static const std::vector<const SceneElementKind*> kinds = {&CartPoleSpec::kind_info(), &DoorSpec::kind_info(),
+                                                             &PickPlaceSpec::kind_info()};
   return kinds;
 }
 

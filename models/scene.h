@@ -9,9 +9,11 @@
 // scene_number / scene_flag), its build() in a models/scene_<kind>.cpp, and one line in scene_element_kinds().
 
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,21 +39,68 @@ struct SceneParameter {
   std::string check(double v) const;
 };
 
+// A parameter that is a list of point clouds (a perception-style obstacle input): each cloud a list of world
+// points [x, y, z] (m). Its checks (enough points, a volume) are the element's check_fields().
+using PointCloud = std::vector<Eigen::Vector3d>;
+struct SceneCloudsParameter {
+  std::string key;
+  std::string doc;
+  std::function<const std::vector<PointCloud>&(const SceneElement&)> get;
+  std::function<void(SceneElement&, std::vector<PointCloud>)> set;
+};
+
 struct SceneElementKind {
-  std::string name;  // the key under scene: ("cart_pole", "door")
+  std::string name;  // the key under scene: ("cart_pole", "door", "pick_and_place")
   std::string doc;
   std::vector<SceneParameter> parameters;
+  std::vector<SceneCloudsParameter> clouds;  // list-of-point-cloud parameters (usually none)
   std::function<std::shared_ptr<SceneElement>()> make;  // an element with every parameter at its default
 
   const SceneParameter* find(const std::string& key) const;  // nullptr when unknown
-  std::vector<std::string> keys() const;
+  std::vector<std::string> keys() const;  // parameters, then clouds
 };
 
-// A problem with one field of an element: the parameter's key (empty: none) and what was expected.
+// A problem with one field of an element: the parameter's key (empty: none) and what was expected; `index` the
+// entry of a list parameter ("obstacle_clouds[1]"), -1 for none.
 struct SceneFieldProblem {
   std::string key;
   std::string what;
+  int index = -1;
   explicit operator bool() const { return !key.empty(); }
+  std::string field() const { return index < 0 ? key : key + "[" + std::to_string(index) + "]"; }
+};
+
+// A convex collision obstacle a scene element declares (plain data: geometry/ builds the FCL shapes from it and
+// checks the arm's link capsules against it): a world-aligned box, or the convex hull of a point cloud.
+struct SceneObstacle {
+  std::string name;     // "table", "goal_box", "obstacle", "obstacle_clouds[0]"
+  std::string field;    // the element's field it comes from, for errors ("scene.pick_and_place.obstacle_clouds[0]")
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // box centre (world, m)
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();    // box full sides (m); unused for a cloud
+  PointCloud points;    // non-empty: the hull of these world points instead of a box
+  // A surface objects rest on (the table, the goal box): an object the gripper carries is not checked against
+  // it (it is put down on it and picked up from it).
+  bool support = false;
+  // The surface the arm is mounted on (the table): not checked against the links whose height no joint changes
+  // (the base and the link of the first, vertical-axis joint).
+  bool mount = false;
+};
+
+// An object the gripper carries (issue 10): it joins the arm's collision geometry while held. The gripper frame
+// is `tool` on the end-effector frame. It is attached when the gripper frame comes within position_tolerance
+// and orientation_tolerance of `grasp` while nearly at rest (|v| <= rest_speed, |w| <= rest_rate) and detached
+// on the same terms at `place`. While held it is bounded by a sphere of radius `bounding_radius` about the
+// gripper frame's origin (the object's centre is held there). Not simulated dynamically (massless).
+struct CarriedObject {
+  std::string name;
+  Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d grasp = Eigen::Isometry3d::Identity(), place = Eigen::Isometry3d::Identity();  // world
+  double bounding_radius = 0.0;  // m
+  double position_tolerance = 0.01, orientation_tolerance = 0.05;  // m, rad
+  double rest_speed = 0.01, rest_rate = 0.05;                      // m/s, rad/s
+  // Whether a gripper frame pose X (world) with twist [w; v] is at `target` on the terms above.
+  bool at(const Eigen::Isometry3d& X, const Eigen::Vector3d& w, const Eigen::Vector3d& v,
+          const Eigen::Isometry3d& target) const;
 };
 
 class SceneElement {
@@ -66,6 +115,9 @@ class SceneElement {
   // True when the element's forces are stiff enough that the fixed-step explicit rules at the control period are
   // unstable (the door's regularised dry friction): TaskSpec::plant_spec() then picks an error-controlled one.
   virtual bool stiff() const { return false; }
+  // The convex obstacles the arm must keep clear of (none by default), and the object the gripper carries.
+  virtual std::vector<SceneObstacle> collision_obstacles() const { return {}; }
+  virtual std::optional<CarriedObject> carried_object() const { return std::nullopt; }
 
   // The first problem: a parameter outside its range, or check_fields().
   SceneFieldProblem problem() const;
@@ -201,6 +253,49 @@ class DoorSpec final : public SceneElement {
   Eigen::Vector3d handle_position() const;  // world, closed door
   // The handle frame in the world with the door at angle q: the grasp orientation rotated by q about z.
   Eigen::Isometry3d handle_pose(double q) const;
+};
+
+// Safe pick and place (issue 10, robots-and-scenes.md): a table (its top at table_height, the arm mounted on it),
+// a goal box on the table carrying a cube (side cube_size) to pick from its top, one obstacle box standing on the
+// table, further obstacles given as point clouds (convex hulls), and the place position on the table. The gripper
+// grasps top-down: its frame grasp_offset along the end effector's approach (z) axis, the approach pointing down
+// (world -z), the end effector's x axis along world +y (the home orientation turned by +90 deg about world y).
+// The cube's grasp pose is its centre on the goal box, its place pose its centre on the table at
+// (place_x, place_y). Frames (measured_body_poses): "Table", "GoalBox", "Obstacle", "PickPose", "PlacePose"
+// (orientation the grasp's). No dynamics: the obstacles are static and the cube is massless (CarriedObject).
+// Checks: positive sizes (the registry), every cloud >= 4 affinely independent points, the obstacle and the goal
+// box on the table; an obstacle overlapping the arm's start is found where the arm is known
+// (geometry::check_start_clear). models/scene_pick_place.cpp.
+class PickPlaceSpec final : public SceneElement {
+ public:
+  double table_height = 0.0;                       // m, the top surface (the arm's base stands on it)
+  double table_x = 0.3, table_y = 0.0;             // m, centre of the table seen from above
+  double table_length = 1.6, table_width = 1.6;    // m, along x and y
+  double table_thickness = 0.05;                   // m
+  double goal_x = 0.6, goal_y = 0.0;               // m, the goal box's centre seen from above
+  double goal_length = 0.1, goal_width = 0.1, goal_height = 0.052;  // m (centre z 0.026 on a table at 0)
+  double obstacle_x = 0.4, obstacle_y = 0.3;       // m
+  double obstacle_length = 0.1, obstacle_width = 0.1, obstacle_height = 0.202;  // m (centre z 0.101)
+  double cube_size = 0.05;                         // m
+  double place_x = 0.25, place_y = 0.55;           // m, the cube's centre seen from above when placed
+  double grasp_offset = 0.14;                      // m along the approach axis (the original's tool)
+  double attach_position_tolerance = 0.01;         // m
+  double attach_orientation_tolerance = 0.05;      // rad
+  double rest_speed = 0.01;                        // m/s
+  double rest_rate = 0.05;                         // rad/s
+  std::vector<PointCloud> obstacle_clouds;         // world points, each cloud a convex obstacle
+
+  static const SceneElementKind& kind_info();
+  const SceneElementKind& kind() const override { return kind_info(); }
+  std::shared_ptr<SceneElement> clone() const override { return std::make_shared<PickPlaceSpec>(*this); }
+  SceneFieldProblem check_fields() const override;
+  void build(SceneBuilder& builder) const override;
+  std::vector<SceneObstacle> collision_obstacles() const override;
+  std::optional<CarriedObject> carried_object() const override;
+
+  Eigen::Matrix3d grasp_orientation() const;   // world, top-down
+  Eigen::Isometry3d pick_pose() const;         // the gripper frame at the grasp (the cube's centre)
+  Eigen::Isometry3d place_pose() const;
 };
 
 // A static box welded to the ground (obstacles, tables). Body named `name`.

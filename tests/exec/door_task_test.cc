@@ -100,7 +100,7 @@ TEST(OpenDoorTask, SuccessKindIsStrict) {
     load_task_spec(path);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("did you mean \"open_door\"? (known: balance, open_door)"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("did you mean \"open_door\"? (known: balance, open_door"), std::string::npos)
         << e.what();
   }
 }
