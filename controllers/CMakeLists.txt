@@ -11,6 +11,7 @@ add_library(mcv_controllers
   linear_controllers.cpp
   model_templates.cpp
   pose_math.cpp
+  safe_controller.cpp
   small_qp.cpp
   template.cpp
   trajectory_mpc.cpp)

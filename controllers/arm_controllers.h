@@ -179,6 +179,8 @@ class JointStiffnessController final : public ArmController {
                            ControllerWorkspace* workspace) const override;
   const Eigen::VectorXd& stiffness() const { return stiffness_; }
   const Eigen::VectorXd& damping() const { return damping_; }
+  // The torques its law adds to cancel the model's dynamics (compensation()) at `plant`'s state (nq).
+  Eigen::VectorXd compensation_of(const models::Plant& plant) const { return compensation(plant); }
 
  private:
   Eigen::VectorXd stiffness_, damping_;

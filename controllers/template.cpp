@@ -7,6 +7,7 @@
 #include "controllers/arm_controllers.h"
 #include "controllers/linear_controllers.h"
 #include "controllers/model_templates.h"
+#include "controllers/safe_controller.h"
 #include "controllers/trajectory_mpc.h"
 #include "core/error.h"
 #include "core/suggest.h"
@@ -101,7 +102,8 @@ const std::vector<TemplateInfo>& template_registry() {
     for (const TemplateInfo* t :
          {&LqrController::template_info(), &PidController::template_info(), &PoseForceController::template_info(),
           &CartesianStiffnessController::template_info(), &JointStiffnessController::template_info(),
-          &IdentityController::template_info(), &KinematicTrajectoryMpc::template_info()}) {
+          &IdentityController::template_info(), &KinematicTrajectoryMpc::template_info(),
+          &SafeController::template_info()}) {
       all.push_back(*t);
     }
     return all;

@@ -114,8 +114,9 @@ SceneCollision::SceneCollision(const models::Plant& plant) : ee_frame_(plant.ee_
   std::vector<Capsule> capsules = arm_capsules(plant.spec().arm);
   free_ = make_world(capsules, b, plant.spec().arm, false);
   if (carried_) {
-    capsules.push_back(Capsule{ee_frame_, "held " + carried_->name, carried_->tool.translation(),
-                               carried_->tool.translation(), carried_->bounding_radius});
+    const Eigen::Vector3d axis = carried_->tool.linear().col(2) * carried_->half_length;
+    capsules.push_back(Capsule{ee_frame_, "held " + carried_->name, carried_->tool.translation() - axis,
+                               carried_->tool.translation() + axis, carried_->bounding_radius});
     held_ = make_world(capsules, b, plant.spec().arm, true);
   }
 }
@@ -161,11 +162,11 @@ void note_violation(RunClearance& r, double t, double d, const std::string& link
 
 RunClearance SceneCollision::check_run(models::Plant& plant, const std::vector<double>& times,
                                        const std::vector<Eigen::VectorXd>& q, const std::vector<Eigen::VectorXd>& qdot,
-                                       double clearance) const {
+                                       double clearance, CarryPhase initial) const {
   require(times.size() == q.size() && q.size() == qdot.size(), "SceneCollision::check_run: ragged run");
   require(std::isfinite(clearance) && clearance >= 0.0, "SceneCollision::check_run: expected a clearance >= 0");
   RunClearance r;
-  CarryPhase phase = CarryPhase::kResting;
+  CarryPhase phase = initial;
   std::vector<Eigen::Isometry3d> poses;
   std::vector<PairDistance> dist;
   for (std::size_t k = 0; k < times.size(); ++k) {

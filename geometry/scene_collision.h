@@ -7,7 +7,7 @@
 // the first joint's link: the arm stands on the table); the held object against the support obstacles (it is
 // picked from and put down on them). The carried object rests (not an obstacle: the gripper must touch it),
 // is attached by CarriedObject's rule at the grasp and detached at the place pose, and is bounded while held by
-// its circumscribed sphere about the gripper frame.
+// its capsule about the gripper frame (CarriedObject).
 //
 // Continuous time: between consecutive ticks every link moves from its pose at t_k to its pose at t_{k+1}
 // linearly (FCL's CCDM_LINEAR: translation interpolated, rotation about a fixed axis at a constant rate). A pair
@@ -68,10 +68,11 @@ class SceneCollision {
   // The phase after a tick with the gripper at the plant's current state, coming from `phase`.
   CarryPhase next_phase(const models::Plant& plant, CarryPhase phase) const;
 
-  // The run given by ticks (times, q, qdot of the plant's coordinates), from the resting phase. `plant` is used
+  // The run given by ticks (times, q, qdot of the plant's coordinates), from phase `initial`. `plant` is used
   // for kinematics (its state is changed). clearance >= 0.
   RunClearance check_run(models::Plant& plant, const std::vector<double>& times, const std::vector<Eigen::VectorXd>& q,
-                         const std::vector<Eigen::VectorXd>& qdot, double clearance) const;
+                         const std::vector<Eigen::VectorXd>& qdot, double clearance,
+                         CarryPhase initial = CarryPhase::kResting) const;
 
  private:
   std::string ee_frame_;

@@ -89,13 +89,15 @@ struct SceneObstacle {
 // An object the gripper carries (issue 10): it joins the arm's collision geometry while held. The gripper frame
 // is `tool` on the end-effector frame. It is attached when the gripper frame comes within position_tolerance
 // and orientation_tolerance of `grasp` while nearly at rest (|v| <= rest_speed, |w| <= rest_rate) and detached
-// on the same terms at `place`. While held it is bounded by a sphere of radius `bounding_radius` about the
-// gripper frame's origin (the object's centre is held there). Not simulated dynamically (massless).
+// on the same terms at `place`. While held it is bounded by a capsule about the gripper frame's origin (the
+// object's centre is held there): the segment +-half_length along the gripper's z axis, radius bounding_radius.
+// Not simulated dynamically (massless).
 struct CarriedObject {
   std::string name;
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d grasp = Eigen::Isometry3d::Identity(), place = Eigen::Isometry3d::Identity();  // world
   double bounding_radius = 0.0;  // m
+  double half_length = 0.0;      // m
   double position_tolerance = 0.01, orientation_tolerance = 0.05;  // m, rad
   double rest_speed = 0.01, rest_rate = 0.05;                      // m/s, rad/s
   // Whether a gripper frame pose X (world) with twist [w; v] is at `target` on the terms above.

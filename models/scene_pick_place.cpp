@@ -171,7 +171,11 @@ std::optional<CarriedObject> PickPlaceSpec::carried_object() const {
   c.tool.translation() = Eigen::Vector3d(0.0, 0.0, grasp_offset);
   c.grasp = pick_pose();
   c.place = place_pose();
-  c.bounding_radius = std::sqrt(3.0) / 2 * cube_size;  // the cube's circumscribed sphere
+  // The cube (axis-aligned with the gripper) inside the capsule along its z axis: every point lies within
+  // cube_size / sqrt(2) of the axis and within cube_size / 2 along it. (Not the circumscribed sphere: FCL 0.7's
+  // sphere-box witness points are wrong in places, which breaks the distance's gradient.)
+  c.half_length = cube_size / 2;
+  c.bounding_radius = cube_size / std::sqrt(2.0);
   c.position_tolerance = attach_position_tolerance;
   c.orientation_tolerance = attach_orientation_tolerance;
   c.rest_speed = rest_speed;
