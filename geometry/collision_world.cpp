@@ -17,6 +17,8 @@ using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
 constexpr double kSeparatedTolerance = 1e-10;  // PITFALLS.md: accurate separated distances
 constexpr double kSignedTolerance = 1e-6;      // PITFALLS.md: EPA aborts at <= 1e-8
 constexpr double kPointCapsule = 1e-9;         // shorter segments are spheres, m
+constexpr int kAdvanceSteps = 1000;            // conservative advancement on boxes
+constexpr double kAdvanceTolerance = 1e-9;     // m: within this of the clearance counts as reaching it
 
 // The capsule's own frame relative to its link: the segment's midpoint, z along p1 -> p2.
 Eigen::Isometry3d capsule_frame(const Capsule& c) {
@@ -40,6 +42,54 @@ Geometry obstacle_geometry(const Obstacle& o) {
   auto faces = std::make_shared<std::vector<int>>();
   for (const auto& t : o.hull.triangles) faces->insert(faces->end(), {3, t[0], t[1], t[2]});
   return std::make_shared<fcl::Convexd>(vertices, static_cast<int>(o.hull.triangles.size()), faces, true);
+}
+
+// Signed distance of a point to a centred box of half sides e (negative inside).
+double box_sd(const Eigen::Vector3d& p, const Eigen::Vector3d& e) {
+  const Eigen::Vector3d q = p.cwiseAbs() - e;
+  return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+}
+
+// The nearest point of the box's surface to p (box frame).
+Eigen::Vector3d box_surface_point(const Eigen::Vector3d& p, const Eigen::Vector3d& e) {
+  const Eigen::Vector3d q = p.cwiseMax(-e).cwiseMin(e);
+  if (q != p) return q;  // outside: the clamp
+  Eigen::Index f = 0;
+  (e - p.cwiseAbs()).minCoeff(&f);  // inside: onto the nearest face
+  Eigen::Vector3d out = p;
+  out[f] = p[f] >= 0.0 ? e[f] : -e[f];
+  return out;
+}
+
+constexpr int kSegmentSearch = 100;  // golden-section steps: (0.618)^100 ~ 1e-21 of the segment
+
+// Capsule (segment a-b in the box frame, radius r) against a centred box: the signed distance to a convex set is
+// convex along the segment, so its minimum is found by golden section (to 1e-15 of the segment); the capsule's
+// witness lies r from there towards the box. Used for every capsule-box pair instead of FCL: libccd's GJK and EPA
+// assert and abort the process on some overlapping capsule-box poses (seen on a held cube driven through the
+// obstacle; PITFALLS.md reports the EPA case), and the closed form is exact and cheaper.
+PairDistance capsule_box(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r,
+                                 const Eigen::Vector3d& e) {
+  double lo = 0.0, hi = 1.0;
+  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+  auto f = [&](double u) { return box_sd(a + u * (b - a), e); };
+  for (int i = 0; i < kSegmentSearch && hi - lo > 1e-15; ++i) {
+    const double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+    (f(x1) <= f(x2) ? hi : lo) = f(x1) <= f(x2) ? x2 : x1;
+  }
+  double u = 0.5 * (lo + hi);
+  if (f(0.0) <= f(u)) u = 0.0;
+  if (f(1.0) < f(u)) u = 1.0;
+  const Eigen::Vector3d p = a + u * (b - a), q = box_surface_point(p, e);
+  const double sd = f(u);
+  Eigen::Vector3d n = p - q;  // outward when p is outside, inward when inside
+  n = n.norm() > 0.0 ? Eigen::Vector3d((sd >= 0.0 ? 1.0 : -1.0) * n.normalized()) : Eigen::Vector3d::UnitZ();
+  PairDistance d;
+  d.distance = sd - r;
+  d.on_capsule = p - r * n;
+  d.on_obstacle = q;
+  d.normal = n;
+  return d;
 }
 
 fcl::DistanceResultd query(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
@@ -125,6 +175,19 @@ PairDistance CollisionWorld::pair_distance(int capsule, int obstacle, const Eige
   const auto i = static_cast<std::size_t>(capsule), j = static_cast<std::size_t>(obstacle);
   const fcl::CollisionObjectd cap(impl_->capsules[i], link_pose * impl_->capsule_frames[i]);
   const fcl::CollisionObjectd obs(impl_->obstacles[j], obstacles_[j].pose);
+  const Obstacle& o = obstacles_[j];
+  if (o.shape == Obstacle::Shape::kBox) {
+    // Closed form in the box frame, back to the world (see capsule_box).
+    const Capsule& c = capsules_[i];
+    const Eigen::Isometry3d X = o.pose.inverse() * link_pose;
+    PairDistance d = capsule_box(X * c.p1, X * c.p2, c.radius, 0.5 * o.size);
+    d.capsule = capsule;
+    d.obstacle = obstacle;
+    d.on_capsule = o.pose * d.on_capsule;
+    d.on_obstacle = o.pose * d.on_obstacle;
+    d.normal = o.pose.linear() * d.normal;
+    return d;
+  }
   const fcl::DistanceResultd r = query(cap, obs);
   PairDistance d;
   d.capsule = capsule;
@@ -155,10 +218,39 @@ PairDistance CollisionWorld::closest(const std::vector<Eigen::Isometry3d>& link_
                            [](const PairDistance& a, const PairDistance& b) { return a.distance < b.distance; });
 }
 
+Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = (1 - s) * a.translation() + s * b.translation();
+  X.linear() = Eigen::Quaterniond(a.linear()).slerp(s, Eigen::Quaterniond(b.linear())).toRotationMatrix();
+  return X;
+}
+
+double displacement_bound(const Capsule& c, const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  const Eigen::Vector3d mid = 0.5 * (c.p1 + c.p2);
+  const double reach = 0.5 * (c.p2 - c.p1).norm() + c.radius;
+  const double angle = Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+  return (b * mid - a * mid).norm() + angle * reach;
+}
+
 SweepHit CollisionWorld::sweep_pair(int capsule, int obstacle, const Eigen::Isometry3d& from,
                                     const Eigen::Isometry3d& to, double clearance) const {
   require(std::isfinite(clearance) && clearance >= 0.0, "CollisionWorld::sweep: expected a clearance >= 0");
   const auto i = static_cast<std::size_t>(capsule), j = static_cast<std::size_t>(obstacle);
+  if (obstacles_[j].shape == Obstacle::Shape::kBox) {
+    // Conservative advancement on the closed-form distance: over the interpolated motion no point of the
+    // capsule moves faster than `rate` per unit of the interval, so the clearance cannot be reached before
+    // s + (d(s) - clearance) / rate.
+    const double rate = displacement_bound(capsules_[i], from, to);
+    double s = 0.0;
+    for (int it = 0; it < kAdvanceSteps; ++it) {
+      const double gap = pair_distance(capsule, obstacle, interpolate_pose(from, to, s)).distance - clearance;
+      if (gap <= kAdvanceTolerance) return SweepHit{true, s, capsule, obstacle};
+      if (!(rate > 0.0)) return {};
+      s += gap / rate;
+      if (s >= 1.0) return {};
+    }
+    return SweepHit{true, s, capsule, obstacle};  // not resolved: reported, never missed
+  }
   fcl::ContinuousCollisionRequestd request(50, 1e-6, fcl::CCDM_LINEAR, fcl::GST_LIBCCD,
                                            fcl::CCDC_CONSERVATIVE_ADVANCEMENT);
   const Geometry cap = capsule_geometry(capsules_[i], clearance);

@@ -5,12 +5,16 @@
 // the direction in which moving the capsule's witness point increases d; the gradient of d in joint space is
 // dd/dq = n' J_p(q), J_p the translational Jacobian of the capsule's witness point (zero columns for joints after
 // its link; ../shared/data/collision-geometry.md). It is discontinuous where the closest feature pair switches.
-// Queries follow PITFALLS.md's recipe for FCL 0.7: unsigned distance at tolerance 1e-10 (accurate when
-// separated), and only on overlap the signed distance (EPA) at 1e-6.
+// Capsule-box pairs are computed in closed form (the box's signed distance minimised along the segment, a convex
+// function): FCL's libccd aborts the process on some overlapping capsule-box poses. Capsule-hull pairs follow
+// PITFALLS.md's recipe for FCL 0.7: unsigned distance at tolerance 1e-10 (accurate when separated), and only on
+// overlap the signed distance (EPA) at 1e-6.
 //
 // sweep(): a continuous check of every pair between two sets of link poses (consecutive control ticks), each link
-// moving linearly (FCL's conservative advancement, CCDM_LINEAR), with the capsule radii inflated by a clearance:
-// whether, and at what fraction of the interval, the clearance is first violated.
+// moving linearly (translation interpolated, rotation by slerp), with the capsule radii inflated by a clearance:
+// whether, and at what fraction of the interval, the clearance is first violated. Boxes: conservative
+// advancement on the closed-form distance with displacement_bound() as the speed bound; hulls: FCL's
+// conservative advancement (CCDM_LINEAR).
 
 #include <memory>
 #include <string>
@@ -52,6 +56,11 @@ struct SweepHit {
   double fraction = 1.0;  // first violation of the clearance, in [0, 1] of the interval (1 when none)
   int capsule = -1, obstacle = -1;
 };
+
+// The pose at fraction s in [0, 1] between a and b (translation interpolated, rotation by slerp), and the largest
+// displacement of any point of capsule c over that motion (its centre's, plus the rotation angle times the reach).
+Eigen::Isometry3d interpolate_pose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s);
+double displacement_bound(const Capsule& c, const Eigen::Isometry3d& a, const Eigen::Isometry3d& b);
 
 class CollisionWorld {
  public:

@@ -45,21 +45,9 @@ std::unique_ptr<CollisionWorld> make_world(std::vector<Capsule> capsules, const 
   return w;
 }
 
-// Largest displacement of any point of capsule c between link poses a and b under linear interpolation: the
-// capsule's centre moves by |dc| and every point within L/2 + r of it turns by the relative angle.
-double displacement_bound(const Capsule& c, const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  const Eigen::Vector3d mid = 0.5 * (c.p1 + c.p2);
-  const double reach = 0.5 * (c.p2 - c.p1).norm() + c.radius;
-  const double angle = Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
-  return (b * mid - a * mid).norm() + angle * reach;
-}
+}  // namespace
 
-Eigen::Isometry3d interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = (1 - s) * a.translation() + s * b.translation();
-  X.linear() = Eigen::Quaterniond(a.linear()).slerp(s, Eigen::Quaterniond(b.linear())).toRotationMatrix();
-  return X;
-}
+namespace {
 
 struct Dip {
   double fraction = 0.0, distance = INFINITY;
@@ -70,7 +58,7 @@ struct Dip {
 constexpr int kDipGrid = 32;
 Dip deepest(const CollisionWorld& w, int capsule, int obstacle, const Eigen::Isometry3d& a, const Eigen::Isometry3d& b,
             double from_fraction) {
-  auto at = [&](double s) { return w.pair_distance(capsule, obstacle, interpolate(a, b, s)).distance; };
+  auto at = [&](double s) { return w.pair_distance(capsule, obstacle, interpolate_pose(a, b, s)).distance; };
   Dip best;
   const double step = (1.0 - from_fraction) / kDipGrid;
   for (int k = 0; k <= kDipGrid; ++k) {
