@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdio>
 
 #include "controllers/safe_controller.h"
@@ -111,7 +112,9 @@ TEST_F(SafeControllerTest, ThePlainTrackingLawCarriesTheCubeThroughTheObstacle) 
 
 TEST_F(SafeControllerTest, TheSafeSetAlgorithmKeepsTheClearanceInContinuousTime) {
   const SafeController safe(model_);
+  const auto t0 = std::chrono::steady_clock::now();
   const ClosedLoop r = run(safe, 3.0);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const geometry::RunClearance c = clearance(r);
   EXPECT_FALSE(c.violated) << c.violation_link << " to " << c.violation_obstacle << " at " << c.violation_time
                            << " s: " << c.violation_distance << " m";
@@ -119,9 +122,9 @@ TEST_F(SafeControllerTest, TheSafeSetAlgorithmKeepsTheClearanceInContinuousTime)
   EXPECT_GT(r.projected, 0);  // the filter acted
   EXPECT_EQ(r.infeasible, 0);
   std::printf("safe run: closest %.4f m (%s to %s at %.3f s), max phi %.2e m^2, %d projected ticks, %ld pairs "
-              "swept, %ld skipped\n",
+              "swept, %ld skipped; %.0f us per tick (controller + plant, wall)\n",
               c.min_distance, c.min_link.c_str(), c.min_obstacle.c_str(), c.min_time, r.max_phi, r.projected,
-              c.pairs_swept, c.pairs_skipped);
+              c.pairs_swept, c.pairs_skipped, 1e6 * wall / static_cast<double>(r.t.size()));
 }
 
 TEST_F(SafeControllerTest, FarFromObstaclesTheNominalTorqueIsPassedOn) {

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -176,8 +178,12 @@ TEST_F(PickPlaceRuns, ARunOverTheObstacleIsPickedPlacedAndClear) {
   const Eigen::VectorXd q_above_place = ik(place + Eigen::Vector3d(0, 0, 0.3), q_above_pick);
   const Eigen::VectorXd q_place = ik(place, q_above_place);
   const Trajectory tr = run_through({home_, q_above_pick, q_pick, q_above_pick, q_above_place, q_place}, 1500, 20);
+  const auto t0 = std::chrono::steady_clock::now();
   const SuccessReport r = evaluate_pick_and_place(tr, task_.pick_and_place, task_.plant_spec());
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.status, SuccessStatus::kSucceeded) << r.summary();
+  std::printf("clearance check: %.1f us per tick over %zu ticks (distances, phases, sweeps where needed)\n",
+              1e6 * wall / static_cast<double>(tr.samples.size()), tr.samples.size());
 }
 
 TEST_F(PickPlaceRuns, AJumpThroughTheObstacleBetweenTwoClearTicksIsCaughtBetweenThem) {
