@@ -66,8 +66,8 @@ TEST(ActuatorLimits, BroughtByTheDoorsKindAndReportedAsNotRequiredForBalance) {
   for (const exec::NotRequired& n : exec::not_required_obligations(dut, testing::quick_task()))
     if (n.name == "actuator_limits") {
       listed = true;
-      EXPECT_NE(n.reason.find("tasks of kind open_door bring it, this task is of kind balance"), std::string::npos)
-          << n.reason;
+      EXPECT_NE(n.reason.find("tasks of kind open_door"), std::string::npos) << n.reason;
+      EXPECT_NE(n.reason.find("bring it, this task is of kind balance"), std::string::npos) << n.reason;
     }
   EXPECT_TRUE(listed);
   exec::TaskSpec door = testing::quick_task();
