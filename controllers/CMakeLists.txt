@@ -9,6 +9,7 @@ add_library(mcv_controllers
   controller.cpp
   linear_controllers.cpp
   model_templates.cpp
+  path_controllers.cpp
   pose_math.cpp
   template.cpp)
 mcverify_module(mcv_controllers)

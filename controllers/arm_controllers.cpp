@@ -54,6 +54,8 @@ ControllerMaker make_cartesian_stiffness(const TemplateArguments& a) {
   CartesianStiffnessGains g;
   g.cartesian_stiffness = gain6(a, "cartesian_stiffness", g.cartesian_stiffness);
   g.cartesian_damping = gain6(a, "cartesian_damping", g.cartesian_damping);
+  g.nullspace_damping = a.number("nullspace_damping", g.nullspace_damping);
+  g.nullspace_stiffness = a.number("nullspace_stiffness", g.nullspace_stiffness);
   return [=] { return std::make_unique<CartesianStiffnessController>(m, g); };
 }
 
@@ -288,9 +290,10 @@ CartesianStiffnessController::CartesianStiffnessController(const ArmModel& model
   require_gains(gains_.cartesian_stiffness, "CartesianStiffnessController: cartesian_stiffness");
   require_gains(gains_.cartesian_damping, "CartesianStiffnessController: cartesian_damping");
   require(std::isfinite(gains_.nullspace_damping) && gains_.nullspace_damping >= 0.0 &&
+              std::isfinite(gains_.nullspace_stiffness) && gains_.nullspace_stiffness >= 0.0 &&
               std::isfinite(gains_.singularity_damping) && gains_.singularity_damping >= 0.0,
-          "CartesianStiffnessController: nullspace_damping and singularity_damping must be finite and "
-          "non-negative");
+          "CartesianStiffnessController: nullspace_damping, nullspace_stiffness and singularity_damping must be "
+          "finite and non-negative");
 }
 
 const TemplateInfo& CartesianStiffnessController::template_info() {
@@ -299,17 +302,24 @@ const TemplateInfo& CartesianStiffnessController::template_info() {
     t.name = "CartesianStiffnessController";
     t.description =
         "Compliant Cartesian spring-damper at the end effector with gravity and Coriolis compensation: "
-        "tau = J' (K e + D (v_d - v) + w) + b + null-space damping. Yields to contact forces (doors, wiping)." +
+        "tau = J' (K e + D (v_d - v) + w) + b + N' M (k_posture (q_posture - q) - k_null qdot), N' the "
+        "dynamically consistent null-space projector (a posture spring and damping that do not move the end "
+        "effector: how a redundant arm keeps its joints away from their limits). Yields to contact forces "
+        "(doors, wiping)." +
         arm_doc_suffix();
     t.arguments = {{"model", "model", "", "", "an arm model (setup_arm_model or setup_arm_with_objects_model)"}};
     t.inputs = {{"target_pose", "6", "[roll, pitch, yaw, x, y, z] rest pose of the spring"},
                 {"target_twist", "6", "[wx, wy, wz, vx, vy, vz] target velocity (zero when unwired)", true},
-                {"wrench", "6", "[tx, ty, tz, fx, fy, fz] feedforward wrench (zero when unwired)", true}};
+                {"wrench", "6", "[tx, ty, tz, fx, fy, fz] feedforward wrench (zero when unwired)", true},
+                {"nullspace_posture", "n_arm", "joint angles the null-space spring pulls towards (unwired: none)",
+                 true}};
     t.outputs = {{"tau", "n_arm", "joint torques"}};
     t.model_kind = "arm | arm_with_objects";
     t.parameters = {{"cartesian_stiffness", "vector", "6", "[10, 10, 10, 500, 500, 500]", "N m/rad, N/m"},
                     {"cartesian_damping", "vector", "6", "[0.07, 0.07, 0.07, 40, 40, 40]",
-                     "N m s/rad, N s/m; rotational damping d needs d T / I < 2 on the wrist (I ~ 2.7e-4 kg m^2)"}};
+                     "N m s/rad, N s/m; rotational damping d needs d T / I < 2 on the wrist (I ~ 2.7e-4 kg m^2)"},
+                    {"nullspace_stiffness", "float", "", "0", "1/s^2 per unit inertia, towards nullspace_posture"},
+                    {"nullspace_damping", "float", "", "10", "1/s per unit inertia, in the null space"}};
     t.obligations = {"plant_stability", "interface"};
     t.factory = ControllerFactory(make_cartesian_stiffness);
     return t;
@@ -318,7 +328,7 @@ const TemplateInfo& CartesianStiffnessController::template_info() {
 }
 
 std::vector<ResolvedPort> CartesianStiffnessController::input_ports() const {
-  return {{"target_pose", 6, false}, {"target_twist", 6, true}, {"wrench", 6, true}};
+  return {{"target_pose", 6, false}, {"target_twist", 6, true}, {"wrench", 6, true}, {"nullspace_posture", n_arm_, true}};
 }
 std::vector<ResolvedPort> CartesianStiffnessController::output_ports() const { return {{"tau", n_arm_, false}}; }
 
@@ -334,7 +344,18 @@ ControllerOutput CartesianStiffnessController::compute(const models::Measurement
                      gains_.cartesian_damping.cwiseProduct(optional6(inputs, "target_twist") - v) +
                      optional6(inputs, "wrench");
   Eigen::VectorXd tau = J.transpose() * F + aw.terms.bias + joint_damping_.cwiseProduct(qdot);
-  if (gains_.nullspace_damping > 0.0) {
+  const auto posture = inputs.find("nullspace_posture");
+  if (posture != inputs.end() && gains_.nullspace_stiffness > 0.0) {
+    const Eigen::MatrixXd& M = aw.terms.M;
+    const Eigen::MatrixXd Minv = M.llt().solve(Eigen::MatrixXd::Identity(nq_, nq_));
+    const Eigen::MatrixXd Lambda = operational_space_inertia(J, Minv, gains_.singularity_damping);
+    const Eigen::MatrixXd Maa = M.topLeftCorner(n_arm_, n_arm_);
+    const Eigen::VectorXd tau0 = Maa * (gains_.nullspace_stiffness * (posture->second - y.arm_position) -
+                                        gains_.nullspace_damping * qdot.head(n_arm_));
+    const Eigen::MatrixXd Ja = J.leftCols(n_arm_);
+    const Eigen::MatrixXd Jbar = Minv.topLeftCorner(n_arm_, n_arm_) * Ja.transpose() * Lambda;
+    tau.head(n_arm_) += tau0 - Ja.transpose() * (Jbar.transpose() * tau0);
+  } else if (gains_.nullspace_damping > 0.0) {
     const Eigen::MatrixXd& M = aw.terms.M;
     const Eigen::MatrixXd Minv = M.llt().solve(Eigen::MatrixXd::Identity(nq_, nq_));
     tau.head(n_arm_) += nullspace_damping(M, Minv, J, operational_space_inertia(J, Minv, gains_.singularity_damping),

@@ -127,14 +127,19 @@ class PoseForceController final : public ArmController {
 };
 
 // CartesianStiffnessController(model): a Cartesian spring-damper at the end effector (impedance without inertia
-// shaping):  tau = clip(J' (K .* e + D .* (v_d - v) + w) + b(q, qdot) + D_model qdot + N' M (-k_null qdot)).
-// Physical units: K [N m/rad x3, N/m x3], D [N m s/rad x3, N s/m x3]. Inputs: "target_pose" (6), "target_twist"
-// (6, optional), "wrench" (6, optional feedforward). Output "tau" (n_arm).
+// shaping):  tau = clip(J' (K .* e + D .* (v_d - v) + w) + b(q, qdot) + D_model qdot
+//                       + N' M (k_posture (q_posture - q) - k_null qdot)),
+// N' the dynamically consistent null-space projector (the posture term does not move the end effector).
+// Physical units: K [N m/rad x3, N/m x3], D [N m s/rad x3, N s/m x3]; k_posture 1/s^2 and k_null 1/s per unit
+// inertia. Inputs: "target_pose" (6), "target_twist" (6, optional), "wrench" (6, optional feedforward),
+// "nullspace_posture" (n_arm, optional: without it, or with k_posture = 0, the null space is only damped).
+// Output "tau" (n_arm).
 struct CartesianStiffnessGains {
   // Defaults: rotational 10 N m/rad with 0.07 N m s/rad keeps D T / I ~ 0.26 on the 2.7e-4 kg m^2 wrist.
   Vector6d cartesian_stiffness = (Vector6d() << 10, 10, 10, 500, 500, 500).finished();
   Vector6d cartesian_damping = (Vector6d() << 0.07, 0.07, 0.07, 40, 40, 40).finished();
   double nullspace_damping = 10.0;     // 1/s
+  double nullspace_stiffness = 0.0;    // 1/s^2, towards the nullspace_posture input
   double singularity_damping = 1e-6;
 };
 

@@ -7,6 +7,7 @@
 #include "controllers/arm_controllers.h"
 #include "controllers/linear_controllers.h"
 #include "controllers/model_templates.h"
+#include "controllers/path_controllers.h"
 #include "core/error.h"
 #include "core/suggest.h"
 
@@ -100,7 +101,7 @@ const std::vector<TemplateInfo>& template_registry() {
     for (const TemplateInfo* t :
          {&LqrController::template_info(), &PidController::template_info(), &PoseForceController::template_info(),
           &CartesianStiffnessController::template_info(), &JointStiffnessController::template_info(),
-          &IdentityController::template_info()}) {
+          &IdentityController::template_info(), &CartesianInterpolationController::template_info()}) {
       all.push_back(*t);
     }
     return all;

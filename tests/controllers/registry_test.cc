@@ -15,7 +15,7 @@ TEST(Registry, EveryTemplateOnceWithPortsAndObligations) {
   const std::set<std::string> expected = {
       "setup_linear_model", "setup_arm_model", "setup_arm_with_objects_model", "setup_placeholder_model",
       "LQRController", "PIDController", "PoseForceController", "CartesianStiffnessController",
-      "JointStiffnessController", "IdentityController"};
+      "JointStiffnessController", "IdentityController", "CartesianInterpolationController"};
   std::set<std::string> seen;
   for (const TemplateInfo& t : template_registry()) {
     EXPECT_TRUE(seen.insert(t.name).second) << "registered twice: " << t.name;
