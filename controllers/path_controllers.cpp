@@ -97,13 +97,16 @@ const TemplateInfo& CartesianInterpolationController::template_info() {
         "progress s(t) follows the speed profile from 0 at start_time to 1 at start_time + duration and holds "
         "the end poses outside that interval; the twist is the path's exact time derivative. Feed pose and "
         "twist to a tracking controller's target_pose and target_twist.";
+    // Only duration is always required; the path is either waypoints or the arc's center, start_pose and angle
+    // (the factory checks that exactly one of the two is given).
     t.arguments = {
-        {"waypoints", "matrix", "k x 6", "", "poses [roll, pitch, yaw, x, y, z], one a row, k >= 2 (or the arc)"},
-        {"center", "vector", "3", "", "arc: a point on the rotation axis, world frame, m"},
-        {"start_pose", "vector", "6", "", "arc: the pose at progress 0 [roll, pitch, yaw, x, y, z]"},
-        {"angle", "float", "", "", "arc: total turn at progress 1, rad, right-handed about axis"},
-        {"axis", "vector", "3", "[0, 0, 1]", "arc: the rotation axis direction, world frame"},
         {"duration", "float", "", "", "s, from progress 0 to 1"},
+        {"waypoints", "matrix", "k x 6", "none (an arc)",
+         "poses [roll, pitch, yaw, x, y, z], one a row, k >= 2; or give the arc's center, start_pose and angle"},
+        {"center", "vector", "3", "none (waypoints)", "arc: a point on the rotation axis, world frame, m"},
+        {"start_pose", "vector", "6", "none (waypoints)", "arc: the pose at progress 0 [roll, pitch, yaw, x, y, z]"},
+        {"angle", "float", "", "none (waypoints)", "arc: total turn at progress 1, rad, right-handed about axis"},
+        {"axis", "vector", "3", "[0, 0, 1]", "arc: the rotation axis direction, world frame"},
         {"start_time", "float", "", "0", "s, the path holds its first pose until then"},
         {"profile", "string", "", "\"minimum_jerk\"", "linear | cosine | minimum_jerk (zero speed at both ends)"}};
     t.inputs = {{"time", "1", "the path's clock, s (the measured time when unwired)", true}};

@@ -161,9 +161,9 @@ struct HingeModel {
 };
 
 // The door of the open-door skill (robots-and-scenes.md, issue 11): a slab on a vertical revolute hinge
-// "DoorHinge" (body "Door"); seen from above the handle is at (handle_x, handle_y) at height handle_height, the
-// hinge at (handle_x, handle_y - radius), the door opening anticlockwise (positive DoorHinge). The slab (mass,
-// thickness, height) reaches from the hinge past the handle by handle_margin. The hinge carries HingeModel. When
+// "DoorHinge" (no named frame on the hinge line: only "Handle"); seen from above the handle is at (handle_x,
+// handle_y) at height handle_height, the hinge at (handle_x, handle_y - radius), the door opening anticlockwise
+// (positive DoorHinge). The slab (mass, thickness, height) reaches from the hinge past the handle by handle_margin. The hinge carries HingeModel. When
 // grasped, the gripper holds the handle through a stiff damped 6-axis bushing (Simbody Force::LinearBushing)
 // standing in for the fingers: frame "Handle" on the door, the grasp frame grasp_offset along the end effector's
 // approach (z) axis; the arm starts at the inverse-kinematics solution that puts the grasp frame on the handle

@@ -46,7 +46,8 @@ void DoorSpec::build(SceneBuilder& b) const {
   SimTK::MobilizedBody::Pin door(b.matter().updGround(), X_G_hinge,
                                  SimTK::Body::Rigid(mass_properties(mass, com, I)), SimTK::Transform());
   const SimTK::MobilizedBodyIndex door_index = door.getMobilizedBodyIndex();
-  b.add_frame("Door", door_index, SimTK::Transform());
+  // Only the handle carries a named frame: a frame on the hinge line would show designers (measured_body_poses)
+  // the radius they are told only as a range.
   Eigen::Isometry3d X_hinge_handle = handle_pose(0.0);
   X_hinge_handle.translation() -= hinge_at;
   const SimTK::Transform X_door_handle = to_simtk(X_hinge_handle);

@@ -13,6 +13,7 @@
 #include "exec/reference_designs.h"
 #include "verify/lqr.h"
 #include "synth/prompt.h"
+#include "synth/start_chain.h"
 
 namespace mcv::synth {
 namespace {
@@ -100,51 +101,6 @@ Eigen::MatrixXd free_along(const Eigen::MatrixXd& M, const Eigen::VectorXd& d) {
 }
 
 
-// A serial chain as the start pose shows it: each joint's axis and a point on it, and the end effector's frame
-// (all in the world frame at the start). Its forward kinematics is the product of exponentials: joint i turns
-// everything after it about its axis, moved by the joints before it.
-struct StartChain {
-  std::vector<Eigen::Vector3d> axis, point;
-  Eigen::Matrix3d R_ee;
-  Eigen::Vector3d p_ee;
-
-  // The end effector's frame and the geometric Jacobian (rotation first) at the start configuration + dq.
-  void kinematics(const Eigen::VectorXd& dq, Eigen::Matrix3d& R, Eigen::Vector3d& p, Eigen::MatrixXd& J) const {
-    const std::size_t n = axis.size();
-    Eigen::Matrix3d Rc = Eigen::Matrix3d::Identity();  // the motion of the joints before i
-    Eigen::Vector3d tc = Eigen::Vector3d::Zero();
-    std::vector<Eigen::Vector3d> z(n), o(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      z[i] = Rc * axis[i];
-      o[i] = Rc * point[i] + tc;
-      const Eigen::Matrix3d Ri = Eigen::AngleAxisd(dq[static_cast<Eigen::Index>(i)], z[i]).toRotationMatrix();
-      tc = o[i] + Ri * (tc - o[i]);
-      Rc = Ri * Rc;
-    }
-    R = Rc * R_ee;
-    p = Rc * p_ee + tc;
-    J.resize(6, static_cast<Eigen::Index>(n));
-    for (std::size_t i = 0; i < n; ++i) J.col(static_cast<Eigen::Index>(i)) << z[i], z[i].cross(p - o[i]);
-  }
-
-  // The least-norm joint motion that puts the end effector at its start pose moved by s along world y
-  // (Newton steps with the pseudo-inverse, from the start configuration).
-  Eigen::VectorXd along_y(double s) const {
-    Eigen::VectorXd dq = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(axis.size()));
-    for (int it = 0; it < 50; ++it) {
-      Eigen::Matrix3d R;
-      Eigen::Vector3d p;
-      Eigen::MatrixXd J;
-      kinematics(dq, R, p, J);
-      const Eigen::AngleAxisd rot(R_ee * R.transpose());
-      Eigen::VectorXd err(6);
-      err << rot.angle() * rot.axis(), p_ee + Eigen::Vector3d(0, s, 0) - p;
-      if (err.norm() < 1e-12) break;
-      dq += J.transpose() * (J * J.transpose()).ldlt().solve(err);
-    }
-    return dq;
-  }
-};
 }  // namespace
 
 void BuiltinDesigner::read_arm(const std::string& opening) {
@@ -172,6 +128,12 @@ void BuiltinDesigner::read_arm(const std::string& opening) {
     start.point.push_back(point);
   }
   if (start.axis.size() != static_cast<std::size_t>(q0.size())) return;
+  chain_ = start;
+  chain_.names.clear();
+  static const std::regex name_re(R"(\n +(\S+): (?:revolute|continuous), axis \[)");
+  for (auto it = std::sregex_iterator(opening.begin(), opening.end(), name_re); it != std::sregex_iterator(); ++it)
+    chain_.names.push_back((*it).str(1));
+  chain_.q0 = q0;
   joint_.q0 = q0;
   joint_.J = J;
   // The least-norm joint motion that moves the end effector along world y only: d = J' (J J')^-1 e_y.
@@ -553,6 +515,7 @@ std::string BuiltinDesigner::parameters_answer(const std::string& evidence) {
     if (std::regex_search(line, m, check_re)) failed.push_back(m.str(1));
     if (std::regex_search(line, m, sampled_check_re)) failed.push_back(m.str(1));
   }
+  if (door_.planned && mode_ == "full" && !balance_) return door_parameters_answer(evidence, failed);
   auto has = [&](const std::string& n) { return std::find(failed.begin(), failed.end(), n) != failed.end(); };
   const bool joint_law = (mode_ == "api" || mode_ == "hierarchy") && balance_ && joint_.ok;
   if (joint_law) return joint_law_parameters_answer(evidence, failed);
@@ -651,6 +614,7 @@ std::string BuiltinDesigner::joint_law_parameters_answer(const std::string& evid
 
 std::string BuiltinDesigner::summary_answer(int dialogue) const {
   std::ostringstream o;
+  if (door_.planned && mode_ == "full" && !balance_) return door_summary(dialogue);
   if (!balance_) return "The design holds the end effector at its start pose; no skill-specific control.";
   if ((mode_ == "api" || mode_ == "hierarchy") && joint_.ok && dialogue != 1) {
     if (dialogue == 2)
@@ -691,6 +655,8 @@ std::string BuiltinDesigner::complete(const std::vector<Message>& messages) {
   const std::string& opening = messages[1].content;
   read_task(opening);
   if (!joint_.ok) read_arm(opening);
+  read_door(opening);
+  if (door_.seen && !door_.planned) plan_door();
   {
     const std::string& system = messages[0].content;
     const std::string key = "Prompt mode: ";
@@ -713,6 +679,10 @@ std::string BuiltinDesigner::complete(const std::vector<Message>& messages) {
   static const char* kSummaries[] = {"strategy_summary", "data_flow_summary", "parameters_summary"};
   if (messages.size() > 2 && starts_with(last, prompt_prefix(kSummaries[dialogue - 1], prompts_dir_)))
     return summary_answer(dialogue);
+  if (door_.planned && mode_ == "full" && !balance_) {
+    if (dialogue == 1) return door_strategy_answer();
+    if (dialogue == 2) return door_data_flow_answer();
+  }
   switch (dialogue) {
     case 1: return strategy_answer();
     case 2: return data_flow_answer();

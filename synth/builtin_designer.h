@@ -57,6 +57,7 @@
 
 #include "models/plant.h"
 #include "synth/chat.h"
+#include "synth/start_chain.h"
 
 namespace mcv::synth {
 
@@ -96,6 +97,17 @@ class BuiltinDesigner : public ChatSource {
   void cart_pole_model(Eigen::MatrixXd& A, Eigen::MatrixXd& B) const;
   void read_task(const std::string& opening);
   void read_arm(const std::string& opening);
+  // The door (builtin_door.cpp): read from the opening's scene and criterion lines, planned on chain_.
+  void read_door(const std::string& opening);
+  void plan_door();
+  std::string door_strategy_answer() const;
+  std::string door_data_flow_answer() const;
+  std::string door_parameters_answer(const std::string& evidence, const std::vector<std::string>& failed);
+  std::string door_summary(int dialogue) const;
+  std::string door_task_controller_block() const;
+  std::string door_tracking_controller_block() const;
+  std::string door_metrics() const;
+  std::string door_tracking_converter() const;
 
   // The api/hierarchy modes' joint-space balancing law (see the top of this file), all from the conversation.
   struct JointLaw {
@@ -111,7 +123,27 @@ class BuiltinDesigner : public ChatSource {
     int gravity_updates = 0;
   };
 
+  // The open-door design (see builtin_door.cpp): what the opening says of the door, and the plan.
+  struct DoorPlan {
+    bool seen = false;       // the opening describes a door and its criterion
+    bool planned = false;    // plan_door() ran on a known arm chain
+    std::string hinge_joint = "DoorHinge";
+    Eigen::Vector3d handle = Eigen::Vector3d::Zero();  // m, world
+    double r_lower = 0.0, r_upper = 0.0;               // m, the stated radius range
+    double min_angle_deg = 80.0, max_grasp_force = 80.0, duration = 8.0;
+    std::vector<std::pair<std::string, Eigen::Vector2d>> limits;  // joint name -> [lower, upper] rad
+    Eigen::VectorXd start_pose;                        // measured_ee_pose at the start
+    double goal_margin_deg = 4.0;   // the door angle aimed at beyond min_angle_deg on the largest radius
+    double arc_deg = 0.0;           // the arc's turn about the estimated hinge
+    double translational_stiffness = 300.0;  // N/m
+    std::vector<Eigen::VectorXd> postures;   // null-space posture at progress k / (n - 1)
+    double worst_limit_margin = 0.0;         // rad, of the planned postures
+    int parameter_rounds = 0;
+  };
+
   std::string prompts_dir_;
+  StartChain chain_;
+  DoorPlan door_;
   bool balance_ = false, initialised_ = false;
   models::CartPoleSpec cart_pole_;
   std::string pole_joint_ = "PolePin";

@@ -335,6 +335,53 @@ int exit_code_for(verify::ObligationStatus s) { return verify::exit_code_of(s); 
 
 }  // namespace
 
+namespace {
+
+// The door as a designer may know it: the handle, the hinge's line and the radius only as the stated range (the
+// scene's true radius is never shown), the hinge's force model and the grasp.
+std::string door_in_words(const models::DoorSpec& d) {
+  std::ostringstream o;
+  const models::HingeModel& h = d.hinge;
+  o << "\nScene: a door on a vertical hinge \"DoorHinge\" (0 = closed, positive = opening anticlockwise seen from "
+       "above): the handle at (" << fmt(d.handle_x) << ", " << fmt(d.handle_y) << ") m at height "
+    << fmt(d.handle_height) << " m, the hinge at (" << fmt(d.handle_x) << ", " << fmt(d.handle_y)
+    << " - r) with the radius r only known to lie in [" << fmt(d.radius_lower) << ", " << fmt(d.radius_upper)
+    << "] m; the hinge resists with a catch of " << fmt(h.catch_torque) << " N m up to " << fmt(h.catch_angle)
+    << " rad, a closing spring of " << fmt(h.spring_stiffness) << " N m/rad about " << fmt(h.spring_rest_angle)
+    << " rad, dry friction of " << fmt(h.dynamic_friction) << " N m (" << fmt(h.dynamic_friction + h.static_friction)
+    << " N m at breakaway) and viscous friction of " << fmt(h.viscous_friction) << " N m s/rad.\n";
+  if (d.grasped)
+    o << "Scene: the grasp: the fingers hold the handle " << fmt(d.grasp_offset) << " m ahead of the end-effector "
+         "frame along its z axis through a bushing of " << fmt(d.grasp_translational_stiffness) << " N/m and "
+      << fmt(d.grasp_rotational_stiffness) << " N m/rad (damping " << fmt(d.grasp_translational_damping)
+      << " N s/m, " << fmt(d.grasp_rotational_damping) << " N m s/rad); wrench sensor \"Grasp\" (in "
+         "measured_ee_wrench).\n";
+  return o.str();
+}
+
+// The open_door criterion, with the arm's joint position and effort limits it refers to.
+std::string open_door_criterion_in_words(const exec::TaskSpec& task) {
+  const exec::OpenDoorCriterion& c = task.open_door;
+  const models::Plant plant(task.plant_spec());
+  std::ostringstream o;
+  o << "Success criterion (open_door): " << c.hinge_joint << " at least " << fmt(c.min_angle * 180.0 / M_PI)
+    << " deg within the " << fmt(task.duration) << " s run; peak grasp force (sensor \"" << c.grasp_sensor
+    << "\") at most " << fmt(c.max_grasp_force) << " N; peak |tau_i| at most " << fmt(c.torque_limit_fraction)
+    << " x the effort limits " << fmt_vector(plant.effort_limits()) << " N m; every arm joint with position limits "
+       "stays more than " << fmt(c.joint_limit_margin) << " rad inside them (";
+  bool first = true;
+  for (int i = 0; i < plant.n_arm(); ++i) {
+    const models::JointInfo& j = plant.joints()[i];
+    if (!std::isfinite(j.lower) || !std::isfinite(j.upper)) continue;
+    o << (first ? "" : ", ") << j.name << " [" << fmt(j.lower) << ", " << fmt(j.upper) << "] rad";
+    first = false;
+  }
+  o << (first ? "none" : "") << "; the others are continuous).\n";
+  return o.str();
+}
+
+}  // namespace
+
 std::string task_in_words(const exec::TaskSpec& task, const CompileContext& context) {
   std::ostringstream o;
   o << task.description;
@@ -347,6 +394,7 @@ std::string task_in_words(const exec::TaskSpec& task, const CompileContext& cont
       << " m, pin_damping " << fmt(cp.pin_damping) << " N m s/rad; pole joint \"" << task.balance.pole_joint
       << "\".\n";
   }
+  if (const models::DoorSpec* door = sc.find<models::DoorSpec>()) o << door_in_words(*door);
   for (const models::BoxSpec& b : sc.boxes)
     o << "Scene: a static box \"" << b.name << "\" centred at " << fmt_vector(b.center) << " m, size "
       << fmt_vector(b.size) << " m.\n";
@@ -361,6 +409,7 @@ std::string task_in_words(const exec::TaskSpec& task, const CompileContext& cont
       << fmt(b.ee_orientation_tolerance) << " rad over the run; its y within " << fmt(b.ee_y_max_deviation)
       << " m of the start over the run and within " << fmt(b.ee_y_final_tolerance) << " m at the end.\n";
   }
+  if (task.success_kind == "open_door") o << open_door_criterion_in_words(task);
   // Template queries: model quantities every designer may use in its blocks (synth/design_compiler.h).
   const lang::Builtins builtins = make_template_builtins(context);
   const lang::NativeFunction& q = builtins.functions.at("arm_inertia_along");
@@ -387,6 +436,7 @@ const std::map<std::string, std::string>& implicated_steps() {
       {"model_stability", "task_model, task_controller"},
       {"model_fidelity", "task_model, task_converter (a sign, a missing term, the state's order or units)"},
       {"plant_stability", "tracking_controller, tracking_converter, task_converter, task_controller"},
+      {"impedance_passivity", "tracking_controller (its cartesian_stiffness and cartesian_damping)"},
       {"task_convergence", "task_converter, tracking_converter, task_controller"},
       {"task_success", "task_controller, tracking_controller, the converters (the targets they compute)"}};
   return m;

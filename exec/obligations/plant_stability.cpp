@@ -11,6 +11,28 @@
 namespace mcv::exec {
 namespace {
 
+// How the control system depends on time at the equilibrium state (a task controller such as
+// CartesianInterpolationController reads the measured time): "" when the torques are the same at t = 0 and at the
+// end of the task (a time-invariant loop); a note when the reference holds over the first control period and moves
+// later (the claim is the loop's at the equilibrium before the reference moves, which is what the one-period map
+// at t = 0 is); "moves ..." when it moves within the first period (no equilibrium of the time-varying loop: the
+// obligation does not apply).
+std::string moving_reference(CertificationContext& c) {
+  const int m = c.sampled->input_dimension();
+  Eigen::VectorXd u0(m), u1(m), u_end(m);
+  c.sampled->control(0.0, c.x_eq.data(), u0.data());
+  c.sampled->control(c.period, c.x_eq.data(), u1.data());
+  c.sampled->control(c.task.duration, c.x_eq.data(), u_end.data());
+  const double scale = 1e-12 * (1.0 + u0.cwiseAbs().maxCoeff());
+  if ((u_end - u0).cwiseAbs().maxCoeff() <= scale && (u1 - u0).cwiseAbs().maxCoeff() <= scale) return "";
+  if ((u1 - u0).cwiseAbs().maxCoeff() > scale)
+    return "moves within the first control period (the torques at the equilibrium state change from t = 0 to t = "
+           "T): a moving reference has no equilibrium, and plant_stability does not apply to it";
+  return "time-varying loop: the reference holds over the first control period and moves later; this is the "
+         "stability of the loop at its equilibrium before the reference moves (t = 0), not along the moving "
+         "reference (not covered)";
+}
+
 class PlantStabilityObligation final : public ObligationProcedure {
  public:
   const char* name() const override { return "plant_stability"; }
@@ -21,7 +43,13 @@ class PlantStabilityObligation final : public ObligationProcedure {
   verify::Obligation discharge(CertificationContext& c) const override {
     if (!c.sampled) return inconclusive_obligation(name(), "no plant closed loop: " + c.loop_problem);
     if (!c.equilibrium_problem.empty()) return inconclusive_obligation(name(), c.equilibrium_problem);
+    const std::string moving = moving_reference(c);
+    if (!moving.empty() && moving.rfind("moves", 0) == 0) return inconclusive_obligation(name(), moving);
     verify::Obligation ob = verify::check_plant_semistability(*c.sampled, c.x_eq, verify::SemistabilityOptions{});
+    if (!moving.empty()) {
+      ob.evidence["reference"] = moving;
+      ob.message += "; " + moving;
+    }
     try {
       c.plant_eigenvalues = verify::linearize_sampled_data(*c.sampled, c.x_eq).Phi.eigenvalues();
     } catch (const Error&) {

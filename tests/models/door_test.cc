@@ -78,8 +78,17 @@ TEST(DoorPlant, ArmStartsWithTheGripperOnTheHandle) {
   // Away from the wrist singularity (q6 = 0) and the stretched elbow (q4 = 0).
   EXPECT_GT(std::abs(q0[5]), 0.3);
   EXPECT_GT(std::abs(q0[3]), 1.0);
-  const Vector6d hinge = plant.body_pose("Door");
-  EXPECT_NEAR((hinge.tail<3>() - Eigen::Vector3d(0.8, 0.2 - 0.45, 0.5)).norm(), 0.0, 1e-12);
+  // The hinge at (0.8, 0.2 - r): with the door a quarter open the handle is r along -x from it. No frame sits on
+  // the hinge (a body pose there would tell designers the radius they are told only as a range).
+  EXPECT_THROW(plant.body_pose("Door"), InputError);
+  {
+    Plant turned(door_plant(door));
+    Eigen::VectorXd q = turned.q();
+    q[7] = M_PI / 2;
+    turned.set_q(q);
+    EXPECT_NEAR((turned.body_pose("Handle").tail<3>() - Eigen::Vector3d(0.8 - 0.45, 0.2 - 0.45, 0.5)).norm(), 0.0,
+                1e-12);
+  }
   // Arm joints inside their limits.
   for (int i = 0; i < 7; ++i) {
     const JointInfo& j = plant.joints()[i];
