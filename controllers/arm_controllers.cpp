@@ -320,7 +320,7 @@ const TemplateInfo& CartesianStiffnessController::template_info() {
                      "N m s/rad, N s/m; rotational damping d needs d T / I < 2 on the wrist (I ~ 2.7e-4 kg m^2)"},
                     {"nullspace_stiffness", "float", "", "0", "1/s^2 per unit inertia, towards nullspace_posture"},
                     {"nullspace_damping", "float", "", "10", "1/s per unit inertia, in the null space"}};
-    t.obligations = {"plant_stability", "interface"};
+    t.obligations = {"plant_stability", "impedance_passivity", "interface"};
     t.factory = ControllerFactory(make_cartesian_stiffness);
     return t;
   }();

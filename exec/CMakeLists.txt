@@ -8,6 +8,7 @@ add_library(mcv_exec
   control_system.cpp
   executor.cpp
   obligation.cpp
+  obligations/impedance_passivity.cpp
   obligations/interface.cpp
   obligations/model_fidelity.cpp
   obligations/model_stability.cpp

@@ -7,7 +7,8 @@ namespace mcv::exec {
 const std::vector<const ObligationProcedure*>& obligation_registry() {
   static const std::vector<const ObligationProcedure*> registry = {
       &interface_obligation(),       &riccati_obligation(),         &model_stability_obligation(),
-      &plant_stability_obligation(), &model_fidelity_obligation(), &task_convergence_obligation(),
+      &plant_stability_obligation(), &impedance_passivity_obligation(),
+      &model_fidelity_obligation(), &task_convergence_obligation(),
       &task_success_obligation()};
   return registry;
 }

@@ -13,6 +13,7 @@ const ObligationProcedure& plant_stability_obligation();
 const ObligationProcedure& model_fidelity_obligation();
 const ObligationProcedure& task_convergence_obligation();
 const ObligationProcedure& task_success_obligation();
+const ObligationProcedure& impedance_passivity_obligation();
 
 // The LQR design problem of the design's task controller as the controller solved it: its model (ZOH-discretized
 // when it is a discrete design), Q, R and its own Riccati solution. Null lqr when the task controller is not an
