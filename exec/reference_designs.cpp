@@ -3,7 +3,11 @@
 #include <cmath>
 
 #include "controllers/arm_controllers.h"
+#include "controllers/path_controllers.h"
 #include "core/error.h"
+#include "models/ik.h"
+#include "models/spatial.h"
+#include "models/urdf_loader.h"
 
 namespace mcv::exec {
 namespace {
@@ -85,6 +89,64 @@ BalanceDesign make_balance_design(const TaskSpec& task, const BalanceDesignOptio
                                                                                  options.tracking_gains),
                                     std::move(tracking_converter)),
                       effective_cart_mass, arm_inertia_y, std::move(task_model), std::move(K)};
+}
+
+namespace {
+
+// Joint configurations along the handle's arc about the planned hinge, chained from the start; each seed has the
+// wrist's Actuator6 pulled halfway to 0 (its limit is where the gripper turning with the handle drives it), and a
+// point the inverse kinematics cannot reach repeats the last one reached.
+std::vector<Eigen::VectorXd> planned_joint_path(const TaskSpec& task, const models::DoorSpec& door,
+                                                const DoorBaselineOptions& o) {
+  models::DoorSpec planned = door;
+  planned.radius = planned.radius_lower = planned.radius_upper = o.planned_radius;
+  const models::Plant plant(task.plant_spec());
+  const models::RobotDescription robot = models::load_urdf(models::urdf_path(task.robot));
+  Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
+  tool.translation() = Eigen::Vector3d(0.0, 0.0, door.grasp_offset);
+  std::vector<Eigen::VectorXd> path = {plant.start_arm_configuration()};
+  for (int k = 1; k <= o.steps; ++k) {
+    Eigen::VectorXd seed = path.back();
+    if (seed.size() > 5) seed[5] *= 0.5;
+    const models::IkResult ik = models::solve_ik(robot, plant.ee_frame_name(), tool,
+                                                 planned.handle_pose(o.arc_deg * M_PI / 180.0 * k / o.steps), seed);
+    path.push_back(ik.converged ? ik.q : path.back());
+  }
+  return path;
+}
+
+}  // namespace
+
+ControlSystem make_door_position_baseline(const TaskSpec& task, const DoorBaselineOptions& o) {
+  const models::DoorSpec* door = task.scene.find<models::DoorSpec>();
+  require(door != nullptr && door->grasped, task.source + ": the door baseline needs a grasped scene.door");
+  require(o.planned_radius > 0.0 && o.steps >= 1 && o.open_time > 0.0 && o.bandwidth > 0.0,
+          "make_door_position_baseline: planned_radius, steps, open_time and bandwidth must be positive");
+  const std::vector<Eigen::VectorXd> path = planned_joint_path(task, *door, o);
+  controllers::CartesianPath timing;  // only its progress is used: s(t), ds/dt
+  timing.center = Eigen::Vector3d::Zero();
+  timing.duration = o.open_time;
+  timing.start_time = o.start_time;
+  const controllers::CartesianInterpolationController clock(timing);
+  const int steps = o.steps;
+  TrackingConverter converter = [path, clock, steps](const models::Measurements& y, const PortValues&) {
+    double s = 0.0, s_dot = 0.0;
+    clock.progress(y.time, s, s_dot);
+    const double u = s * steps;
+    const int i = std::min(static_cast<int>(u), steps - 1);
+    const Eigen::VectorXd dq = path[i + 1] - path[i];
+    PortValues p;
+    p["q_desired"] = path[i] + (u - i) * dq;
+    p["qdot_desired"] = dq * (s_dot * steps);
+    return p;
+  };
+  const controllers::ArmModel model = controllers::setup_arm_model(models::to_string(task.robot));
+  const std::unique_ptr<models::Plant> arm = model.make_plant();
+  arm->set_q(path.front());
+  const Eigen::VectorXd m = arm->mass_matrix().diagonal();
+  const controllers::JointStiffnessGains gains{o.bandwidth * o.bandwidth * m, 2.0 * o.bandwidth * m};
+  return ControlSystem(nullptr, TaskConverter(), std::make_unique<controllers::JointStiffnessController>(model, gains),
+                       std::move(converter));
 }
 
 }  // namespace mcv::exec

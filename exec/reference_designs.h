@@ -63,4 +63,20 @@ struct BalanceDesign {
 // `task` must have a cart-pole scene. Throws mcv::InputError otherwise.
 BalanceDesign make_balance_design(const TaskSpec& task, const BalanceDesignOptions& options = {});
 
+// The position-controlled door baseline of issue 11 (the original study's comparison): stiff joint-space tracking
+// (JointStiffnessController, K = w^2 M_ii and D = 2 w M_ii at the start configuration) of a joint path planned
+// by inverse kinematics along the handle's arc about a hinge at planned_radius (the true radius is the scene's),
+// the path timed by the minimum-jerk profile of CartesianInterpolationController. With the radius wrong, the arm
+// fights the door's constraint: large grasp forces and joint torques, which the compliant design avoids.
+struct DoorBaselineOptions {
+  double planned_radius = 0.4;  // m
+  double arc_deg = 90.0;        // the planned opening
+  double open_time = 5.0;       // s
+  double start_time = 0.2;      // s
+  double bandwidth = 50.0;      // rad/s, the joint PD's w (D T / M_ii = 0.1 at 1 kHz: sampled-data safe)
+  int steps = 40;               // inverse-kinematics points along the arc
+};
+// `task` must have a grasped door scene. Throws mcv::InputError otherwise.
+ControlSystem make_door_position_baseline(const TaskSpec& task, const DoorBaselineOptions& options = {});
+
 }  // namespace mcv::exec

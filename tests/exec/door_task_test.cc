@@ -12,7 +12,9 @@
 #include "controllers/arm_controllers.h"
 #include "core/error.h"
 #include "core/io.h"
+#include "exec/reference_designs.h"
 #include "exec/success.h"
+#include "exec/task_run.h"
 #include "exec/task_spec.h"
 #include "models/spatial.h"
 
@@ -173,8 +175,8 @@ TEST(OpenDoorSuccess, EvaluatesRealRuns) {
   EXPECT_THROW(evaluate_open_door(shut, criterion, task.plant_spec()), InputError);
 }
 
-// The compliant strategy of the original study, driven from C++ (the CartesianInterpolationController template
-// is not written yet): the existing CartesianStiffnessController tracks a pose moving along the arc about the
+// The compliant strategy of the original study, driven from C++ without the null-space posture that the builtin
+// designer's door design adds (synth/builtin_door.cpp): CartesianStiffnessController tracks a pose moving along the arc about the
 // hinge estimated from the middle of the stated radius range (0.4 m) while the true radius is 0.5 m. The door's
 // constraint takes up the 10 cm error through the compliance; the run must meet the task's success criterion.
 namespace compliant {
@@ -236,6 +238,22 @@ TEST(OpenDoorSuccess, CompliantArcAboutAWrongHingeEstimateOpensTheDoorWithinForc
   EXPECT_TRUE(check_named(report, "door_open_time").passed) << report.summary();
   EXPECT_TRUE(check_named(report, "grasp_force").passed) << report.summary();
   EXPECT_TRUE(check_named(report, "joint_torque").passed) << report.summary();
+}
+
+// The position-controlled baseline (exec/reference_designs.h): stiff joint tracking of the arc planned for
+// r = 0.4 m while the door's radius is 0.5 m. The arm fights the door's constraint: the grasp force leaves the
+// criterion's bound and the torques saturate at the effort limits, which the compliant design avoids (grasp force ~40 N, torques
+// ~0.6 of the effort limits: `mcverify synthesize --task tasks/open_door.yaml --certify`).
+TEST(OpenDoorBaseline, StiffJointTrackingOfTheWrongArcPullsOnTheHandle) {
+  const TaskSpec task = load_task_spec("tasks/open_door.yaml");
+  const ControlSystem baseline = make_door_position_baseline(task);
+  const RunResult run = run_task(baseline, task);
+  const SuccessReport report = evaluate_task(run, task);
+  std::cout << "position-controlled baseline (arc planned for r = 0.4 m, true 0.5 m):\n" << report.summary();
+  // Measured: peak grasp force 84 N, torques clipped at the effort limits (peak ratio 1), door 82 deg.
+  EXPECT_EQ(report.status, SuccessStatus::kFailed);
+  EXPECT_FALSE(check_named(report, "grasp_force").passed) << report.summary();
+  EXPECT_GT(check_named(report, "joint_torque").value, 0.999);  // saturated: the effort limits cap the pull
 }
 
 }  // namespace
