@@ -27,3 +27,7 @@ target_link_libraries(synth_gate_test PRIVATE mcv_synth mcv_exec fmt::fmt)
 # through the whole pipeline on real Simbody and CVODE.
 mcverify_test(synth synth_repair_test repair_test.cc test_servers.cc)
 target_link_libraries(synth_repair_test PRIVATE mcv_synth mcv_exec PkgConfig::HTTPLIB Threads::Threads fmt::fmt)
+
+# The builtin designer's door design from the conversation alone (real Simbody rollouts).
+mcverify_test(synth synth_door_design_test door_design_test.cc)
+target_link_libraries(synth_door_design_test PRIVATE mcv_synth mcv_exec fmt::fmt)
