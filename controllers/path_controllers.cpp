@@ -18,6 +18,7 @@ std::string arg(const std::string& name) { return std::string(kName) + ": argume
 
 ControllerMaker make_interpolation(const TemplateArguments& a) {
   CartesianPath p;
+  p.duration = a.number("duration");
   const bool arc = a.has("center") || a.has("start_pose") || a.has("angle");
   require(arc != a.has("waypoints"), std::string(kName) +
                                          ": give either waypoints (k x 6 poses) or an arc (center, start_pose, "
@@ -35,7 +36,6 @@ ControllerMaker make_interpolation(const TemplateArguments& a) {
   } else {
     p.waypoints = a.matrix("waypoints");
   }
-  p.duration = a.number("duration");
   p.start_time = a.number("start_time", 0.0);
   if (a.has("profile")) p.profile = a.string("profile");
   return [=] { return std::make_unique<CartesianInterpolationController>(p); };

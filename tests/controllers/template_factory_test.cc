@@ -95,16 +95,21 @@ void set_valid(const TemplateInfo& t, const ArgumentSpec& a, MapArguments* args)
     args->set_string(a.name, "kinova_gen3");
   } else if (a.type == "ObjectInfo") {
     args->set_scene(a.name, {});
+  } else if (a.type == "float") {
+    args->set_number(a.name, 1.0);
   } else {
     FAIL() << t.name << "." << a.name << ": no test value for type " << a.type;
   }
 }
 
-// The required arguments of `t` (those without a default), each set to a valid value.
+// The required arguments of `t` (those without a default), each set to a valid value; for a template whose
+// arguments include a choice between groups (CartesianInterpolationController: waypoints or an arc), the first
+// group too.
 MapArguments required_arguments(const TemplateInfo& t) {
   MapArguments args(t.name);
   for (const ArgumentSpec& a : t.arguments)
     if (a.default_value.empty()) set_valid(t, a, &args);
+  if (t.name == "CartesianInterpolationController") args.set_matrix("waypoints", Eigen::MatrixXd::Zero(2, 6));
   return args;
 }
 

@@ -151,7 +151,12 @@ TEST(Synthesize, BuiltinDesignerBalancesThePoleOffline) {
   EXPECT_EQ(report.eigenvalues[1].neutral.size(), 1u);  // the arm's manifold of equilibria (semistable)
   EXPECT_EQ(report.generalisation.size(), task().generalisation.size());
   for (const auto& g : report.generalisation) EXPECT_FALSE(g.exercised) << g.name;
-  EXPECT_TRUE(report.obligations_not_run.empty());
+  // Every registered obligation ran but those no template of this design brings (impedance_passivity comes with
+  // CartesianStiffnessController), each listed with why.
+  for (const auto& n : report.obligations_not_run) {
+    EXPECT_EQ(n.name, "impedance_passivity");
+    EXPECT_NE(n.reason.find("CartesianStiffnessController"), std::string::npos) << n.reason;
+  }
   EXPECT_TRUE(r.certificate->to_json()["extra"]["obligations_not_required"].is_array());
 }
 
