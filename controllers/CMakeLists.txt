@@ -10,6 +10,7 @@ add_library(mcv_controllers
   controller.cpp
   linear_controllers.cpp
   model_templates.cpp
+  path_controllers.cpp
   pose_math.cpp
   safe_controller.cpp
   small_qp.cpp

@@ -9,6 +9,7 @@
 #include "controllers/model_templates.h"
 #include "controllers/safe_controller.h"
 #include "controllers/trajectory_mpc.h"
+#include "controllers/path_controllers.h"
 #include "core/error.h"
 #include "core/suggest.h"
 
@@ -103,7 +104,7 @@ const std::vector<TemplateInfo>& template_registry() {
          {&LqrController::template_info(), &PidController::template_info(), &PoseForceController::template_info(),
           &CartesianStiffnessController::template_info(), &JointStiffnessController::template_info(),
           &IdentityController::template_info(), &KinematicTrajectoryMpc::template_info(),
-          &SafeController::template_info()}) {
+          &SafeController::template_info(), &CartesianInterpolationController::template_info()}) {
       all.push_back(*t);
     }
     return all;

@@ -9,6 +9,7 @@ add_library(mcv_exec
   executor.cpp
   obligation.cpp
   obligations/actuator_limits.cpp
+  obligations/impedance_passivity.cpp
   obligations/interface.cpp
   obligations/model_fidelity.cpp
   obligations/model_stability.cpp

@@ -31,3 +31,7 @@ target_link_libraries(synth_repair_test PRIVATE mcv_synth mcv_exec PkgConfig::HT
 # The actuator_limits obligation on the builtin designer's balance design, real Simbody and CVODE.
 mcverify_test(synth synth_actuator_limits_test actuator_limits_test.cc)
 target_link_libraries(synth_actuator_limits_test PRIVATE mcv_synth mcv_exec fmt::fmt)
+
+# The builtin designer's door design from the conversation alone (real Simbody rollouts).
+mcverify_test(synth synth_door_design_test door_design_test.cc)
+target_link_libraries(synth_door_design_test PRIVATE mcv_synth mcv_exec fmt::fmt)
