@@ -151,11 +151,17 @@ TEST(Synthesize, BuiltinDesignerBalancesThePoleOffline) {
   EXPECT_EQ(report.eigenvalues[1].neutral.size(), 1u);  // the arm's manifold of equilibria (semistable)
   EXPECT_EQ(report.generalisation.size(), task().generalisation.size());
   for (const auto& g : report.generalisation) EXPECT_FALSE(g.exercised) << g.name;
-  // Every registered obligation ran but those no template of this design brings (impedance_passivity comes with
-  // CartesianStiffnessController), each listed with why.
+  // Every registered obligation ran but those no template of this design and not the task's kind brings
+  // (impedance_passivity comes with CartesianStiffnessController, actuator_limits with the open_door and
+  // pick_and_place kinds), each listed with why.
+  ASSERT_EQ(report.obligations_not_run.size(), 2u);
   for (const auto& n : report.obligations_not_run) {
-    EXPECT_EQ(n.name, "impedance_passivity");
-    EXPECT_NE(n.reason.find("CartesianStiffnessController"), std::string::npos) << n.reason;
+    if (n.name == "impedance_passivity")
+      EXPECT_NE(n.reason.find("CartesianStiffnessController"), std::string::npos) << n.reason;
+    else
+      EXPECT_EQ(n.name, "actuator_limits");
+    if (n.name == "actuator_limits")
+      EXPECT_NE(n.reason.find("this task is of kind balance"), std::string::npos) << n.reason;
   }
   EXPECT_TRUE(r.certificate->to_json()["extra"]["obligations_not_required"].is_array());
 }
