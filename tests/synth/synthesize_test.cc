@@ -156,12 +156,12 @@ TEST(Synthesize, BuiltinDesignerBalancesThePoleOffline) {
   // pick_and_place kinds), each listed with why.
   ASSERT_EQ(report.obligations_not_run.size(), 2u);
   for (const auto& n : report.obligations_not_run) {
-    if (n.name == "impedance_passivity")
+    if (n.name == "impedance_passivity") {
       EXPECT_NE(n.reason.find("CartesianStiffnessController"), std::string::npos) << n.reason;
-    else
+    } else {
       EXPECT_EQ(n.name, "actuator_limits");
-    if (n.name == "actuator_limits")
       EXPECT_NE(n.reason.find("this task is of kind balance"), std::string::npos) << n.reason;
+    }
   }
   EXPECT_TRUE(r.certificate->to_json()["extra"]["obligations_not_required"].is_array());
 }
