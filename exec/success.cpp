@@ -113,7 +113,9 @@ SuccessReport evaluate_open_door(const Trajectory& trajectory, const OpenDoorCri
   double opened_at = INFINITY, peak_angle = -INFINITY, peak_force = 0.0, peak_torque = 0.0;
   double closest = INFINITY;  // smallest distance of a limited arm joint to its limit
   std::string closest_joint = "none";
+  int clipped_ticks = 0;  // ticks at which the controller clipped a torque: it asked for more than the limit
   for (const TrajectorySample& s : trajectory.samples) {
+    clipped_ticks += std::any_of(s.saturated.begin(), s.saturated.end(), [](bool b) { return b; });
     const double angle = s.q[hinge];
     peak_angle = std::isnan(angle) || angle > peak_angle ? angle : peak_angle;
     if (angle >= criterion.min_angle && !std::isfinite(opened_at)) opened_at = s.time - t0;
@@ -143,6 +145,10 @@ SuccessReport evaluate_open_door(const Trajectory& trajectory, const OpenDoorCri
                                 "peak |force| of " + criterion.grasp_sensor + ", N"));
   report.checks.push_back(check("joint_torque", peak_torque, criterion.torque_limit_fraction,
                                 "peak |tau_i| / effort limit_i over the arm's joints"));
+  // The applied torques are clipped at the effort limits by every arm controller, so joint_torque alone cannot
+  // see a design that demands more than the robot has: a clipped tick is the demand beyond the limit.
+  report.checks.push_back(check("torque_saturation", clipped_ticks, 0.0,
+                                "control ticks at which an arm torque was clipped at its effort limit"));
   report.checks.push_back(check("joint_limit_margin", std::max(0.0, criterion.joint_limit_margin - closest), 0.0,
                                 "shortfall of the closest approach to a joint limit (" + closest_joint + ", " +
                                     std::to_string(closest) + ") below the margin " +

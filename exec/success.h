@@ -71,8 +71,8 @@ SuccessReport evaluate_balance(const Trajectory& trajectory, const BalanceCriter
 
 // Checks door_open_time (first time the hinge reaches min_angle, limit: the run's end), grasp_force (peak
 // |force| of the grasp sensor, computed from every recorded state [q; qdot] on a plant built from `plant`: the
-// bushing's force is a function of the state), joint_torque (peak max_i |tau_i| / effort_i) and
-// joint_limit_margin (shortfall of the closest approach to a limit below the margin). Throws mcv::InputError
+// bushing's force is a function of the state), joint_torque (peak max_i |tau_i| / effort_i), torque_saturation
+// (ticks at which the controller clipped a torque at its effort limit; none allowed) and joint_limit_margin (shortfall of the closest approach to a limit below the margin). Throws mcv::InputError
 // when the trajectory is empty, lacks the hinge joint, or the plant has no such sensor.
 SuccessReport evaluate_open_door(const Trajectory& trajectory, const OpenDoorCriterion& criterion,
                                  const models::PlantSpec& plant);

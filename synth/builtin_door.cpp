@@ -295,7 +295,7 @@ std::string BuiltinDesigner::door_parameters_answer(const std::string&, const st
     door_.goal_margin_deg += 3.0;
     reasons.push_back("the door did not open far enough: a longer arc");
   }
-  if (has("grasp_force") || has("joint_torque")) {
+  if (has("grasp_force") || has("joint_torque") || has("torque_saturation")) {
     door_.translational_stiffness *= 0.7;
     reasons.push_back("the grasp force or a joint torque is too high: softer translation");
   }

@@ -20,8 +20,6 @@
 namespace mcv::exec {
 namespace {
 
-Json vector_json(const Eigen::VectorXd& v) { return vector_to_json(v); }
-
 class ImpedancePassivityObligation final : public ObligationProcedure {
  public:
   const char* name() const override { return "impedance_passivity"; }
@@ -40,8 +38,8 @@ class ImpedancePassivityObligation final : public ObligationProcedure {
     ob.name = name();
     const Eigen::MatrixXd K = g.cartesian_stiffness.asDiagonal(), D = g.cartesian_damping.asDiagonal();
     const double k_min = g.cartesian_stiffness.minCoeff(), d_min = g.cartesian_damping.minCoeff();
-    ob.evidence["stiffness_eigenvalues"] = vector_json(g.cartesian_stiffness);
-    ob.evidence["damping_eigenvalues"] = vector_json(g.cartesian_damping);
+    ob.evidence["stiffness_eigenvalues"] = vector_to_json(g.cartesian_stiffness);
+    ob.evidence["damping_eigenvalues"] = vector_to_json(g.cartesian_damping);
     ob.evidence["symmetric"] = true;  // diagonal by construction
     ob.evidence["control_period"] = c.period;
     if (!(k_min > 0.0) || !(d_min > 0.0)) {
@@ -68,8 +66,8 @@ class ImpedancePassivityObligation final : public ObligationProcedure {
     Eigen::VectorXd ratio(6);
     for (int i = 0; i < 6; ++i) ratio[i] = g.cartesian_damping[i] * c.period * G(i, i);
     ob.evidence["spectral_radius"] = rho;
-    ob.evidence["damping_period_over_inertia"] = vector_json(ratio);
-    ob.evidence["inertia_diagonal"] = vector_json(G.diagonal().cwiseInverse());
+    ob.evidence["damping_period_over_inertia"] = vector_to_json(ratio);
+    ob.evidence["inertia_diagonal"] = vector_to_json(G.diagonal().cwiseInverse());
     if (!std::isfinite(rho)) {
       ob.status = verify::ObligationStatus::kInconclusive;
       ob.message = "the sampled impedance's spectral radius is not finite";

@@ -3,8 +3,11 @@
 // semistable along the manifold of equilibria of a redundant arm (verify/semistability.h). The checker finds the
 // equilibrium and linearizes the loop itself.
 
-#include "exec/obligations/registry.h"
+#include <cmath>
+
 #include "core/error.h"
+#include "core/format.h"
+#include "exec/obligations/registry.h"
 #include "verify/linearize.h"
 #include "verify/semistability.h"
 
@@ -12,25 +15,29 @@ namespace mcv::exec {
 namespace {
 
 // How the control system depends on time at the equilibrium state (a task controller such as
-// CartesianInterpolationController reads the measured time): "" when the torques are the same at t = 0 and at the
-// end of the task (a time-invariant loop); a note when the reference holds over the first control period and moves
-// later (the claim is the loop's at the equilibrium before the reference moves, which is what the one-period map
-// at t = 0 is); "moves ..." when it moves within the first period (no equilibrium of the time-varying loop: the
-// obligation does not apply).
+// CartesianInterpolationController reads the measured time), from its torques at x_eq at every control tick of
+// the task's duration: "" when they are the same at every tick (a time-invariant loop over the task); a note when
+// the reference holds over the first control period and moves later (the claim is the loop's at the equilibrium
+// before the reference moves, which is what the one-period map at t = 0 is); "moves ..." when it moves within the
+// first period (no equilibrium of the time-varying loop: the obligation does not apply).
 std::string moving_reference(CertificationContext& c) {
   const int m = c.sampled->input_dimension();
-  Eigen::VectorXd u0(m), u1(m), u_end(m);
+  Eigen::VectorXd u0(m), u(m);
   c.sampled->control(0.0, c.x_eq.data(), u0.data());
-  c.sampled->control(c.period, c.x_eq.data(), u1.data());
-  c.sampled->control(c.task.duration, c.x_eq.data(), u_end.data());
   const double scale = 1e-12 * (1.0 + u0.cwiseAbs().maxCoeff());
-  if ((u_end - u0).cwiseAbs().maxCoeff() <= scale && (u1 - u0).cwiseAbs().maxCoeff() <= scale) return "";
-  if ((u1 - u0).cwiseAbs().maxCoeff() > scale)
-    return "moves within the first control period (the torques at the equilibrium state change from t = 0 to t = "
-           "T): a moving reference has no equilibrium, and plant_stability does not apply to it";
-  return "time-varying loop: the reference holds over the first control period and moves later; this is the "
-         "stability of the loop at its equilibrium before the reference moves (t = 0), not along the moving "
-         "reference (not covered)";
+  const long ticks = std::lround(c.task.duration / c.period);
+  for (long k = 1; k <= ticks; ++k) {
+    const double t = static_cast<double>(k) * c.period;
+    c.sampled->control(t, c.x_eq.data(), u.data());
+    if ((u - u0).cwiseAbs().maxCoeff() <= scale) continue;
+    if (k == 1)
+      return "moves within the first control period (the torques at the equilibrium state change from t = 0 to "
+             "t = T): a moving reference has no equilibrium, and plant_stability does not apply to it";
+    return "time-varying loop: the reference holds over the first control period and moves from t = " +
+           format_number(t) + " s on; this is the stability of the loop at its equilibrium before the reference "
+           "moves (t = 0), not along the moving reference (not covered)";
+  }
+  return "";
 }
 
 class PlantStabilityObligation final : public ObligationProcedure {

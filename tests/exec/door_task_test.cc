@@ -254,6 +254,8 @@ TEST(OpenDoorBaseline, StiffJointTrackingOfTheWrongArcPullsOnTheHandle) {
   EXPECT_EQ(report.status, SuccessStatus::kFailed);
   EXPECT_FALSE(check_named(report, "grasp_force").passed) << report.summary();
   EXPECT_GT(check_named(report, "joint_torque").value, 0.999);  // saturated: the effort limits cap the pull
+  // The clipped torques fail the criterion on their own (joint_torque, of the applied torques, stays at 1).
+  EXPECT_FALSE(check_named(report, "torque_saturation").passed) << report.summary();
 }
 
 }  // namespace

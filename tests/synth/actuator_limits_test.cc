@@ -44,7 +44,7 @@ TEST(ActuatorLimits, CatchingThePoleFromTheTasksStartExceedsTheWristsVelocityLim
 
 TEST(ActuatorLimits, AGentlerStartStaysInsideEveryLimit) {
   exec::TaskSpec task = testing::quick_task();
-  task.initial_joints["PolePin"] = 0.02;  // a fifth of the tilt: the catch needs a fifth of the joint rates
+  task.initial_joints["PolePin"] = 0.02;  // a fifth of the tilt: a gentler catch, slower joints
   task.initial_set.joints["PolePin"] = {-0.02, 0.02};  // rad
   task.initial_set.joint_velocities["PolePin"] = {-0.01, 0.01};  // rad/s
   const verify::Obligation ob = discharge_limits(task);
