@@ -15,6 +15,7 @@
 #include "core/format.h"
 #include "core/hash.h"
 #include "core/version.h"
+#include "exec/success.h"
 #include "exec/task_run.h"
 #include "models/urdf_loader.h"
 #include "synth/extract.h"
@@ -367,7 +368,8 @@ std::string open_door_criterion_in_words(const exec::TaskSpec& task) {
   o << "Success criterion (open_door): " << c.hinge_joint << " at least " << fmt(c.min_angle * 180.0 / M_PI)
     << " deg within the " << fmt(task.duration) << " s run; peak grasp force (sensor \"" << c.grasp_sensor
     << "\") at most " << fmt(c.max_grasp_force) << " N; peak |tau_i| at most " << fmt(c.torque_limit_fraction)
-    << " x the effort limits " << fmt_vector(plant.effort_limits()) << " N m; every arm joint with position limits "
+    << " x the effort limits " << fmt_vector(plant.effort_limits()) << " N m, and no control tick may clip a "
+       "torque at its limit; every arm joint with position limits "
        "stays more than " << fmt(c.joint_limit_margin) << " rad inside them (";
   bool first = true;
   for (int i = 0; i < plant.n_arm(); ++i) {
@@ -377,6 +379,23 @@ std::string open_door_criterion_in_words(const exec::TaskSpec& task) {
     first = false;
   }
   o << (first ? "none" : "") << "; the others are continuous).\n";
+  return o.str();
+}
+
+// What the obligations the task's kind brings (exec::SuccessKind::obligations) ask of every run, so that any
+// designer knows the bounds it is certified against.
+std::string kind_obligations_in_words(const exec::TaskSpec& task) {
+  const exec::SuccessKind* kind = exec::find_success_kind(task.success_kind);
+  if (!kind || std::find(kind->obligations.begin(), kind->obligations.end(), "actuator_limits") ==
+                   kind->obligations.end())
+    return "";
+  const models::Plant plant(task.plant_spec());
+  std::ostringstream o;
+  o << "Certified as well (actuator_limits): in every sampled run each arm joint's speed stays within its velocity "
+       "limit (";
+  for (int i = 0; i < plant.n_arm(); ++i)
+    o << (i ? ", " : "") << plant.joints()[i].name << " " << fmt(plant.joints()[i].velocity_limit);
+  o << " rad/s) and its position within its limits, at every control tick.\n";
   return o.str();
 }
 
@@ -410,6 +429,7 @@ std::string task_in_words(const exec::TaskSpec& task, const CompileContext& cont
       << " m of the start over the run and within " << fmt(b.ee_y_final_tolerance) << " m at the end.\n";
   }
   if (task.success_kind == "open_door") o << open_door_criterion_in_words(task);
+  o << kind_obligations_in_words(task);
   // Template queries: model quantities every designer may use in its blocks (synth/design_compiler.h).
   const lang::Builtins builtins = make_template_builtins(context);
   const lang::NativeFunction& q = builtins.functions.at("arm_inertia_along");
