@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "core/interrupt.h"
 
 namespace mcv::exec {
 namespace {
@@ -23,8 +24,12 @@ Eigen::VectorXd concatenate(const PortValues& values, const std::vector<controll
   return out;
 }
 
+// A design's converters decide what one control step costs (up to the language's step limit per call), so every
+// call is a point where a time budget or a signal stops whatever is evaluating the design: a run, an obligation's
+// own loop over the duration, a linearization.
 template <typename F>
 PortValues call_converter(const char* which, F&& f) {
+  check_interrupted(std::string("a call of the design's ") + which);
   try {
     return f();
   } catch (const Error& e) {

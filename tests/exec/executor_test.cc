@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "controllers/arm_controllers.h"
 #include "exec/executor.h"
 
@@ -83,6 +84,27 @@ TEST(Executor, ConverterErrorsNameTheConverter) {
         << e.what();
     // ... and where the plant was when it happened.
     EXPECT_NE(std::string(e.what()).find("(at t = 0 s, with the plant at q = ["), std::string::npos) << e.what();
+  }
+}
+
+// Every evaluation of a design stops at its time budget, not only runs: the converters are the design's code, and
+// an obligation that evaluates the control system in its own loop (plant_stability's look at every tick of the
+// duration) went on for minutes past its budget before each converter call was a check point.
+TEST(ControlSystemStep, AnExpiredBudgetStopsTheNextConverterCall) {
+  const ControlSystem system = hold_system(models::ArmType::kKinovaGen3, controllers::JointStiffnessGains{});
+  models::Plant plant{models::PlantSpec{}};
+  models::Measurements y;
+  plant.measurements(y);
+  ControlSystem::Workspace ws = system.make_workspace();
+  EXPECT_NO_THROW(system.step(y, system.initial_state(), ws));
+  const ScopedDeadline expired(1e-9);
+  while (!deadline_passed()) {
+  }
+  try {
+    system.step(y, system.initial_state(), ws);
+    FAIL() << "expected BudgetExhausted";
+  } catch (const BudgetExhausted& e) {
+    EXPECT_NE(std::string(e.what()).find("a call of the design's tracking converter"), std::string::npos) << e.what();
   }
 }
 
