@@ -46,6 +46,7 @@ ControllerMaker make_pose_force(const TemplateArguments& a) {
   g.pose_stiffness = gain6(a, "pose_stiffness", g.pose_stiffness);
   g.pose_damping = gain6(a, "pose_damping", g.pose_damping);
   g.nullspace_damping = a.number("nullspace_damping", g.nullspace_damping);
+  g.velocity_weighted_redundancy = a.number("velocity_weighted_redundancy", g.velocity_weighted_redundancy);
   const Eigen::VectorXd mask = a.vector("force_control_axis_mask", Eigen::VectorXd::Zero(6));
   return [=] { return std::make_unique<PoseForceController>(m, mask, g); };
 }
@@ -113,6 +114,8 @@ ArmController::ArmController(const ArmModel& model) : model_(model) {
   n_arm_ = plant->n_arm();
   nq_ = plant->nq();
   effort_limits_ = plant->effort_limits();
+  velocity_limits_.resize(n_arm_);
+  for (int i = 0; i < n_arm_; ++i) velocity_limits_[i] = plant->joints()[i].velocity_limit;
   for (int i = n_arm_; i < nq_; ++i) object_joints_.push_back(plant->joints()[i].name);
   reference_mass_matrix_ = plant->mass_matrix();
   joint_damping_ = Eigen::VectorXd::Zero(nq_);
@@ -190,6 +193,27 @@ Eigen::VectorXd ArmController::nullspace_damping(const Eigen::MatrixXd& M, const
   return tau0 - Ja.transpose() * (Jbar.transpose() * tau0);
 }
 
+Eigen::VectorXd ArmController::limit_weighted_nullspace(const Eigen::MatrixXd& M, const Eigen::MatrixXd& Minv,
+                                                        const Eigen::MatrixXd& J, const Eigen::MatrixXd& Lambda,
+                                                        const Eigen::VectorXd& qdot, const Eigen::VectorXd& tau_task,
+                                                        double k, double delta) const {
+  const Eigen::MatrixXd Ja = J.leftCols(n_arm_);
+  const Eigen::MatrixXd WinvJt = velocity_limits_.cwiseAbs2().asDiagonal() * Ja.transpose();
+  const Eigen::MatrixXd JW = WinvJt * damped_inverse(Ja * WinvJt, delta);
+  const Eigen::MatrixXd P = Eigen::MatrixXd::Identity(n_arm_, n_arm_) - JW * Ja;
+  const Eigen::VectorXd qddot_task = (Minv * tau_task).head(n_arm_);
+  const Eigen::VectorXd tau0 = -(M.topLeftCorner(n_arm_, n_arm_) * (P * (qddot_task + k * qdot.head(n_arm_))));
+  const Eigen::MatrixXd Jbar = Minv.topLeftCorner(n_arm_, n_arm_) * Ja.transpose() * Lambda;
+  return tau0 - Ja.transpose() * (Jbar.transpose() * tau0);
+}
+
+void ArmController::require_velocity_limits(const std::string& who) const {
+  for (int i = 0; i < n_arm_; ++i)
+    require(std::isfinite(velocity_limits_[i]) && velocity_limits_[i] > 0.0,
+            who + ": arm joint " + std::to_string(i + 1) + " of the model has no positive velocity limit in its "
+                  "URDF, which a velocity-weighted redundancy resolution needs");
+}
+
 // ---------------------------------------------------------------------------------------------------------------
 // PoseForceController
 
@@ -211,6 +235,10 @@ PoseForceController::PoseForceController(const ArmModel& model, const Eigen::Vec
   require(std::isfinite(gains_.nullspace_damping) && gains_.nullspace_damping >= 0.0 &&
               std::isfinite(gains_.singularity_damping) && gains_.singularity_damping >= 0.0,
           "PoseForceController: nullspace_damping and singularity_damping must be finite and non-negative");
+  require(gains_.velocity_weighted_redundancy == 0.0 || gains_.velocity_weighted_redundancy == 1.0,
+          "PoseForceController: velocity_weighted_redundancy is " + std::to_string(gains_.velocity_weighted_redundancy) +
+              ", expected 0 (null space damped only) or 1 (joint motion shared by velocity limits)");
+  if (gains_.velocity_weighted_redundancy == 1.0) require_velocity_limits("PoseForceController");
 }
 
 const TemplateInfo& PoseForceController::template_info() {
@@ -233,7 +261,11 @@ const TemplateInfo& PoseForceController::template_info() {
     t.parameters = {{"pose_stiffness", "vector", "6", "[1600, 1600, 1600, 400, 400, 400]",
                      "1/s^2 per unit operational-space inertia"},
                     {"pose_damping", "vector", "6", "[80, 80, 80, 40, 40, 40]", "1/s; sampled-data stable if Kd T < 2"},
-                    {"nullspace_damping", "float", "", "10", "1/s, inertia-scaled joint damping in the null space"}};
+                    {"nullspace_damping", "float", "", "10", "1/s, inertia-scaled joint damping in the null space"},
+                    {"velocity_weighted_redundancy", "float", "", "0",
+                     "0: the joints move as the dynamically consistent inverse moves them (light wrist joints move "
+                     "most); 1: they share the end effector's motion in proportion to their URDF velocity limits "
+                     "(weighted least-norm rates; the end effector's dynamics are the same)"}};
     t.obligations = {"plant_stability", "interface"};
     t.factory = ControllerFactory(make_pose_force);
     return t;
@@ -287,8 +319,13 @@ ControllerOutput PoseForceController::compute(const models::Measurements& y, con
   for (int j = 0; j < nf; ++j) F[force_index_[j]] = wf[j];
   const Eigen::Matrix<double, 6, 6> Lambda = damped_inverse(G, gains_.singularity_damping);
 
-  const Eigen::VectorXd tau = (J.transpose() * F + aw.terms.bias + joint_damping_.cwiseProduct(qdot)).head(n_arm_) +
-                              nullspace_damping(M, Minv, J, Lambda, qdot, gains_.nullspace_damping);
+  const Eigen::VectorXd tau_task = J.transpose() * F;
+  const Eigen::VectorXd null =
+      gains_.velocity_weighted_redundancy == 1.0
+          ? limit_weighted_nullspace(M, Minv, J, Lambda, qdot, tau_task, gains_.nullspace_damping,
+                                     gains_.singularity_damping)
+          : nullspace_damping(M, Minv, J, Lambda, qdot, gains_.nullspace_damping);
+  const Eigen::VectorXd tau = (tau_task + aw.terms.bias + joint_damping_.cwiseProduct(qdot)).head(n_arm_) + null;
   return saturate(tau, state);
 }
 

@@ -63,11 +63,26 @@ class ArmController : public Controller {
   // joint) that does not accelerate the end effector. M, Minv nq x nq, J 6 x nq, qdot nq.
   Eigen::VectorXd nullspace_damping(const Eigen::MatrixXd& M, const Eigen::MatrixXd& Minv, const Eigen::MatrixXd& J,
                                     const Eigen::MatrixXd& Lambda, const Eigen::VectorXd& qdot, double k) const;
+  // The null-space term of a velocity-limit-weighted redundancy resolution (n_arm): with W^-1 = diag(qdot_max^2)
+  // and J_W = W^-1 J_a' (J_a W^-1 J_a')^-1, P = I - J_W J_a, and qddot_F = (M^-1 tau_task)_a the joint
+  // acceleration the task torques tau_task (nq) produce,
+  //   tau_0 = -M_aa P (qddot_F + k qdot_a),   returned as N' tau_0.
+  // The arm's joint acceleration becomes J_W (J_a qddot_F) - k P qdot_a: the end effector accelerates exactly as
+  // before (N' tau_0 does not move it), but its motion is shared among the joints in proportion to their velocity
+  // limits (the weighted least-norm joint rates), and the null-space rate P qdot_a decays at rate k. Requires
+  // finite velocity limits (the constructor of a controller that uses it checks).
+  Eigen::VectorXd limit_weighted_nullspace(const Eigen::MatrixXd& M, const Eigen::MatrixXd& Minv,
+                                           const Eigen::MatrixXd& J, const Eigen::MatrixXd& Lambda,
+                                           const Eigen::VectorXd& qdot, const Eigen::VectorXd& tau_task, double k,
+                                           double delta) const;
+  // Throws mcv::InputError naming the joint when an arm joint's URDF velocity limit is missing or not positive.
+  void require_velocity_limits(const std::string& who) const;
 
   ArmModel model_;
   int n_arm_ = 0;
   int nq_ = 0;
   Eigen::VectorXd effort_limits_;
+  Eigen::VectorXd velocity_limits_;          // n_arm, rad/s (URDF; infinite where the URDF gives none)
   std::vector<std::string> object_joints_;   // names of q entries n_arm .. nq-1
   Eigen::MatrixXd reference_mass_matrix_;    // M at the reference configuration (for default gains)
   Eigen::VectorXd joint_damping_;            // nq, the model's viscous joint damping (N m s/rad)
@@ -89,6 +104,7 @@ Eigen::Matrix<double, 6, 6> operational_space_inertia(const Eigen::MatrixXd& J, 
 //   F_f = w_f                                   the force axes apply exactly the commanded wrench
 //   F_p = G_pp^-1 (a_p - G_pf w_f)              the pose axes accelerate exactly as a_p despite w_f
 //   tau = clip(J' F + b(q, qdot) + D_model qdot + N' M (-k_null qdot))
+// (with velocity_weighted_redundancy = 1 the last term is ArmController::limit_weighted_nullspace instead),
 // so each pose axis behaves as e'' + Kd e' + Kp e = 0 (model-exact) and the force axes meet the inertia
 // Lambda_ff = (G / G_pp)^-1, the operational-space inertia with the pose axes held (Lambda_yy for a single force
 // axis y). With no force axis, F = Lambda a. b is the model's Coriolis + gravity (gravity and Coriolis
@@ -102,6 +118,10 @@ struct PoseForceGains {
   Vector6d pose_damping = (Vector6d() << 80, 80, 80, 40, 40, 40).finished();             // 1/s (critical)
   double nullspace_damping = 10.0;     // 1/s
   double singularity_damping = 1e-6;   // delta of damped_inverse (relative to the largest mobility)
+  // 0: the null space is only damped (the joints move as the dynamically consistent inverse moves them, which
+  // favours light joints); 1: limit_weighted_nullspace (the joints share the motion in proportion to their
+  // velocity limits).
+  double velocity_weighted_redundancy = 0.0;
 };
 
 class PoseForceController final : public ArmController {

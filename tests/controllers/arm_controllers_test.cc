@@ -116,6 +116,50 @@ Vector6d v6(double a, double b, double c, double d, double e, double f) {
   return (Vector6d() << a, b, c, d, e, f).finished();
 }
 
+// velocity_weighted_redundancy = 1: the same end-effector acceleration as the dynamically consistent resolution,
+// with the joint accelerations the velocity-limit-weighted least-norm ones, J_W (J qddot): the light wrist joints
+// that the inertia-weighted resolution moves most no longer carry the motion alone. At rest (qdot = 0, so the
+// null-space damping term is zero and J qddot is the end effector's acceleration), on the plant the model is.
+class VelocityWeighted : public ::testing::TestWithParam<models::ArmType> {};
+
+TEST_P(VelocityWeighted, SameEndEffectorAccelerationSharedByVelocityLimits) {
+  constexpr double kExact = 1e-8;  // relative: model and plant are the same URDF, the difference is round-off
+  const ArmModel model = setup_arm_model(models::to_string(GetParam()));
+  models::PlantSpec spec;
+  spec.arm = GetParam();
+  models::Plant plant{spec};
+  const models::Measurements y = plant.measurements();
+  const Eigen::VectorXd mask = v6(0, 0, 0, 0, 1, 0);
+  const PortValues inputs = {{"target_pose", y.ee_pose}, {"wrench", v6(0, 0, 0, 0, 6, 0)}};
+  PoseForceGains weighted;
+  weighted.velocity_weighted_redundancy = 1.0;
+  const PoseForceController plain(model, mask), shared(model, mask, weighted);
+  auto qddot_of = [&](const PoseForceController& c) {
+    auto ws = c.make_workspace();
+    return plant.forward_dynamics(c.compute(y, inputs, {}, ws.get()).outputs.at("tau"));
+  };
+  const Eigen::VectorXd a0 = qddot_of(plain), a1 = qddot_of(shared);
+  const Eigen::MatrixXd J = plant.ee_jacobian();
+  EXPECT_LT((J * a1 - J * a0).norm(), kExact * (J * a0).norm()) << (J * a0).transpose() << "\n" << (J * a1).transpose();
+  Eigen::VectorXd lim(7);
+  for (int i = 0; i < 7; ++i) lim[i] = plant.joints()[i].velocity_limit;
+  const Eigen::MatrixXd WinvJt = lim.cwiseAbs2().asDiagonal() * J.transpose();
+  const Eigen::VectorXd least = WinvJt * (J * WinvJt).ldlt().solve(J * a0);
+  EXPECT_LT((a1 - least).norm(), 1e-6 * least.norm()) << a1.transpose() << "\n" << least.transpose();
+  // The plain resolution is a different one, with a larger limit-weighted norm.
+  EXPECT_GT((a0 - least).norm(), 0.05 * least.norm());
+  EXPECT_LT(a1.cwiseQuotient(lim).norm(), a0.cwiseQuotient(lim).norm());
+}
+
+TEST(VelocityWeighted, ArgumentMustBeZeroOrOne) {
+  PoseForceGains g;
+  g.velocity_weighted_redundancy = 0.5;
+  EXPECT_THROW(PoseForceController(setup_arm_model("kinova_gen3"), Eigen::VectorXd::Zero(6), g), InputError);
+}
+
+INSTANTIATE_TEST_SUITE_P(Arms, VelocityWeighted,
+                         ::testing::Values(models::ArmType::kKinovaGen3, models::ArmType::kFrankaPanda));
+
 INSTANTIATE_TEST_SUITE_P(
     Arms, WeldedForce,
     ::testing::Values(
