@@ -11,6 +11,7 @@
 #include "core/interrupt.h"
 #include "exec/plant_closed_loop.h"
 #include "exec/success.h"
+#include "exec/task_run.h"
 #include "verify/linearize.h"
 
 namespace mcv::exec {
@@ -183,8 +184,8 @@ verify::SamplingSettings CertificationContext::sampling_of(const ObligationProce
   s.beta = 1.0 - t.confidence;
   s.threads = settings.threads;
   s.seed = settings.stream == SampleStream::kCertificate
-               ? certificate_seed(settings.design_sha256, settings.task_sha256, procedure.name())
-               : dialogue_seed(settings.dialogue_seed, procedure.name());
+               ? certificate_seed(settings.design_sha256, settings.task_sha256, procedure.sample_stream())
+               : dialogue_seed(settings.dialogue_seed, procedure.sample_stream());
   return s;
 }
 
@@ -197,6 +198,23 @@ Json CertificationContext::initial_set_json() const {
               {"coordinates", coords},
               {"lower", vector_to_json(set_lower)},
               {"upper", vector_to_json(set_upper)}};
+}
+
+std::shared_ptr<const RunResult> CertificationContext::run_from(models::Plant& plant, const Eigen::VectorXd& x0) const {
+  const std::string key(reinterpret_cast<const char*>(x0.data()), sizeof(double) * static_cast<std::size_t>(x0.size()));
+  {
+    std::lock_guard<std::mutex> lock(runs_mutex_);
+    const auto it = runs_.find(key);
+    if (it != runs_.end()) return it->second;
+  }
+  auto run = std::make_shared<const RunResult>(run_task_from(*design.system, task, plant, x0));
+  std::lock_guard<std::mutex> lock(runs_mutex_);
+  return runs_.emplace(key, std::move(run)).first->second;
+}
+
+std::size_t CertificationContext::runs_simulated() const {
+  std::lock_guard<std::mutex> lock(runs_mutex_);
+  return runs_.size();
 }
 
 ControlStep CertificationContext::step_at(const double* x) const {

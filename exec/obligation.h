@@ -19,12 +19,15 @@
 // dialogue's own stream, and counterexamples shown to the designer come from it; the certificate (kCertificate)
 // uses certificate_seed(), a function of the design's and the task's SHA-256 and the obligation's name: drawn
 // only once the design is fixed, never used in a dialogue, and recomputable by the checker, which refuses any
-// other seed.
+// other seed. An obligation whose claim is about the same runs as another's may draw that one's stream
+// (ObligationProcedure::sample_stream: actuator_limits draws task_success's): both claims are then made on the same
+// i.i.d. samples (each bound holds on its own), and CertificationContext::run_from computes each run once.
 
 #include <Eigen/Dense>
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -33,6 +36,7 @@
 
 #include "controllers/model_templates.h"
 #include "exec/control_system.h"
+#include "exec/executor.h"
 #include "exec/task_spec.h"
 #include "models/plant.h"
 #include "verify/closed_loop.h"
@@ -156,10 +160,17 @@ class CertificationContext {
   Eigen::VectorXd task_state_at(const Eigen::VectorXd& x) const { return step_at(x.data()).task_state; }
   // The loop the sampled trajectory claims need (the executor's map and a linear task loop) or why not.
   std::string trajectory_problem() const;
+  // The run of the design over the task's duration from plant state x0 (run_task_from on `plant`, a plant of
+  // `spec`), computed once per context and shared by the claims that evaluate the same runs (thread safe; runs are
+  // deterministic in x0, which the checker's audit relies on too). Throws what run_task_from throws (not kept).
+  std::shared_ptr<const RunResult> run_from(models::Plant& plant, const Eigen::VectorXd& x0) const;
+  std::size_t runs_simulated() const;  // how many distinct runs run_from has simulated
 
  private:
   std::unique_ptr<StateProbe> probe_;
   mutable std::mutex mutex_;
+  mutable std::mutex runs_mutex_;
+  mutable std::map<std::string, std::shared_ptr<const RunResult>> runs_;  // key: the bytes of x0
 };
 
 // What a recheck found: mismatches make the certificate fail; verified lists what was recomputed and agreed.
@@ -184,6 +195,8 @@ class ObligationProcedure {
   virtual bool sampled() const { return false; }
   virtual bool has_tolerance() const { return false; }
   virtual bool has_horizon() const { return true; }  // task_success runs the task's duration: no horizon
+  // The name whose seed this obligation's samples come from (its own by default; see "Sample streams" above).
+  virtual const char* sample_stream() const { return name(); }
   // Defaults of the task's settings (samples, confidence, horizon, tolerance) for `task`.
   virtual ObligationSettings defaults(const TaskSpec& task) const;
   // Evidence and status for the design of `context`. Problems of the design are outcomes, never exceptions

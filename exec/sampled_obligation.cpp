@@ -48,6 +48,8 @@ Json claim_settings(const CertificationContext& c, const SampledObligation& p, c
   j["horizon"] = t.horizon;
   if (p.has_tolerance()) j["tolerance"] = t.tolerance;
   j["stream"] = to_string(c.settings.stream);
+  if (std::string(p.sample_stream()) != p.name())
+    j["samples_of"] = std::string(p.sample_stream()) + " (the same i.i.d. states: each run simulated once for both)";
   j["initial_set"] = c.initial_set_json();
   if (p.checks_initial_state()) j["initial_state_run"] = "the task's initial state, evaluated deterministically";
   if (claim)

@@ -74,7 +74,8 @@ class LimitsClaim final : public SampledClaim {
 
   SampleOutcome evaluate(SampleWorker& w, const Eigen::VectorXd& x0) const override {
     auto& worker = static_cast<LimitsWorker&>(w);
-    const RunResult run = run_task_from(*c_.design.system, c_.task, worker.plant, x0);
+    const std::shared_ptr<const RunResult> shared = c_.run_from(worker.plant, x0);
+    const RunResult& run = *shared;
     const Usage u = worst_usage(run.trajectory, worker.plant.joints());
     SampleOutcome o;
     o.value = u.value;
@@ -104,6 +105,9 @@ class ActuatorLimitsObligation final : public SampledObligation {
   }
   bool has_horizon() const override { return false; }
   bool checks_initial_state() const override { return true; }
+  // The same runs as task_success's: its samples, so that each run is simulated once (CertificationContext::
+  // run_from) and both claims are made on the same i.i.d. states.
+  const char* sample_stream() const override { return "task_success"; }
   // The task's task_success sample count and confidence (the same runs' kind): a task file may set its own.
   ObligationSettings defaults(const TaskSpec& task) const override {
     return task.obligations.count("task_success") ? task.obligations.at("task_success")

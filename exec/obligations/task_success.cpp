@@ -29,7 +29,8 @@ class TaskSuccessClaim final : public SampledClaim {
   // value: the worst ratio value / threshold over the criterion's checks (a pass has every check passed).
   SampleOutcome evaluate(SampleWorker& w, const Eigen::VectorXd& x0) const override {
     SampleOutcome o;
-    const RunResult run = run_task_from(*c_.design.system, c_.task, static_cast<RunWorker&>(w).plant, x0);
+    const std::shared_ptr<const RunResult> shared = c_.run_from(static_cast<RunWorker&>(w).plant, x0);
+    const RunResult& run = *shared;
     const SuccessReport report = evaluate_task(run, c_.task);
     o.passed = report.status == SuccessStatus::kSucceeded;
     for (const CriterionCheck& k : report.checks) {

@@ -56,6 +56,33 @@ TEST(ActuatorLimits, AGentlerStartStaysInsideEveryLimit) {
   }
 }
 
+// actuator_limits draws task_success's samples (the same runs), so a certification simulates each run once: the
+// two obligations state the same seed and sample count, and the context holds N + 1 runs (the samples and the
+// task's initial state), not 2 (N + 1).
+TEST(ActuatorLimits, SharesTaskSuccesssRunsAndSamples) {
+  exec::TaskSpec task = testing::quick_task();
+  task.initial_joints["PolePin"] = 0.02;
+  task.initial_set.joints["PolePin"] = {-0.02, 0.02};  // rad
+  task.initial_set.joint_velocities["PolePin"] = {-0.01, 0.01};  // rad/s
+  const CompileContext ctx = make_compile_context(task);
+  const CompiledDesign d = compile_design(Design::from_canonical_text(read_text_file(kDesign), kDesign), ctx);
+  exec::CertificationSettings s;
+  s.threads = 2;
+  s.stream = exec::SampleStream::kDialogue;
+  s.dialogue_seed = 3;
+  exec::CertificationContext c(design_under_test(d, ctx), task, s);
+  const verify::Obligation success = exec::task_success_obligation().discharge(c);
+  const std::size_t runs = c.runs_simulated();
+  const verify::Obligation limits = exec::actuator_limits_obligation().discharge(c);
+  EXPECT_EQ(success.status, verify::ObligationStatus::kCertified) << success.message;
+  EXPECT_EQ(limits.status, verify::ObligationStatus::kCertified) << limits.message;
+  EXPECT_EQ(limits.settings.at("seed"), success.settings.at("seed"));
+  EXPECT_EQ(limits.settings.at("samples"), success.settings.at("samples"));
+  EXPECT_EQ(runs, limits.settings.at("samples").get<std::size_t>() + 1);
+  EXPECT_EQ(c.runs_simulated(), runs);  // actuator_limits simulated nothing new
+  EXPECT_NE(limits.settings.at("samples_of").get<std::string>().find("task_success"), std::string::npos);
+}
+
 TEST(ActuatorLimits, BroughtByTheDoorsKindAndReportedAsNotRequiredForBalance) {
   const CompileContext ctx = make_compile_context(testing::quick_task());
   const CompiledDesign d = compile_design(Design::from_canonical_text(read_text_file(kDesign), kDesign), ctx);
