@@ -126,6 +126,9 @@ class ObligationProcedure;
 class CertificationContext {
  public:
   CertificationContext(const DesignUnderTest& design, const TaskSpec& task, CertificationSettings settings);
+  // The context keeps references to the design and the task: temporaries would dangle.
+  CertificationContext(DesignUnderTest&&, const TaskSpec&, CertificationSettings) = delete;
+  CertificationContext(const DesignUnderTest&, TaskSpec&&, CertificationSettings) = delete;
 
   const DesignUnderTest& design;
   const TaskSpec& task;

@@ -30,7 +30,8 @@ verify::Obligation discharge_limits(const exec::TaskSpec& task) {
   s.threads = 2;
   s.stream = exec::SampleStream::kDialogue;  // a screening draw: the outcome, not the bound, is under test
   s.dialogue_seed = 3;
-  exec::CertificationContext c(design_under_test(d, ctx), task, s);
+  const exec::DesignUnderTest dut = design_under_test(d, ctx);  // the context keeps a reference: not a temporary
+  exec::CertificationContext c(dut, task, s);
   return exec::actuator_limits_obligation().discharge(c);
 }
 
@@ -70,7 +71,8 @@ TEST(ActuatorLimits, SharesTaskSuccesssRunsAndSamples) {
   s.threads = 2;
   s.stream = exec::SampleStream::kDialogue;
   s.dialogue_seed = 3;
-  exec::CertificationContext c(design_under_test(d, ctx), task, s);
+  const exec::DesignUnderTest dut = design_under_test(d, ctx);  // the context keeps a reference: not a temporary
+  exec::CertificationContext c(dut, task, s);
   const verify::Obligation success = exec::task_success_obligation().discharge(c);
   const std::size_t runs = c.runs_simulated();
   const verify::Obligation limits = exec::actuator_limits_obligation().discharge(c);
