@@ -11,7 +11,7 @@
 // (controllers::TemplateInfo::obligations of its task model, task controller and tracking controller) and those
 // every task brings: interface, plant_stability (whatever runs on a robot must be well wired and stable) and
 // task_success (the task's success criterion from its initial-state set), plus those its success kind brings
-// (exec/success.h SuccessKind::obligations: open_door brings actuator_limits, the runs keeping the arm's joints
+// (exec/success.h SuccessKind::obligations: every arm skill's kind brings actuator_limits, the runs keeping the arm's joints
 // within the robot's velocity and position limits). Missing means not certified.
 //
 // Sample streams (what makes a sampled bound hold): a claim's samples are i.i.d. uniform draws from the task's

@@ -215,11 +215,10 @@ const std::vector<SuccessKind>& success_kinds() {
                    b.min_duration = t.duration;
                  },
                  [](const Trajectory& tr, const TaskSpec& t) { return evaluate_balance(tr, t.balance); },
-                 // Not actuator_limits yet: the builtin designer's balance design drives Actuator5 to 114 % of its
-                 // velocity limit while catching the pole from 0.1 rad (the pose/force controller's dynamically
-                 // consistent inverse moves the light wrist joints); softer LQR weights fail the task first
-                 // (docs/CERTIFICATE.md). Reports list actuator_limits among the obligations that did not run.
-                 {}});
+                 // actuator_limits: catching the pole moves the light wrist joints fast (the builtin design with
+                 // the dynamically consistent inverse drove Actuator5 to 114 % of its velocity limit; the
+                 // velocity-weighted redundancy of PoseForceController keeps it inside, docs/CERTIFICATE.md).
+                 {"actuator_limits"}});
     k.push_back({"open_door",
                  {"hinge_joint", "grasp_sensor", "min_angle_deg", "max_grasp_force", "torque_limit_fraction",
                   "joint_limit_margin"},

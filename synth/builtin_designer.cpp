@@ -101,7 +101,24 @@ Eigen::MatrixXd free_along(const Eigen::MatrixXd& M, const Eigen::VectorXd& d) {
 }
 
 
+// The reflection rule for an actuator_limits finding (the pose/force balance law): the catch is what moves the
+// joints fast.
+constexpr const char* kJointLimitsRule =
+    "a joint runs past its velocity or position limit while the cart moves: gentler pushes, the force weight R doubled";
+
 }  // namespace
+
+std::vector<std::pair<std::string, double>> stated_velocity_limits(const std::string& opening) {
+  static const std::regex list_re(R"(speed stays within its velocity limit \(([^)]*) rad/s\))");
+  static const std::regex item_re(R"((\S+) ([-+0-9.eE]+))");
+  std::vector<std::pair<std::string, double>> out;
+  std::smatch m;
+  if (!std::regex_search(opening, m, list_re)) return out;
+  const std::string list = m.str(1);
+  for (auto it = std::sregex_iterator(list.begin(), list.end(), item_re); it != std::sregex_iterator(); ++it)
+    out.emplace_back((*it).str(1), std::stod((*it).str(2)));
+  return out;
+}
 
 void BuiltinDesigner::read_arm(const std::string& opening) {
   // From the data-flow opening's measurement list: the start configuration and every body's pose at the start.
@@ -136,15 +153,25 @@ void BuiltinDesigner::read_arm(const std::string& opening) {
   chain_.q0 = q0;
   joint_.q0 = q0;
   joint_.J = J;
-  // The least-norm joint motion that moves the end effector along world y only: d = J' (J J')^-1 e_y.
+  // The least-norm joint motion that moves the end effector along world y only: d = W^-1 J' (J W^-1 J')^-1 e_y,
+  // W^-1 the stated velocity limits squared (the identity when none are stated), so that no joint reaches its
+  // limit long before the others.
+  const std::vector<std::pair<std::string, double>> limits = stated_velocity_limits(opening);
+  joint_.metric = Eigen::VectorXd::Ones(q0.size());
+  if (limits.size() == static_cast<std::size_t>(q0.size()))
+    for (Eigen::Index i = 0; i < q0.size(); ++i) {
+      const double v = limits[static_cast<std::size_t>(i)].second;
+      joint_.metric[i] = v * v;
+    }
   Eigen::VectorXd ey = Eigen::VectorXd::Zero(6);
   ey[4] = 1.0;
-  joint_.d = J.transpose() * (J * J.transpose()).ldlt().solve(ey);
+  const Eigen::MatrixXd WJt = joint_.metric.asDiagonal() * J.transpose();
+  joint_.d = WJt * (J * WJt).ldlt().solve(ey);
   joint_.c = J.row(4).transpose();
   // The straight joint path q0 + d s leaves the straight line of the end effector at second order; the
   // chain's kinematics (from the same body poses) gives the bend a: q(s) = q0 + d s + a s^2 along y.
   const double h = 0.04;  // m, about the cart's travel
-  joint_.a = (start.along_y(h) + start.along_y(-h)) / (2.0 * h * h);
+  joint_.a = (start.along_y(h, joint_.metric) + start.along_y(-h, joint_.metric)) / (2.0 * h * h);
   // The joint PD gains of the start configuration's hold: stiff (the arm must follow the cart's path d
   // closely while the cart swings at a few hertz, and nothing else holds the pose), the damping low enough
   // for the 1 kHz sampling of the small inertias (the wrist's, and the upper arm's between the nearly
@@ -184,7 +211,8 @@ std::string BuiltinDesigner::joint_law_converter() const {
     o << "def tau(measured_arm_position, measured_arm_velocity, measured_joint_states, controller_parameters):\n";
   o << in << "# Constants computed offline from the start pose (the joints' axes at the start, as the measurement\n"
     << in << "# list gives them). c: the start Jacobian's y row (dy = c . dq, and c F the joint torques of a force F\n"
-    << in << "# along y); the cart's joint path d = J^+ e_y (c . d = 1)\n"
+    << in << "# along y); the cart's joint path d = W^-1 J' (J W^-1 J')^-1 e_y (c . d = 1), W^-1 = diag(velocity\n"
+    << in << "# limits^2) when the task states them, else the identity\n"
     << in << "c = " << vector_literal(joint_.c) << "\n"
     << in << "# LQR gain of the cart-pole linearized about the upright pole, z = [y, theta, y', theta'],\n"
     << in << "# M = " << short_num(effective_cart_mass_) << " kg (cart + arm_inertia_along([0, 1, 0])), Q = diag("
@@ -385,7 +413,8 @@ std::string BuiltinDesigner::strategy_answer() const {
            "(cart plus the arm's inertia along y), and holds the other five axes at the start pose.\n\n" +
            block("tracking_model", "tracking_model = setup_arm_with_objects_model(arm_type, object_info)\n") +
            block("tracking_controller",
-                 "tracking_controller = PoseForceController(tracking_model, force_control_axis_mask=[0, 0, 0, 0, 1, 0])\n");
+                 "tracking_controller = PoseForceController(tracking_model, force_control_axis_mask=[0, 0, 0, 0, 1, 0],\n"
+                 "                                          velocity_weighted_redundancy=1)\n");
   const models::CartPoleSpec& cp = cart_pole_;
   const double m = cp.pole_mass, l = cp.pole_length;
   const double lc = cp.uniform_pole ? l / 2.0 : l;
@@ -417,12 +446,15 @@ std::string BuiltinDesigner::strategy_answer() const {
          short_num(arm_inertia_) +
          " kg at the start pose). An LQR on this linear model balances the pole; a pose/force controller on the "
          "arm applies the LQR force along y and holds the other five axes of the end effector at the start pose "
-         "(gravity of the arm, the cart and the pole compensated by the arm-with-objects model).\n\n" +
+         "(gravity of the arm, the cart and the pole compensated by the arm-with-objects model). The arm is redundant "
+         "and its wrist joints are light and slow: the controller shares the arm's motion among the joints by "
+         "their velocity limits, not by their inertia.\n\n" +
          block("task_model", tm.str()) +
          block("tracking_model", "tracking_model = setup_arm_with_objects_model(arm_type, object_info)\n") +
          block("task_controller", controller_block()) +
          block("tracking_controller",
-               "tracking_controller = PoseForceController(tracking_model, force_control_axis_mask=[0, 0, 0, 0, 1, 0])\n");
+               "tracking_controller = PoseForceController(tracking_model, force_control_axis_mask=[0, 0, 0, 0, 1, 0],\n"
+                 "                                          velocity_weighted_redundancy=1)\n");
 }
 
 std::string BuiltinDesigner::data_flow_answer() const {
@@ -541,6 +573,10 @@ std::string BuiltinDesigner::parameters_answer(const std::string& evidence) {
     weights_.r *= 4.0;
     reasons.push_back("the arm is pushed too hard (pose disturbed, unstable or diverging): a heavier force weight R");
   }
+  if (has("actuator_limits")) {
+    weights_.r *= 2.0;
+    reasons.push_back(kJointLimitsRule);
+  }
   if (has("model_fidelity"))
     reasons.push_back("the model fidelity finding would mean the task model is wrong; mine is derived from the "
                       "physics and the plant's inertia, so I keep it and soften the gains instead");
@@ -597,6 +633,8 @@ std::string BuiltinDesigner::joint_law_parameters_answer(const std::string& evid
     reasons.push_back("with gravity held, the pose errors left grow with the cart's travel (the joint path d is "
                       "straight only to first order): a heavier weight on y");
   }
+  // No rule for actuator_limits here: softer LQR weights barely change the wrist's rate under this law (measured
+  // 1.16 -> 1.15 of Actuator5's limit with R doubled), whose torques c F drive the light wrist joints directly.
   if (!sampled && (has("plant_stability") || has("run_completed") || has("task_convergence"))) {
     effective_cart_mass_ *= 2.0;
     reasons.push_back("the closed loop is unstable or diverges: the arm's inertia along the cart's path is larger "

@@ -35,7 +35,8 @@
 //   kinematics  the start pose's body frames and the knowledge that the Gen3's (or Panda's) joint i turns about
 //               the z axis of its child link, in chain order: the start Jacobian J, and the chain's product-of-
 //               exponentials kinematics; from them the least-norm joint direction d = J^+ e_y that moves the end
-//               effector along world y alone, and the path's bend a (q(s) = q0 + d s + a s^2 keeps the end
+//               effector along world y alone (weighted by the joints' velocity limits when the opening states
+//               them, d = W^-1 J' (J W^-1 J')^-1 e_y with W^-1 = diag(limit^2): the slow wrist joints move less), and the path's bend a (q(s) = q0 + d s + a s^2 keeps the end
 //               effector on its line, by Newton steps on the kinematics);
 //   hold        a joint PD about q0 + a y^2, stiff (1000 N m/rad on the shoulder and elbow joints, 100 on the
 //               wrist) in every direction but d, so that it does not resist the cart's motion; damping low enough
@@ -60,6 +61,11 @@
 #include "synth/start_chain.h"
 
 namespace mcv::synth {
+
+// The arm joints' velocity limits as an opening states them for a task whose kind brings actuator_limits
+// ("... within its velocity limit (Actuator1 1.3963, ... rad/s) ...", synthesize.cpp): name and rad/s in the
+// stated order; empty when the opening states none.
+std::vector<std::pair<std::string, double>> stated_velocity_limits(const std::string& opening);
 
 class BuiltinDesigner : public ChatSource {
  public:
@@ -115,6 +121,7 @@ class BuiltinDesigner : public ChatSource {
     Eigen::VectorXd q0;     // start configuration (controller_parameters["initial_arm_position"])
     Eigen::MatrixXd J;      // 6 x n start Jacobian, rotation first, from the body poses
     Eigen::VectorXd d;      // joint direction of a unit end-effector displacement along world y only
+    Eigen::VectorXd metric; // W^-1 of d's least norm: the stated velocity limits squared (empty: identity)
     Eigen::VectorXd c;      // the Jacobian's y row: dy = c . dq
     Eigen::VectorXd a;      // the path's bend: q(s) = q0 + d s + a s^2 keeps the end effector on the y line
     Eigen::MatrixXd S, D;   // joint stiffness and damping, zero along d

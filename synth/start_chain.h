@@ -39,9 +39,13 @@ struct StartChain {
   }
 
   // The least-norm joint motion that puts the end effector at its start pose moved by s along world y
-  // (Newton steps with the pseudo-inverse, from the start configuration).
-  Eigen::VectorXd along_y(double s) const {
-    Eigen::VectorXd dq = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(axis.size()));
+  // (Newton steps with the pseudo-inverse, from the start configuration). With `metric` (one positive entry per
+  // joint, W^-1 = diag(metric)), the W-weighted pseudo-inverse W^-1 J' (J W^-1 J')^-1: joints with larger entries
+  // move more.
+  Eigen::VectorXd along_y(double s, const Eigen::VectorXd& metric = Eigen::VectorXd()) const {
+    const Eigen::Index n = static_cast<Eigen::Index>(axis.size());
+    const Eigen::VectorXd w = metric.size() == n ? metric : Eigen::VectorXd::Ones(n);
+    Eigen::VectorXd dq = Eigen::VectorXd::Zero(n);
     for (int it = 0; it < 50; ++it) {
       Eigen::Matrix3d R;
       Eigen::Vector3d p;
@@ -51,7 +55,8 @@ struct StartChain {
       Eigen::VectorXd err(6);
       err << rot.angle() * rot.axis(), p_ee + Eigen::Vector3d(0, s, 0) - p;
       if (err.norm() < 1e-12) break;
-      dq += J.transpose() * (J * J.transpose()).ldlt().solve(err);
+      const Eigen::MatrixXd WJt = w.asDiagonal() * J.transpose();
+      dq += WJt * (J * WJt).ldlt().solve(err);
     }
     return dq;
   }

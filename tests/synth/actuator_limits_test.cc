@@ -1,13 +1,15 @@
 // The actuator_limits obligation (exec/obligations/actuator_limits.cpp) on the real Simbody plant with the builtin
-// designer's balance design: the run from the task's 0.1 rad start drives Actuator5 past its URDF velocity limit
+// designer's balance design without its velocity-weighted redundancy (the dynamically consistent inverse's joint
+// motion): the run from the task's 0.1 rad start drives Actuator5 past its URDF velocity limit
 // (1.2218 rad/s) and is refuted naming the joint, the time and the rate; from a gentler start the same design
-// stays inside every limit and is certified. Which tasks bring it: open_door's kind does, balance's does not yet
-// (and the outcome says so).
+// stays inside every limit and is certified, and so does the task's start with the velocity-weighted redundancy
+// (the builtin designer's choice). Every arm skill's kind brings it.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 
+#include "core/error.h"
 #include "core/io.h"
 #include "exec/obligation.h"
 
@@ -23,9 +25,18 @@ namespace {
 
 constexpr const char* kDesign = "tests/synth/data/balance_design.py";
 
-verify::Obligation discharge_limits(const exec::TaskSpec& task) {
+// The stored design without its velocity-weighted redundancy: the dynamically consistent inverse's joint motion.
+std::string inertia_weighted_design() {
+  std::string text = read_text_file(kDesign);
+  const std::string arg = ", velocity_weighted_redundancy=1";
+  const std::size_t at = text.find(arg);
+  if (at == std::string::npos) throw InputError(std::string(kDesign) + ": no velocity_weighted_redundancy argument");
+  return text.erase(at, arg.size());
+}
+
+verify::Obligation discharge_limits(const exec::TaskSpec& task, const std::string& text) {
   const CompileContext ctx = make_compile_context(task);
-  const CompiledDesign d = compile_design(Design::from_canonical_text(read_text_file(kDesign), kDesign), ctx);
+  const CompiledDesign d = compile_design(Design::from_canonical_text(text, kDesign), ctx);
   exec::CertificationSettings s;
   s.threads = 2;
   s.stream = exec::SampleStream::kDialogue;  // a screening draw: the outcome, not the bound, is under test
@@ -36,7 +47,7 @@ verify::Obligation discharge_limits(const exec::TaskSpec& task) {
 }
 
 TEST(ActuatorLimits, CatchingThePoleFromTheTasksStartExceedsTheWristsVelocityLimit) {
-  const verify::Obligation ob = discharge_limits(testing::quick_task());
+  const verify::Obligation ob = discharge_limits(testing::quick_task(), inertia_weighted_design());
   EXPECT_EQ(ob.status, verify::ObligationStatus::kRefuted) << ob.message;
   EXPECT_NE(ob.message.find("run from the task's initial state"), std::string::npos) << ob.message;
   EXPECT_NE(ob.message.find("Actuator5"), std::string::npos) << ob.message;
@@ -48,7 +59,7 @@ TEST(ActuatorLimits, AGentlerStartStaysInsideEveryLimit) {
   task.initial_joints["PolePin"] = 0.02;  // a fifth of the tilt: a gentler catch, slower joints
   task.initial_set.joints["PolePin"] = {-0.02, 0.02};  // rad
   task.initial_set.joint_velocities["PolePin"] = {-0.01, 0.01};  // rad/s
-  const verify::Obligation ob = discharge_limits(task);
+  const verify::Obligation ob = discharge_limits(task, inertia_weighted_design());
   EXPECT_EQ(ob.status, verify::ObligationStatus::kCertified) << ob.message;
   // Every sample's value is its worst usage of a limit: inside means at most 1, and the catch uses a good part.
   for (const Json& v : ob.evidence.at("outcomes").at("values")) {
@@ -85,24 +96,28 @@ TEST(ActuatorLimits, SharesTaskSuccesssRunsAndSamples) {
   EXPECT_NE(limits.settings.at("samples_of").get<std::string>().find("task_success"), std::string::npos);
 }
 
-TEST(ActuatorLimits, BroughtByTheDoorsKindAndReportedAsNotRequiredForBalance) {
+// The velocity-weighted redundancy of the pose/force controller (the builtin designer's choice, and the stored
+// design's) keeps the catch from the task's start inside every limit.
+TEST(ActuatorLimits, TheVelocityWeightedDesignCatchesThePoleInsideTheLimits) {
+  const verify::Obligation ob = discharge_limits(testing::quick_task(), read_text_file(kDesign));
+  EXPECT_EQ(ob.status, verify::ObligationStatus::kCertified) << ob.message;
+  // Measured 0.967 of Actuator5's limit from the start (1.143 without the argument): a real margin, not a tie.
+  EXPECT_LT(ob.evidence.at("initial_state_run").at("value").get<double>(), 0.99);
+}
+
+// Every arm skill's kind brings actuator_limits: balance (the catch moves the wrist fast), open_door and
+// pick_and_place.
+TEST(ActuatorLimits, BroughtByEveryArmSkillsKind) {
   const CompileContext ctx = make_compile_context(testing::quick_task());
   const CompiledDesign d = compile_design(Design::from_canonical_text(read_text_file(kDesign), kDesign), ctx);
   const exec::DesignUnderTest dut = design_under_test(d, ctx);
-  const std::vector<std::string> balance = exec::required_obligations(dut, testing::quick_task());
-  EXPECT_EQ(std::count(balance.begin(), balance.end(), "actuator_limits"), 0);
-  bool listed = false;
-  for (const exec::NotRequired& n : exec::not_required_obligations(dut, testing::quick_task()))
-    if (n.name == "actuator_limits") {
-      listed = true;
-      EXPECT_NE(n.reason.find("tasks of kind open_door"), std::string::npos) << n.reason;
-      EXPECT_NE(n.reason.find("bring it, this task is of kind balance"), std::string::npos) << n.reason;
-    }
-  EXPECT_TRUE(listed);
-  exec::TaskSpec door = testing::quick_task();
-  door.success_kind = "open_door";  // required_obligations reads only the kind
-  const std::vector<std::string> required = exec::required_obligations(dut, door);
-  EXPECT_EQ(std::count(required.begin(), required.end(), "actuator_limits"), 1);
+  for (const char* kind : {"balance", "open_door", "pick_and_place"}) {
+    exec::TaskSpec task = testing::quick_task();
+    task.success_kind = kind;  // required_obligations reads only the kind
+    const std::vector<std::string> required = exec::required_obligations(dut, task);
+    EXPECT_EQ(std::count(required.begin(), required.end(), "actuator_limits"), 1) << kind;
+    for (const exec::NotRequired& n : exec::not_required_obligations(dut, task)) EXPECT_NE(n.name, "actuator_limits");
+  }
 }
 
 }  // namespace

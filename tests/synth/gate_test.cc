@@ -76,7 +76,7 @@ TEST(Gate, GenuineCertificateIsCertifiedAndPasses) {
   ASSERT_TRUE(r.compiled.has_value());
   // Every obligation the templates and the task bring was re-derived or audited.
   for (const char* name : {"interface", "riccati", "model_stability", "plant_stability", "model_fidelity",
-                           "task_convergence", "task_success"}) {
+                           "task_convergence", "task_success", "actuator_limits"}) {
     bool seen = false;
     for (const std::string& v : r.check.verified) seen = seen || v.rfind(std::string(name) + ":", 0) == 0;
     EXPECT_TRUE(seen) << name;

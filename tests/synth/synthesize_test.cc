@@ -69,9 +69,11 @@ void expect_certified_and_successful(const SynthesisResult& r) {
     names.push_back(o.name);
     EXPECT_EQ(o.status, verify::ObligationStatus::kCertified) << o.name << ": " << o.message;
   }
-  // Every obligation LQRController + linear model + PoseForceController bring, plus the baseline ones.
+  // Every obligation LQRController + linear model + PoseForceController bring, the baseline ones and the balance
+  // kind's actuator_limits.
   EXPECT_EQ(names, (std::vector<std::string>{"interface", "riccati", "model_stability", "plant_stability",
-                                             "model_fidelity", "task_convergence", "task_success"}));
+                                             "model_fidelity", "task_convergence", "task_success",
+                                             "actuator_limits"}));
   ASSERT_TRUE(r.run.has_value());
   EXPECT_EQ(r.run->status, exec::RunStatus::kCompleted);
   ASSERT_TRUE(r.success.has_value());
@@ -152,17 +154,21 @@ TEST(Synthesize, BuiltinDesignerBalancesThePoleOffline) {
   EXPECT_EQ(report.generalisation.size(), task().generalisation.size());
   for (const auto& g : report.generalisation) EXPECT_FALSE(g.exercised) << g.name;
   // Every registered obligation ran but those no template of this design and not the task's kind brings
-  // (impedance_passivity comes with CartesianStiffnessController, actuator_limits with the open_door and
-  // pick_and_place kinds), each listed with why.
-  ASSERT_EQ(report.obligations_not_run.size(), 2u);
+  // (impedance_passivity comes with CartesianStiffnessController), each listed with why; the balance kind brings
+  // actuator_limits, which ran.
+  bool impedance = false;
   for (const auto& n : report.obligations_not_run) {
-    if (n.name == "impedance_passivity") {
-      EXPECT_NE(n.reason.find("CartesianStiffnessController"), std::string::npos) << n.reason;
-    } else {
-      EXPECT_EQ(n.name, "actuator_limits");
-      EXPECT_NE(n.reason.find("this task is of kind balance"), std::string::npos) << n.reason;
-    }
+    EXPECT_NE(n.name, "actuator_limits");
+    EXPECT_FALSE(n.reason.empty()) << n.name;
+    if (n.name != "impedance_passivity") continue;
+    impedance = true;
+    EXPECT_NE(n.reason.find("CartesianStiffnessController"), std::string::npos) << n.reason;
   }
+  EXPECT_TRUE(impedance);
+  bool limits = false;
+  for (const verify::Obligation& o : r.certificate->obligations)
+    limits = limits || (o.name == "actuator_limits" && o.status == verify::ObligationStatus::kCertified);
+  EXPECT_TRUE(limits);
   EXPECT_TRUE(r.certificate->to_json()["extra"]["obligations_not_required"].is_array());
 }
 
@@ -241,7 +247,8 @@ std::string strategy_answer(const std::string& theta_row) {
          "<task_controller>\n```python\nQ = np.diag([2000.0, 100.0, 10.0, 1.0])\nR = np.array([[1.0]])\n"
          "task_controller = LQRController(task_model, Q, R)\n```\n\n"
          "<tracking_controller>\n```python\n"
-         "tracking_controller = PoseForceController(tracking_model, force_control_axis_mask=[0, 0, 0, 0, 1, 0])\n```\n";
+         "tracking_controller = PoseForceController(tracking_model, force_control_axis_mask=[0, 0, 0, 0, 1, 0],\n"
+         "                                          velocity_weighted_redundancy=1)\n```\n";
 }
 
 const char* kDataFlowAnswer =
@@ -553,8 +560,8 @@ TEST(Synthesize, TemplateModeHasNoTaskLevelAndCertifiesWhatItRuns) {
   ASSERT_TRUE(r.certificate.has_value());
   std::vector<std::string> names;
   for (const auto& ob : r.certificate->obligations) names.push_back(ob.name);
-  // No task model or task controller: only what every task and the tracking template bring.
-  EXPECT_EQ(names, (std::vector<std::string>{"interface", "plant_stability", "task_success"}));
+  // No task model or task controller: only what every task, the balance kind and the tracking template bring.
+  EXPECT_EQ(names, (std::vector<std::string>{"interface", "plant_stability", "task_success", "actuator_limits"}));
   EXPECT_NE(r.design_text.find("task_controller = None"), std::string::npos);
   EXPECT_EQ(r.design_text.find("LQRController"), std::string::npos);
   EXPECT_EQ(r.dialogues.at(0).accepted_steps, (std::vector<std::string>{"tracking_controller", "tracking_model"}));
@@ -562,42 +569,37 @@ TEST(Synthesize, TemplateModeHasNoTaskLevelAndCertifiesWhatItRuns) {
   EXPECT_EQ(r.success->status, exec::SuccessStatus::kSucceeded);
 }
 
-// The success check `name` of a report (fails the test when absent).
-const exec::CriterionCheck& check_named(const exec::SuccessReport& s, const std::string& name) {
-  static const exec::CriterionCheck none;
-  for (const exec::CriterionCheck& c : s.checks)
-    if (c.name == name) return c;
-  ADD_FAILURE() << "no success check " << name;
-  return none;
-}
-
 // The api and hierarchy modes (no templates, no robot model in the code): the builtin designer writes a
-// joint-space balancing law from the conversation alone (synth/builtin_designer.h). Measured on this quick task
-// (5 s): the data-flow design balances the pole (settled from 1.1 s, the cart within 0.067 m) and its plant loop
-// is certified stable, but without a gravity model the arm sags (ee z 0.0108 m > 0.01 m, orientation 0.035 rad
-// > 0.02 rad); the first parameter answer adds the joint offsets to the metrics, the second turns their final
-// values into a constant gravity torque, and that design is certified and succeeds (executed: z 0.0007 m,
-// orientation 0.0102 rad, cart travel 0.068 m of 0.08 m, pole settled from 1.12 s of 3 s). The old joint PD of
-// these modes let the pole fall (never settled) and was refuted as unstable.
+// joint-space balancing law from the conversation alone (synth/builtin_designer.h). It balances the pole and
+// learns the gravity torque from the joint offsets over the parameter rounds (without actuator_limits its
+// design was certified and succeeded: session 6), but its torques c F drive the light wrist joints directly, and
+// the catch takes Actuator5 past its velocity limit (measured 1.15 of 1.2218 rad/s at t = 0.156 s from the task's
+// start, with the joint path d weighted by the stated limits; softer LQR weights barely change it). The balance
+// kind brings actuator_limits, so the gate refuses it and nothing executes: the known limit of these modes'
+// law, until it is velocity-aware as the pose/force controller now is.
 class JointLawModes : public ::testing::TestWithParam<PromptMode> {};
 
-TEST_P(JointLawModes, GravityLearnedFromTheJointOffsetsGivesACertifiedBalance) {
+TEST_P(JointLawModes, TheJointSpaceLawExceedsTheWristsVelocityLimitAndNothingExecutes) {
   BuiltinDesigner designer;
   SynthesisOptions o = quick_options();
   o.mode = GetParam();
   const SynthesisResult r = synthesize(task(), task_text(), designer, o);
-  EXPECT_EQ(r.exit_code, 0) << r.verdict;
-  EXPECT_TRUE(r.gate_open) << r.verdict;
+  EXPECT_EQ(r.exit_code, 1) << r.verdict;
+  EXPECT_FALSE(r.gate_open) << r.verdict;
+  EXPECT_FALSE(r.run.has_value());
   ASSERT_TRUE(r.certificate.has_value());
   std::vector<std::string> names;
+  const verify::Obligation* limits = nullptr;
   for (const auto& ob : r.certificate->obligations) {
     names.push_back(ob.name);
-    EXPECT_EQ(ob.status, verify::ObligationStatus::kCertified) << ob.name << ": " << ob.message;
+    if (ob.name == "actuator_limits") limits = &ob;
   }
-  // No task model or controller template: only what every task and the identity tracking controller bring.
-  EXPECT_EQ(names, (std::vector<std::string>{"interface", "plant_stability", "task_success"}));
-  ASSERT_TRUE(r.success.has_value());
-  EXPECT_EQ(r.success->status, exec::SuccessStatus::kSucceeded) << r.success->summary();
+  // No task model or controller template: only what every task, the balance kind and the identity tracking
+  // controller bring.
+  EXPECT_EQ(names, (std::vector<std::string>{"interface", "plant_stability", "task_success", "actuator_limits"}));
+  ASSERT_NE(limits, nullptr);
+  EXPECT_EQ(limits->status, verify::ObligationStatus::kRefuted) << limits->message;
+  EXPECT_NE(limits->message.find("Actuator5"), std::string::npos) << limits->message;
   ASSERT_EQ(r.dialogues.size(), 2u);  // no strategy dialogue: the controller is fixed
   EXPECT_EQ(r.dialogues[0].name, "data_flow");
   EXPECT_NE(r.design_text.find("IdentityController"), std::string::npos);
@@ -605,22 +607,18 @@ TEST_P(JointLawModes, GravityLearnedFromTheJointOffsetsGivesACertifiedBalance) {
   if (GetParam() == PromptMode::kHierarchy) {
     EXPECT_NE(r.design_text.find("# Level 1, task space"), std::string::npos);
   }
-  // The executed run: the task's own limits, which the certificate's task_success also checked on samples.
-  ASSERT_TRUE(r.run.has_value());
-  EXPECT_EQ(r.run->status, exec::RunStatus::kCompleted) << r.run->message;
-  EXPECT_LT(check_named(*r.success, "pole_settled").value, task().balance.settle_time);
-  EXPECT_LT(check_named(*r.success, "ee_orientation").value, task().balance.ee_orientation_tolerance);
+  // The joint path is weighted by the velocity limits the opening states.
+  EXPECT_NE(r.design_text.find("W^-1 = diag(velocity"), std::string::npos);
   // The rounds: the data-flow design sags (ee_z among the findings sent to the first parameter answer, which
-  // adds the metrics); the second answer rewrites the converter only, with the learned gravity, and is accepted.
+  // adds the metrics), and later answers learn the gravity torque from the joint offsets.
   const auto& rounds = r.dialogues[1].repair_rounds;
-  ASSERT_EQ(rounds.size(), 2u);
+  ASSERT_GE(rounds.size(), 2u);
   bool sag = false;
   for (const std::string& f : rounds[0].findings_sent) sag = sag || f.rfind("ee_z FAILED", 0) == 0;
   EXPECT_TRUE(sag);
   EXPECT_EQ(rounds[0].steps_changed, std::vector<std::string>{"metrics"});
-  EXPECT_EQ(rounds[1].steps_changed, std::vector<std::string>{"tracking_converter"});
-  EXPECT_EQ(rounds[1].verdict.rfind("accepted", 0), 0u) << rounds[1].verdict;
-  EXPECT_EQ(r.design_text.find("g = np.array([0, 0, 0, 0, 0, 0, 0])"), std::string::npos) << r.design_text;
+  EXPECT_EQ(rounds[1].steps_changed, std::vector<std::string>{"tracking_converter"});  // the learned gravity
+  EXPECT_EQ(rounds.back().verdict.rfind("not accepted", 0), 0u) << rounds.back().verdict;
 }
 
 INSTANTIATE_TEST_SUITE_P(ApiHierarchy, JointLawModes, ::testing::Values(PromptMode::kApi, PromptMode::kHierarchy),

@@ -27,7 +27,7 @@ Q = np.diag([2500, 100, 11.1111, 1])
 R = np.array([[1]])
 task_controller = LQRController(task_model, Q, R)
 # --- step: tracking_controller ---
-tracking_controller = PoseForceController(tracking_model, force_control_axis_mask=[0, 0, 0, 0, 1, 0])
+tracking_controller = PoseForceController(tracking_model, force_control_axis_mask=[0, 0, 0, 0, 1, 0], velocity_weighted_redundancy=1)
 # --- step: task_converter ---
 import numpy as np
 def x(measured_ee_pose, measured_ee_twist, measured_joint_states, controller_parameters):
