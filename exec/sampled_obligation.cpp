@@ -74,8 +74,9 @@ void record_trajectories(CertificationContext& c, const SampledClaim& claim, con
 // verdict before the samples: the sampled bound cannot excuse the one run that will execute.
 bool conclude_initial(verify::Obligation& ob, const std::optional<SampleOutcome>& initial, const Eigen::VectorXd& x) {
   if (!initial) return false;
-  ob.evidence["initial_state_run"] = Json{{"passed", initial->passed}, {"value", initial->value}};
-  if (initial->passed) return false;
+  const bool pass = initial->passed && initial->evaluated;  // never a pass without an evaluation
+  ob.evidence["initial_state_run"] = Json{{"passed", pass}, {"value", initial->value}};
+  if (pass) return false;
   ob.status = initial->evaluated ? verify::ObligationStatus::kRefuted : verify::ObligationStatus::kInconclusive;
   ob.message = std::string("the run from the task's initial state ") +
                (initial->evaluated ? "fails: " : "could not be evaluated: ") + initial->what;
@@ -99,10 +100,12 @@ void conclude(verify::Obligation& ob, const std::vector<SampleOutcome>& out, con
   Json flags = Json::array(), values = Json::array();
   double worst = 0.0;
   for (std::size_t i = 0; i < out.size(); ++i) {
-    flags.push_back(out[i].passed);
+    // A sample that could not be evaluated is never a pass, whatever its claim set `passed` to.
+    const bool pass = out[i].passed && out[i].evaluated;
+    flags.push_back(pass);
     values.push_back(out[i].value);
     worst = std::max(worst, out[i].value);
-    if (out[i].passed) ++passed;
+    if (pass) ++passed;
     else if (!out[i].evaluated && !first_fail) first_fail = i;
     else if (out[i].evaluated && !first_bad) first_bad = i;
   }
@@ -196,7 +199,8 @@ void recheck_initial(const SampledClaim& claim, const Eigen::VectorXd& x_init, c
     r.mismatches.push_back(n + ": evidence.initial_state_run must record a passing run from the task's initial state");
     return;
   }
-  const SampleOutcome again = claim.evaluate(*claim.make_worker(), x_init);
+  SampleOutcome again = claim.evaluate(*claim.make_worker(), x_init);
+  again.passed = again.passed && again.evaluated;
   if (!again.passed || !values_agree(stored["value"].get<double>(), again.value))
     r.mismatches.push_back(n + ": the run from the task's initial state re-simulated " +
                            (again.passed ? "passes" : "fails") + " with value " + format_number(again.value) +
@@ -272,7 +276,7 @@ Recheck SampledObligation::recheck(CertificationContext& context, const verify::
   const std::vector<SampleOutcome> again = evaluate_samples(*claim, *context.initial_set, s.seed, idx, audit.threads);
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const double v = values[idx[k]].is_number() ? values[idx[k]].get<double>() : NAN;
-    if (!again[k].passed || !values_agree(v, again[k].value))
+    if (!(again[k].passed && again[k].evaluated) || !values_agree(v, again[k].value))
       fail("audit: sample " + std::to_string(idx[k]) + " re-simulated " + (again[k].passed ? "passes" : "fails") +
            " with value " + format_number(again[k].value) + ", the certificate records a pass with value " +
            format_number(v) + (again[k].what.empty() ? "" : " (" + again[k].what + ")"));

@@ -5,7 +5,7 @@
 // position usage = |q_i - mid_i| / half range_i, so a pass is a value <= 1. Torques are not part of the claim: every
 // arm controller clips its output at the effort limits (controllers/arm_controllers.h, tested there), so the
 // applied torque is within them by construction; a run's saturated ticks are the task criterion's business.
-// Brought by every task: a design that drives a joint past its limit is stopped by the robot (the bridge's
+// Brought by every arm skill's success kind (balance, open_door, pick_and_place): a design that drives a joint past its limit is stopped by the robot (the bridge's
 // robot-side velocity limit) or damages it, whatever its stability proofs say.
 
 #include <algorithm>
@@ -82,11 +82,15 @@ class LimitsClaim final : public SampledClaim {
     o.time = u.time;
     o.state = u.state;
     o.passed = u.value <= 1.0;
-    if (!o.passed)
+    if (!o.passed) {
       o.what = "at t = " + format_number(u.time, 4) + " s " + u.what + " (usage " + format_number(u.value, 4) + ")";
-    else if (run.status != RunStatus::kCompleted)
-      // A run that stops early (diverged, budget) has not shown the limits over the duration.
-      o.evaluated = false, o.what = "the run did not complete: " + run.message;
+    } else if (run.status != RunStatus::kCompleted) {
+      // A run that stops early (diverged, budget) has not shown the limits over the duration: not a pass, and
+      // not a counterexample either (inconclusive).
+      o.passed = false;
+      o.evaluated = false;
+      o.what = "the run did not complete: " + run.message;
+    }
     return o;
   }
 
