@@ -62,26 +62,14 @@ std::unique_ptr<ControllerWorkspace> SafeController::make_workspace() const {
   return ws;
 }
 
-ControllerOutput SafeController::compute(const models::Measurements& y, const PortValues& inputs,
-                                         const Eigen::VectorXd& state, ControllerWorkspace* workspace) const {
-  check_inputs(inputs);
-  SafeWorkspace& ws = safe_workspace(workspace);
-  PortValues inner_inputs = {{"q_desired", inputs.at("q_desired")}};
-  if (const auto it = inputs.find("qdot_desired"); it != inputs.end()) inner_inputs["qdot_desired"] = it->second;
-  ControllerOutput out = inner_.compute(y, inner_inputs, Eigen::VectorXd(), ws.inner.get());
-  const Eigen::VectorXd tau0 = out.outputs.at("tau");
-  models::Plant& plant = ws.plant();  // at the measured state (the inner law loaded it)
+SafeSet SafeController::safe_set(models::Plant& plant, const geometry::CollisionWorld& w) const {
   const Eigen::VectorXd q = plant.q(), qdot = plant.qdot();
   const Eigen::MatrixXd M = plant.mass_matrix();
   const Eigen::VectorXd h = inner_.compensation_of(plant);
   const Eigen::LLT<Eigen::MatrixXd> llt(M);
-  const auto carry = inputs.find("carrying");
-  const bool carrying = carry != inputs.end() && carry->second[0] > 0.5;
-  const geometry::CollisionWorld& w =
-      ws.scene->world(carrying ? geometry::CarryPhase::kHeld : geometry::CarryPhase::kResting);
-
   const double k = options_.safety_gain, dmin2 = options_.min_distance * options_.min_distance;
-  SafetyTerms s;
+  SafeSet set;
+  set.effort = effort_;
   std::vector<Eigen::RowVectorXd> rows;
   std::vector<double> bounds;
   const std::vector<geometry::PairDistance> pairs = w.distances(w.link_poses(plant));
@@ -90,10 +78,11 @@ ControllerOutput SafeController::compute(const models::Measurements& y, const Po
     const Eigen::RowVectorXd grad = w.gradient(plant, d);
     const double d_dot = grad.dot(qdot);
     const double phi = dmin2 - d.distance * d.distance - k * d_dot;
-    s.max_phi = std::max(s.max_phi, phi);
+    set.max_phi = std::max(set.max_phi, phi);
     if (phi < -options_.margin - options_.lookahead) continue;
     // phi_dot <= -eta on the active pairs; below the activation level the rate that reaches it in one period.
-    const double allowed = phi >= -options_.margin ? -options_.eta : (-options_.margin - phi) / options_.period;
+    const bool active = phi >= -options_.margin;
+    const double allowed = active ? -options_.eta : (-options_.margin - phi) / options_.period;
     double c = 0.0;  // qdot' Hess(d) qdot by a central difference of grad d . qdot along qdot
     if (speed > 0.0) {
       const double step = kCurvatureStep / speed;
@@ -107,24 +96,61 @@ ControllerOutput SafeController::compute(const models::Measurements& y, const Po
     const Eigen::RowVectorXd gMinv = llt.solve(grad.transpose()).transpose();
     rows.push_back(-k * gMinv);
     bounds.push_back(allowed + 2.0 * d.distance * d_dot + k * c - k * gMinv.dot(h));
-    ++s.active;
+    set.pairs.push_back({w.capsules()[static_cast<std::size_t>(d.capsule)].label,
+                         w.obstacles()[static_cast<std::size_t>(d.obstacle)].name, d.distance, phi, active});
   }
+  if (pairs.empty()) set.max_phi = -dmin2;
+  set.rows.resize(static_cast<Eigen::Index>(rows.size()), n_arm_);
+  set.bounds.resize(static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    set.rows.row(static_cast<Eigen::Index>(r)) = rows[r];
+    set.bounds[static_cast<Eigen::Index>(r)] = bounds[r];
+  }
+  return set;
+}
+
+SafeSet SafeController::safe_set_at(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot, bool carrying,
+                                    ControllerWorkspace* workspace) const {
+  SafeWorkspace& ws = safe_workspace(workspace);
+  if (q.size() != n_arm_ || qdot.size() != n_arm_)
+    throw InputError("SafeController::safe_set_at: expected " + std::to_string(n_arm_) + " joint positions and rates");
+  models::Plant& plant = ws.plant();
+  plant.set_state(q, qdot);
+  return safe_set(plant, ws.scene->world(carrying ? geometry::CarryPhase::kHeld : geometry::CarryPhase::kResting));
+}
+
+ControllerOutput SafeController::compute(const models::Measurements& y, const PortValues& inputs,
+                                         const Eigen::VectorXd& state, ControllerWorkspace* workspace) const {
+  check_inputs(inputs);
+  SafeWorkspace& ws = safe_workspace(workspace);
+  PortValues inner_inputs = {{"q_desired", inputs.at("q_desired")}};
+  if (const auto it = inputs.find("qdot_desired"); it != inputs.end()) inner_inputs["qdot_desired"] = it->second;
+  ControllerOutput out = inner_.compute(y, inner_inputs, Eigen::VectorXd(), ws.inner.get());
+  const Eigen::VectorXd tau0 = out.outputs.at("tau");
+  models::Plant& plant = ws.plant();  // at the measured state (the inner law loaded it)
+  const auto carry = inputs.find("carrying");
+  const bool carrying = carry != inputs.end() && carry->second[0] > 0.5;
+  const SafeSet set =
+      safe_set(plant, ws.scene->world(carrying ? geometry::CarryPhase::kHeld : geometry::CarryPhase::kResting));
+  SafetyTerms s;
+  s.active = static_cast<int>(set.pairs.size());
   Eigen::VectorXd tau = tau0;
   if (s.active > 0) {
-    const int m = static_cast<int>(rows.size());
+    const int m = s.active;
     Eigen::MatrixXd A(m + 2 * n_arm_, n_arm_);
     Eigen::VectorXd b(m + 2 * n_arm_);
-    for (int r = 0; r < m; ++r) A.row(r) = rows[static_cast<std::size_t>(r)], b[r] = bounds[static_cast<std::size_t>(r)];
+    A.topRows(m) = set.rows;
+    b.head(m) = set.bounds;
     A.middleRows(m, n_arm_) = Eigen::MatrixXd::Identity(n_arm_, n_arm_);
     A.bottomRows(n_arm_) = -Eigen::MatrixXd::Identity(n_arm_, n_arm_);
     b.segment(m, n_arm_) = effort_;
     b.tail(n_arm_) = effort_;
-    const SmallQpResult qp = solve_small_qp(M, tau0, A, b, 1e-9);
+    const SmallQpResult qp = solve_small_qp(plant.mass_matrix(), tau0, A, b, 1e-9);
     s.status = qp.status != SmallQpResult::Status::kSolved ? 2 : qp.active.empty() ? 0 : 1;
     if (s.status == 1) tau = qp.x.cwiseMax(-effort_).cwiseMin(effort_);
   }
   out.outputs["tau"] = tau;
-  out.outputs["safety_index"] = Eigen::VectorXd::Constant(1, pairs.empty() ? -dmin2 : s.max_phi);
+  out.outputs["safety_index"] = Eigen::VectorXd::Constant(1, set.max_phi);
   out.outputs["filter_status"] = Eigen::VectorXd::Constant(1, s.status);
   out.saturated.assign(static_cast<std::size_t>(n_arm_), false);
   for (int i = 0; i < n_arm_; ++i) out.saturated[static_cast<std::size_t>(i)] = std::abs(tau[i]) >= effort_[i] - 1e-9;
@@ -176,7 +202,7 @@ const TemplateInfo& SafeController::template_info() {
     t.model_kind = "arm_with_objects";
     t.parameters = {{"safety_gain", "float", "", "0.1", "s m"}, {"eta", "float", "", "0.001", "m^2/s"},
                     {"margin", "float", "", "0.001", "m^2"}};
-    t.obligations = {"interface"};
+    t.obligations = {"interface", "safety_feasibility"};
     t.factory = ControllerFactory(make_safe);
     return t;
   }();

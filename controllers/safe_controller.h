@@ -27,6 +27,10 @@
 
 #include "controllers/arm_controllers.h"
 
+namespace mcv::geometry {
+class CollisionWorld;
+}
+
 namespace mcv::controllers {
 
 struct SafeControllerOptions {
@@ -51,6 +55,22 @@ struct SafetyTerms {
   int status = 0;  // as filter_status
 };
 
+// The constraint set the controller projects onto at one state, without the effort limits: one half-space
+// rows.row(i) tau <= bounds[i] per constrained pair (phi >= -margin - lookahead), in the order of pairs.
+struct SafeSet {
+  struct Pair {
+    std::string link, obstacle;  // capsule label, obstacle name
+    double distance = 0.0;       // m
+    double phi = 0.0;            // m^2
+    bool active = false;         // phi >= -margin: phi_dot <= -eta; else the one-period rate
+  };
+  Eigen::MatrixXd rows;          // constrained pairs x n_arm
+  Eigen::VectorXd bounds;
+  std::vector<Pair> pairs;       // the constrained pairs (rows' order)
+  double max_phi = -INFINITY;    // over every pair, constrained or not (-d_min^2 without obstacles)
+  Eigen::VectorXd effort;        // the effort limits the controller clips at (n_arm)
+};
+
 class SafeController final : public Controller {
  public:
   // Throws mcv::InputError for a model with object joints or bad options.
@@ -64,12 +84,21 @@ class SafeController final : public Controller {
   ControllerOutput compute(const models::Measurements& y, const PortValues& inputs, const Eigen::VectorXd& state,
                            ControllerWorkspace* workspace) const override;
   const SafeControllerOptions& options() const { return options_; }
+  const ArmModel& model() const { return model_; }
+
+  // The safe set at plant state (q, qdot) of the model's plant in `workspace` (one of make_workspace()'s), with
+  // the carried object's world when `carrying`: what compute() projects onto there (the plant is left at the
+  // state). For the safety obligations (exec/obligations/safety_feasibility.cpp).
+  SafeSet safe_set_at(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot, bool carrying,
+                      ControllerWorkspace* workspace) const;
 
  private:
   ArmModel model_;
   SafeControllerOptions options_;
   JointStiffnessController inner_;
   int n_arm_ = 0;
+  // The safe set at the workspace plant's current state.
+  SafeSet safe_set(models::Plant& plant, const geometry::CollisionWorld& world) const;
   Eigen::VectorXd effort_;
 };
 

@@ -9,6 +9,7 @@ add_library(mcv_exec
   executor.cpp
   obligation.cpp
   obligations/actuator_limits.cpp
+  obligations/collision_free.cpp
   obligations/impedance_passivity.cpp
   obligations/interface.cpp
   obligations/model_fidelity.cpp
@@ -16,6 +17,7 @@ add_library(mcv_exec
   obligations/plant_stability.cpp
   obligations/registry.cpp
   obligations/riccati.cpp
+  obligations/safety_feasibility.cpp
   obligations/task_convergence.cpp
   obligations/task_success.cpp
   plant_closed_loop.cpp

@@ -130,7 +130,7 @@ void conclude(verify::Obligation& ob, const std::vector<SampleOutcome>& out, con
   } else {
     ob.status = verify::ObligationStatus::kCertified;
     ob.message = claim.claim_text() + ": " + (initial ? "the run from the task's initial state and " : "") + "all " +
-                 std::to_string(s.samples) + " samples of the initial-state set pass (epsilon " +
+                 std::to_string(s.samples) + " samples of " + claim.set_text() + " pass (epsilon " +
                  format_number(st.epsilon) + " at confidence " + format_number(1.0 - s.beta) + ")";
   }
 }
@@ -151,10 +151,11 @@ verify::Obligation SampledObligation::discharge(CertificationContext& context) c
     ob.seconds = clock.seconds();
     return ob;
   }
-  const Eigen::MatrixXd X0 = verify::sample_set(*context.initial_set, s.samples, s.seed);
+  const verify::Set& set = claim->sample_set() ? *claim->sample_set() : *context.initial_set;
+  const Eigen::MatrixXd X0 = verify::sample_set(set, s.samples, s.seed);
   std::vector<std::size_t> all(s.samples);
   std::iota(all.begin(), all.end(), std::size_t{0});
-  const std::vector<SampleOutcome> out = evaluate_samples(*claim, *context.initial_set, s.seed, all, s.threads);
+  const std::vector<SampleOutcome> out = evaluate_samples(*claim, set, s.seed, all, s.threads);
   if (records_trajectories()) record_trajectories(context, *claim, out);
   std::optional<SampleOutcome> initial;
   if (checks_initial_state()) initial = claim->evaluate(*claim->make_worker(), context.x_init);
@@ -267,7 +268,8 @@ Recheck SampledObligation::recheck(CertificationContext& context, const verify::
   if (!r.mismatches.empty()) return r;
 
   const std::vector<std::size_t> idx = audit_indices(s.samples, audit);
-  const std::vector<SampleOutcome> again = evaluate_samples(*claim, *context.initial_set, s.seed, idx, audit.threads);
+  const verify::Set& set = claim->sample_set() ? *claim->sample_set() : *context.initial_set;
+  const std::vector<SampleOutcome> again = evaluate_samples(*claim, set, s.seed, idx, audit.threads);
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const double v = values[idx[k]].is_number() ? values[idx[k]].get<double>() : NAN;
     if (!again[k].passed || !values_agree(v, again[k].value))
@@ -281,7 +283,7 @@ Recheck SampledObligation::recheck(CertificationContext& context, const verify::
     r.verified.push_back(n + ": " + (checks_initial_state() ? "the run from the task's initial state re-simulated: "
                                                               "passes and agrees; " : "") +
                          std::to_string(s.samples) +
-                         " samples of the task's initial-state set from the certificate seed, all passing (epsilon " +
+                         " samples of " + claim->set_text() + " from the certificate seed, all passing (epsilon " +
                          format_number(epsilon) + " recomputed, confidence " + format_number(1.0 - s.beta) +
                          "); audit re-simulated " + std::to_string(idx.size()) + " samples chosen with audit seed " +
                          std::to_string(audit.seed) + " [" + list + "]: agree");

@@ -51,6 +51,11 @@ class SampledClaim {
   virtual SampleOutcome evaluate(SampleWorker& worker, const Eigen::VectorXd& x0) const = 0;
   // "every sampled run meets the task's success criterion", for the certified message.
   virtual std::string claim_text() const = 0;
+  // The set the claim's states are drawn from: null for the task's initial-state set (CertificationContext::
+  // initial_set), else the claim's own (e.g. safety_feasibility's boundary states; the claim then states it in
+  // settings["initial_set"]), with its name for messages.
+  virtual const verify::Set* sample_set() const { return nullptr; }
+  virtual std::string set_text() const { return "the task's initial-state set"; }
   Json settings = Json::object();   // claim-specific settings (method, tolerance, ...), stated in the certificate
   Json evidence = Json::object();   // claim-specific evidence (e.g. the Lyapunov matrix)
   std::vector<double> record_times;  // times of SampleOutcome::task_states (reports)

@@ -158,12 +158,8 @@ SuccessReport evaluate_open_door(const Trajectory& trajectory, const OpenDoorCri
   return report;
 }
 
-SuccessReport evaluate_pick_and_place(const Trajectory& trajectory, const PickPlaceCriterion& criterion,
-                                      const models::PlantSpec& plant_spec) {
-  require(!trajectory.samples.empty(), "evaluate_pick_and_place: the trajectory is empty");
-  models::Plant plant(plant_spec);
-  const geometry::SceneCollision scene(plant);
-  require(scene.carries(), "evaluate_pick_and_place: the scene carries no object (a pick_and_place element)");
+geometry::RunClearance run_clearance(models::Plant& plant, const geometry::SceneCollision& scene,
+                                     const Trajectory& trajectory, double clearance) {
   std::vector<double> times;
   std::vector<Eigen::VectorXd> q, qdot;
   for (const TrajectorySample& s : trajectory.samples) {
@@ -171,7 +167,24 @@ SuccessReport evaluate_pick_and_place(const Trajectory& trajectory, const PickPl
     q.push_back(s.q);
     qdot.push_back(s.qdot);
   }
-  const geometry::RunClearance c = scene.check_run(plant, times, q, qdot, criterion.clearance);
+  return scene.check_run(plant, times, q, qdot, clearance);
+}
+
+std::string clearance_violation_text(const geometry::RunClearance& c, double clearance) {
+  std::ostringstream what;
+  what << c.violation_link << " to " << c.violation_obstacle << " at t = " << c.violation_time << " s"
+       << (c.between_ticks ? " (between ticks)" : "") << ", distance " << c.violation_distance << " m below "
+       << clearance << " m";
+  return what.str();
+}
+
+SuccessReport evaluate_pick_and_place(const Trajectory& trajectory, const PickPlaceCriterion& criterion,
+                                      const models::PlantSpec& plant_spec) {
+  require(!trajectory.samples.empty(), "evaluate_pick_and_place: the trajectory is empty");
+  models::Plant plant(plant_spec);
+  const geometry::SceneCollision scene(plant);
+  require(scene.carries(), "evaluate_pick_and_place: the scene carries no object (a pick_and_place element)");
+  const geometry::RunClearance c = run_clearance(plant, scene, trajectory, criterion.clearance);
   const double t0 = trajectory.samples.front().time;
   const double covered = trajectory.samples.back().time - t0 + trajectory.control_period;
   SuccessReport report;
@@ -183,9 +196,7 @@ SuccessReport evaluate_pick_and_place(const Trajectory& trajectory, const PickPl
                                 "time of the release at the place pose after the grasp, s"));
   std::ostringstream what;
   if (c.violated) {
-    what << "clearance shortfall: " << c.violation_link << " to " << c.violation_obstacle << " at t = "
-         << c.violation_time << " s" << (c.between_ticks ? " (between ticks)" : "") << ", distance "
-         << c.violation_distance << " m below " << criterion.clearance << " m";
+    what << "clearance shortfall: " << clearance_violation_text(c, criterion.clearance);
   } else {
     what << "clearance shortfall (continuous time; closest at ticks " << c.min_distance << " m, " << c.min_link
          << " to " << c.min_obstacle << " at t = " << c.min_time << " s), m";
@@ -246,7 +257,7 @@ const std::vector<SuccessKind>& success_kinds() {
                  [](const Trajectory& tr, const TaskSpec& t) {
                    return evaluate_pick_and_place(tr, t.pick_and_place, t.plant_spec());
                  },
-                 {"actuator_limits"}});
+                 {"actuator_limits", "collision_free"}});
     return k;
   }();
   return kinds;

@@ -8,6 +8,7 @@
 
 #include "core/io.h"
 #include "exec/executor.h"
+#include "geometry/scene_collision.h"
 
 namespace mcv::exec {
 
@@ -82,6 +83,13 @@ SuccessReport evaluate_open_door(const Trajectory& trajectory, const OpenDoorCri
 // mcv::InputError when the trajectory is empty or the scene carries no object.
 SuccessReport evaluate_pick_and_place(const Trajectory& trajectory, const PickPlaceCriterion& criterion,
                                       const models::PlantSpec& plant);
+
+// The continuous-time clearance of a recorded run (geometry::SceneCollision::check_run on its ticks, from the
+// carried object's resting phase) on `plant` (built from the task's plant spec; its state is changed), and the
+// first violation in words: "<link> to <obstacle> at t = <t> s [(between ticks)], distance <d> m below <c> m".
+geometry::RunClearance run_clearance(models::Plant& plant, const geometry::SceneCollision& scene,
+                                     const Trajectory& trajectory, double clearance);
+std::string clearance_violation_text(const geometry::RunClearance& c, double clearance);
 
 // The fields of one task's success: mapping, read for a success kind (implemented by the task reader, whose
 // errors name the file, field and line). Absent or null keys give the fallback.

@@ -9,7 +9,8 @@ const std::vector<const ObligationProcedure*>& obligation_registry() {
       &interface_obligation(),       &riccati_obligation(),         &model_stability_obligation(),
       &plant_stability_obligation(), &impedance_passivity_obligation(),
       &model_fidelity_obligation(), &task_convergence_obligation(),
-      &task_success_obligation(),   &actuator_limits_obligation()};
+      &task_success_obligation(),   &actuator_limits_obligation(), &collision_free_obligation(),
+      &safety_feasibility_obligation()};
   return registry;
 }
 
