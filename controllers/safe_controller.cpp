@@ -77,7 +77,8 @@ SafeSet SafeController::safe_set(models::Plant& plant, const geometry::Collision
   for (const geometry::PairDistance& d : pairs) {
     const Eigen::RowVectorXd grad = w.gradient(plant, d);
     const double d_dot = grad.dot(qdot);
-    const double phi = dmin2 - d.distance * d.distance - k * d_dot;
+    // The signed square d |d|: with d^2 a penetration deeper than d_min would count as safe.
+    const double phi = dmin2 - d.distance * std::abs(d.distance) - k * d_dot;
     set.max_phi = std::max(set.max_phi, phi);
     if (phi < -options_.margin - options_.lookahead) continue;
     // phi_dot <= -eta on the active pairs; below the activation level the rate that reaches it in one period.
@@ -95,7 +96,7 @@ SafeSet SafeController::safe_set(models::Plant& plant, const geometry::Collision
     }
     const Eigen::RowVectorXd gMinv = llt.solve(grad.transpose()).transpose();
     rows.push_back(-k * gMinv);
-    bounds.push_back(allowed + 2.0 * d.distance * d_dot + k * c - k * gMinv.dot(h));
+    bounds.push_back(allowed + 2.0 * std::abs(d.distance) * d_dot + k * c - k * gMinv.dot(h));
     set.pairs.push_back({w.capsules()[static_cast<std::size_t>(d.capsule)].label,
                          w.obstacles()[static_cast<std::size_t>(d.obstacle)].name, d.distance, phi, active});
   }
@@ -181,7 +182,7 @@ const TemplateInfo& SafeController::template_info() {
     t.name = "SafeController";
     t.description =
         "Joint-space tracking (gravity and Coriolis compensation plus a joint PD towards q_desired) filtered by the "
-        "safe set algorithm: per capsule-obstacle pair the safety index phi = min_distance^2 - d^2 - "
+        "safe set algorithm: per capsule-obstacle pair the safety index phi = min_distance^2 - d |d| - "
         "safety_gain * d_dot; while phi >= -margin the torque is projected, in the mass-matrix metric, onto "
         "{phi_dot <= -eta for every such pair} within the effort limits (below -margin, phi may rise at most to -margin within one control period). Outputs the torque, the largest phi and "
         "the filter status (0 inactive, 1 projected, 2 infeasible).";

@@ -2,7 +2,9 @@
 // SafeController (issue 10): the safe set algorithm on joint torques around an inner joint-space tracking law.
 //
 // Per capsule-obstacle pair (geometry::SceneCollision's pairs; the carried object's while "carrying") the safety
-// index phi = d_min^2 - d^2 - k d_dot, with d the signed distance, d_dot = grad d . qdot (grad d = n' J_p). The
+// index phi = d_min^2 - d |d| - k d_dot, with d the signed distance, d_dot = grad d . qdot (grad d = n' J_p): the
+// signed square, since with d^2 a penetration deeper than d_min would count as safe (d >= 0: the original's
+// d_min^2 - d^2 - k d_dot). The
 // inner law is JointStiffnessController's (gravity and Coriolis compensation plus a joint PD towards q_desired,
 // qdot_desired), giving the nominal torque tau0. Every pair with phi >= -margin is active and must satisfy
 // phi_dot <= -eta; a pair below that level may let phi rise at most to -margin within one control period,
@@ -11,7 +13,7 @@
 // activation threshold alone is crossed between ticks); pairs more than `lookahead` below it are left out. With
 // qddot = M^-1 (tau - h) (h = b + D qdot: bias and joint damping) and d_ddot = grad d . qddot + c each is the
 // half-space
-//     -k grad d M^-1 tau <= r + 2 d d_dot + k c - k grad d M^-1 h        (r = -eta, or the one-period rate),
+//     -k grad d M^-1 tau <= r + 2 |d| d_dot + k c - k grad d M^-1 h      (r = -eta, or the one-period rate),
 // c = qdot' (Hessian of d) qdot, by a central difference of grad d . qdot along qdot (kCurvatureStep of joint
 // motion). The torque is the projection of tau0 onto those half-spaces and the effort limits in the metric of the
 // mass matrix, min (tau - tau0)' M^-1 (tau - tau0), i.e. the smallest change of the joint accelerations in the
