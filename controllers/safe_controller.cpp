@@ -77,8 +77,7 @@ SafeSet SafeController::safe_set(models::Plant& plant, const geometry::Collision
   for (const geometry::PairDistance& d : pairs) {
     const Eigen::RowVectorXd grad = w.gradient(plant, d);
     const double d_dot = grad.dot(qdot);
-    // The signed square d |d|: with d^2 a penetration deeper than d_min would count as safe.
-    const double phi = dmin2 - d.distance * std::abs(d.distance) - k * d_dot;
+    const double phi = this->phi(d.distance, d_dot);
     set.max_phi = std::max(set.max_phi, phi);
     if (phi < -options_.margin - options_.lookahead) continue;
     // phi_dot <= -eta on the active pairs; below the activation level the rate that reaches it in one period.
@@ -108,6 +107,27 @@ SafeSet SafeController::safe_set(models::Plant& plant, const geometry::Collision
     set.bounds[static_cast<Eigen::Index>(r)] = bounds[r];
   }
   return set;
+}
+
+double SafeController::phi(double d, double d_dot) const {
+  // The signed square d |d|: with d^2 a penetration deeper than d_min would count as safe.
+  return options_.min_distance * options_.min_distance - d * std::abs(d) - options_.safety_gain * d_dot;
+}
+
+double SafeController::max_phi_at(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot, bool carrying,
+                                  ControllerWorkspace* workspace) const {
+  SafeWorkspace& ws = safe_workspace(workspace);
+  if (q.size() != n_arm_ || qdot.size() != n_arm_)
+    throw InputError("SafeController::max_phi_at: expected " + std::to_string(n_arm_) + " joint positions and rates");
+  models::Plant& plant = ws.plant();
+  plant.set_state(q, qdot);
+  const geometry::CollisionWorld& w =
+      ws.scene->world(carrying ? geometry::CarryPhase::kHeld : geometry::CarryPhase::kResting);
+  const std::vector<geometry::PairDistance> pairs = w.distances(w.link_poses(plant));
+  if (pairs.empty()) return -options_.min_distance * options_.min_distance;
+  double m = -INFINITY;
+  for (const geometry::PairDistance& d : pairs) m = std::max(m, phi(d.distance, w.gradient(plant, d).dot(qdot)));
+  return m;
 }
 
 SafeSet SafeController::safe_set_at(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot, bool carrying,
@@ -203,7 +223,7 @@ const TemplateInfo& SafeController::template_info() {
     t.model_kind = "arm_with_objects";
     t.parameters = {{"safety_gain", "float", "", "0.1", "s m"}, {"eta", "float", "", "0.001", "m^2/s"},
                     {"margin", "float", "", "0.001", "m^2"}};
-    t.obligations = {"interface", "safety_feasibility"};
+    t.obligations = {"interface", "safety_feasibility", "safety_invariance"};
     t.factory = ControllerFactory(make_safe);
     return t;
   }();

@@ -93,12 +93,18 @@ class SafeController final : public Controller {
   // state). For the safety obligations (exec/obligations/safety_feasibility.cpp).
   SafeSet safe_set_at(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot, bool carrying,
                       ControllerWorkspace* workspace) const;
+  // The largest phi over every pair at (q, qdot) (SafeSet::max_phi without the constraint rows: distances and
+  // gradients only).
+  double max_phi_at(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot, bool carrying,
+                    ControllerWorkspace* workspace) const;
 
  private:
   ArmModel model_;
   SafeControllerOptions options_;
   JointStiffnessController inner_;
   int n_arm_ = 0;
+  // phi of a pair at distance d moving at d_dot.
+  double phi(double d, double d_dot) const;
   // The safe set at the workspace plant's current state.
   SafeSet safe_set(models::Plant& plant, const geometry::CollisionWorld& world) const;
   Eigen::VectorXd effort_;

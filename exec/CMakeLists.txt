@@ -17,7 +17,9 @@ add_library(mcv_exec
   obligations/plant_stability.cpp
   obligations/registry.cpp
   obligations/riccati.cpp
+  obligations/safe_set_boundary.cpp
   obligations/safety_feasibility.cpp
+  obligations/safety_invariance.cpp
   obligations/task_convergence.cpp
   obligations/task_success.cpp
   plant_closed_loop.cpp

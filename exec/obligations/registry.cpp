@@ -10,7 +10,7 @@ const std::vector<const ObligationProcedure*>& obligation_registry() {
       &plant_stability_obligation(), &impedance_passivity_obligation(),
       &model_fidelity_obligation(), &task_convergence_obligation(),
       &task_success_obligation(),   &actuator_limits_obligation(), &collision_free_obligation(),
-      &safety_feasibility_obligation()};
+      &safety_feasibility_obligation(), &safety_invariance_obligation()};
   return registry;
 }
 

@@ -17,6 +17,7 @@ const ObligationProcedure& actuator_limits_obligation();
 const ObligationProcedure& impedance_passivity_obligation();
 const ObligationProcedure& collision_free_obligation();
 const ObligationProcedure& safety_feasibility_obligation();
+const ObligationProcedure& safety_invariance_obligation();
 
 // The LQR design problem of the design's task controller as the controller solved it: its model (ZOH-discretized
 // when it is a discrete design), Q, R and its own Riccati solution. Null lqr when the task controller is not an

@@ -6,108 +6,25 @@
 // double precision, then exact); the set is non-empty exactly when s* <= 0, and s* (m^2/s) is the sample's value:
 // the largest excess of a constraint over its bound at the best torque (negative: room to spare).
 //
-// The states: i.i.d. draws, by rejection, from the uniform distribution on
-//   B = {(q, qdot, carrying) : q in the joint box, |qdot_i| <= kVelocityFraction v_max_i, -margin <= max phi <= 0}
-// with the joint box the URDF's position limits ([-pi, pi] for continuous joints) and carrying 0 or 1 with equal
-// probability when the scene carries an object (its capsule then joins the arm), phi the controller's own index
-// over every capsule-obstacle pair: every state of B has an active pair and none outside the safe set. Drawn from
+// The states: i.i.d. draws from the boundary layer B of the controller's safe set (safe_set_boundary.h), drawn from
 // the certificate stream like every sampled claim (SampledClaim::sample_set). An infeasible state refutes, naming
 // the tight pairs and the state. The tolerance setting is the fraction of the URDF effort limits (default 1: the
 // robot's; a smaller one asks whether the set stays non-empty with less torque).
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
 
 #include "controllers/safe_controller.h"
 #include "core/format.h"
 #include "exec/obligations/registry.h"
+#include "exec/obligations/safe_set_boundary.h"
 #include "exec/sampled_obligation.h"
 #include "geometry/exact_qp.h"
 
 namespace mcv::exec {
 namespace {
 
-constexpr double kVelocityFraction = 0.5;  // of the URDF velocity limits (the MPC's default step bound)
-constexpr int kMaxDraws = 200000;          // rejection draws per state before the sample counts as not drawn
 constexpr double kTightResidual = 1e-9;    // m^2/s: a row within this of s* at the optimum is tight (naming only)
-
-double uniform01(Rng& rng) { return std::generate_canonical<double, 53>(rng); }
-
-// The boundary states B (see above) of one SafeController; thread safe (one workspace behind a mutex).
-class BoundarySet final : public verify::Set {
- public:
-  BoundarySet(const controllers::SafeController& c, const models::Plant& plant, bool carries)
-      : c_(c), carries_(carries), n_(plant.n_arm()), ws_(c.make_workspace()) {
-    lo_.resize(2 * n_ + 1);
-    hi_.resize(2 * n_ + 1);
-    for (int i = 0; i < n_; ++i) {
-      const models::JointInfo& j = plant.joints()[static_cast<std::size_t>(i)];
-      const bool limited = std::isfinite(j.lower) && std::isfinite(j.upper);
-      lo_[i] = limited ? j.lower : -M_PI;
-      hi_[i] = limited ? j.upper : M_PI;
-      hi_[n_ + i] = kVelocityFraction * j.velocity_limit;
-      lo_[n_ + i] = -hi_[n_ + i];
-    }
-    lo_[2 * n_] = 0.0;
-    hi_[2 * n_] = carries ? 1.0 : 0.0;
-  }
-  int dimension() const override { return 2 * n_ + 1; }
-  // max phi's distance inside [-margin, 0] (negative outside), or the box's when outside it.
-  double margin(const double* x) const override {
-    const double box = box_margin(x);
-    if (box < 0.0) return box;
-    const double phi = max_phi(x);
-    return std::min(phi + c_.options().margin, -phi);
-  }
-  void sample(Rng& rng, double* x) const override {
-    for (int draw = 0; draw < kMaxDraws; ++draw) {
-      for (int i = 0; i < 2 * n_; ++i) x[i] = lo_[i] + (hi_[i] - lo_[i]) * uniform01(rng);
-      x[2 * n_] = carries_ && uniform01(rng) < 0.5 ? 1.0 : 0.0;
-      const double phi = max_phi(x);
-      if (phi <= 0.0 && phi >= -c_.options().margin) return;
-    }
-    std::fill(x, x + dimension(), NAN);  // not drawn: the claim reports the sample as not evaluated
-  }
-  double sampling_volume() const override { return (hi_.head(2 * n_) - lo_.head(2 * n_)).prod(); }
-  bool in_sampling_region(const double* x) const override { return box_margin(x) >= 0.0; }
-  void bounding_box(Eigen::VectorXd& lo, Eigen::VectorXd& hi) const override {
-    lo = lo_;
-    hi = hi_;
-  }
-  std::unique_ptr<Set> clone() const override {
-    return std::make_unique<BoundarySet>(c_, *c_model_plant(), carries_);
-  }
-  Json to_json() const override {
-    return {{"kind", "safe set boundary"},
-            {"states", "uniform by rejection on {q in the joint box, |qdot_i| <= " + format_number(kVelocityFraction) +
-                           " v_max_i, -margin <= max phi <= 0}" + (carries_ ? ", carrying 0 or 1 equally likely" : "")},
-            {"lower", std::vector<double>(lo_.data(), lo_.data() + lo_.size())},
-            {"upper", std::vector<double>(hi_.data(), hi_.data() + hi_.size())},
-            {"margin", c_.options().margin},
-            {"coordinates", "[q (n_arm), qdot (n_arm), carrying]"}};
-  }
-
- private:
-  double box_margin(const double* x) const {
-    double m = INFINITY;
-    for (int i = 0; i < dimension(); ++i) m = std::min({m, x[i] - lo_[i], hi_[i] - x[i]});
-    return m;
-  }
-  double max_phi(const double* x) const {
-    const Eigen::Map<const Eigen::VectorXd> q(x, n_), qdot(x + n_, n_);
-    const std::lock_guard<std::mutex> lock(mutex_);
-    return c_.safe_set_at(q, qdot, x[2 * n_] > 0.5, ws_.get()).max_phi;
-  }
-  std::unique_ptr<models::Plant> c_model_plant() const { return c_.model().make_plant(); }
-
-  const controllers::SafeController& c_;
-  bool carries_;
-  int n_;
-  Eigen::VectorXd lo_, hi_;
-  mutable std::mutex mutex_;
-  std::unique_ptr<controllers::ControllerWorkspace> ws_;
-};
 
 struct FeasibilityWorker final : SampleWorker {
   std::unique_ptr<controllers::ControllerWorkspace> ws;
@@ -143,7 +60,7 @@ std::string state_text(const Eigen::VectorXd& x, int n) {
 class FeasibilityClaim final : public SampledClaim {
  public:
   FeasibilityClaim(const controllers::SafeController& c, const models::Plant& plant, bool carries, double fraction)
-      : c_(c), set_(c, plant, carries), fraction_(fraction), n_(plant.n_arm()) {
+      : c_(c), set_(c, plant, carries, true), fraction_(fraction), n_(plant.n_arm()) {
     settings["initial_set"] = set_.to_json();
     settings["method"] = "the SafeController's constraint rows at each state, then CGAL's exact LP: min s s.t. "
                          "rows tau - s <= bounds, |tau_i| <= tolerance * effort_i; non-empty iff s* <= 0";

@@ -1,0 +1,76 @@
+#include "exec/obligations/safe_set_boundary.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/format.h"
+
+namespace mcv::exec {
+namespace {
+
+double uniform01(Rng& rng) { return std::generate_canonical<double, 53>(rng); }
+
+}  // namespace
+
+BoundarySet::BoundarySet(const controllers::SafeController& c, const models::Plant& plant, bool carries,
+                         bool count_carrying)
+    : c_(c), carries_(carries && count_carrying), n_(plant.n_arm()), ws_(c.make_workspace()) {
+  lo_.resize(2 * n_ + 1);
+  hi_.resize(2 * n_ + 1);
+  for (int i = 0; i < n_; ++i) {
+    const models::JointInfo& j = plant.joints()[static_cast<std::size_t>(i)];
+    const bool limited = std::isfinite(j.lower) && std::isfinite(j.upper);
+    lo_[i] = limited ? j.lower : -M_PI;
+    hi_[i] = limited ? j.upper : M_PI;
+    hi_[n_ + i] = kVelocityFraction * j.velocity_limit;
+    lo_[n_ + i] = -hi_[n_ + i];
+  }
+  lo_[2 * n_] = 0.0;
+  hi_[2 * n_] = carries_ ? 1.0 : 0.0;
+}
+
+double BoundarySet::margin(const double* x) const {
+  const double box = box_margin(x);
+  if (box < 0.0) return box;
+  const double phi = max_phi(x);
+  return std::min(phi + c_.options().margin, -phi);
+}
+
+void BoundarySet::sample(Rng& rng, double* x) const {
+  for (int draw = 0; draw < kMaxDraws; ++draw) {
+    for (int i = 0; i < 2 * n_; ++i) x[i] = lo_[i] + (hi_[i] - lo_[i]) * uniform01(rng);
+    x[2 * n_] = carries_ && uniform01(rng) < 0.5 ? 1.0 : 0.0;
+    const double phi = max_phi(x);
+    if (phi <= 0.0 && phi >= -c_.options().margin) return;
+  }
+  std::fill(x, x + dimension(), NAN);
+}
+
+std::unique_ptr<verify::Set> BoundarySet::clone() const {
+  return std::make_unique<BoundarySet>(c_, *c_.model().make_plant(), carries_, true);
+}
+
+Json BoundarySet::to_json() const {
+  return {{"kind", "safe set boundary"},
+          {"states", "uniform by rejection on {q in the joint box, |qdot_i| <= " + format_number(kVelocityFraction) +
+                         " v_max_i, -margin <= max phi <= 0}" +
+                         (carries_ ? ", carrying 0 or 1 equally likely" : ", not carrying")},
+          {"lower", std::vector<double>(lo_.data(), lo_.data() + lo_.size())},
+          {"upper", std::vector<double>(hi_.data(), hi_.data() + hi_.size())},
+          {"margin", c_.options().margin},
+          {"coordinates", "[q (n_arm), qdot (n_arm), carrying]"}};
+}
+
+double BoundarySet::box_margin(const double* x) const {
+  double m = INFINITY;
+  for (int i = 0; i < dimension(); ++i) m = std::min({m, x[i] - lo_[i], hi_[i] - x[i]});
+  return m;
+}
+
+double BoundarySet::max_phi(const double* x) const {
+  const Eigen::Map<const Eigen::VectorXd> q(x, n_), qdot(x + n_, n_);
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return c_.max_phi_at(q, qdot, x[2 * n_] > 0.5, ws_.get());
+}
+
+}  // namespace mcv::exec
