@@ -27,6 +27,9 @@ BoundarySet::BoundarySet(const controllers::SafeController& c, const models::Pla
   }
   lo_[2 * n_] = 0.0;
   hi_[2 * n_] = carries_ ? 1.0 : 0.0;
+  for (int i = 0; i < n_; ++i) coordinates_.push_back(plant.joints()[static_cast<std::size_t>(i)].name);
+  for (int i = 0; i < n_; ++i) coordinates_.push_back(plant.joints()[static_cast<std::size_t>(i)].name + "_rate");
+  coordinates_.push_back("carrying");
 }
 
 double BoundarySet::margin(const double* x) const {
@@ -51,14 +54,13 @@ std::unique_ptr<verify::Set> BoundarySet::clone() const {
 }
 
 Json BoundarySet::to_json() const {
-  return {{"kind", "safe set boundary"},
-          {"states", "uniform by rejection on {q in the joint box, |qdot_i| <= " + format_number(kVelocityFraction) +
-                         " v_max_i, -margin <= max phi <= 0}" +
-                         (carries_ ? ", carrying 0 or 1 equally likely" : ", not carrying")},
+  return {{"kind", "the SafeController's safe-set boundary layer -margin <= max phi <= 0 within this box (rates "
+                   "within " + format_number(kVelocityFraction) + " of the velocity limits" +
+                   (carries_ ? ", carrying 0 or 1 equally likely" : ", not carrying") + "), uniform by rejection"},
+          {"coordinates", coordinates_},
           {"lower", std::vector<double>(lo_.data(), lo_.data() + lo_.size())},
           {"upper", std::vector<double>(hi_.data(), hi_.data() + hi_.size())},
-          {"margin", c_.options().margin},
-          {"coordinates", "[q (n_arm), qdot (n_arm), carrying]"}};
+          {"margin", c_.options().margin}};
 }
 
 double BoundarySet::box_margin(const double* x) const {

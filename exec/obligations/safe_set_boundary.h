@@ -10,6 +10,8 @@
 
 #include <memory>
 #include <mutex>
+#include <string>
+#include <vector>
 
 #include "controllers/safe_controller.h"
 #include "verify/sampling.h"
@@ -45,6 +47,7 @@ class BoundarySet final : public verify::Set {
   bool carries_;
   int n_;
   Eigen::VectorXd lo_, hi_;
+  std::vector<std::string> coordinates_;
   mutable std::mutex mutex_;
   std::unique_ptr<controllers::ControllerWorkspace> ws_;
 };
