@@ -152,14 +152,17 @@ TEST(Synthesize, BuiltinDesignerBalancesThePoleOffline) {
   EXPECT_EQ(report.generalisation.size(), task().generalisation.size());
   for (const auto& g : report.generalisation) EXPECT_FALSE(g.exercised) << g.name;
   // Every registered obligation ran but those no template of this design and not the task's kind brings
-  // (impedance_passivity comes with CartesianStiffnessController, actuator_limits with the open_door and
-  // pick_and_place kinds), each listed with why.
-  ASSERT_EQ(report.obligations_not_run.size(), 2u);
+  // (impedance_passivity comes with CartesianStiffnessController, safety_feasibility and safety_invariance with
+  // SafeController, actuator_limits with the open_door and pick_and_place kinds, collision_free with
+  // pick_and_place), each listed with why.
+  ASSERT_EQ(report.obligations_not_run.size(), 5u);
   for (const auto& n : report.obligations_not_run) {
     if (n.name == "impedance_passivity") {
       EXPECT_NE(n.reason.find("CartesianStiffnessController"), std::string::npos) << n.reason;
+    } else if (n.name == "safety_feasibility" || n.name == "safety_invariance") {
+      EXPECT_NE(n.reason.find("SafeController"), std::string::npos) << n.reason;
     } else {
-      EXPECT_EQ(n.name, "actuator_limits");
+      EXPECT_TRUE(n.name == "actuator_limits" || n.name == "collision_free") << n.name;
       EXPECT_NE(n.reason.find("this task is of kind balance"), std::string::npos) << n.reason;
     }
   }
