@@ -11,8 +11,9 @@
 // (controllers::TemplateInfo::obligations of its task model, task controller and tracking controller) and those
 // every task brings: interface, plant_stability (whatever runs on a robot must be well wired and stable) and
 // task_success (the task's success criterion from its initial-state set), plus those its success kind brings
-// (exec/success.h SuccessKind::obligations: every arm skill's kind brings actuator_limits, the runs keeping the arm's joints
-// within the robot's velocity and position limits). Missing means not certified.
+// (exec/success.h SuccessKind::obligations: every arm skill's kind brings actuator_limits, the runs keeping the
+// arm's joints within the robot's velocity and position limits; pick_and_place also collision_free). Missing means
+// not certified.
 //
 // Sample streams (what makes a sampled bound hold): a claim's samples are i.i.d. uniform draws from the task's
 // initial-state set, column i from sample_stream(seed, i). In a dialogue (kDialogue) the seed comes from the

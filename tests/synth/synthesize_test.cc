@@ -154,17 +154,21 @@ TEST(Synthesize, BuiltinDesignerBalancesThePoleOffline) {
   EXPECT_EQ(report.generalisation.size(), task().generalisation.size());
   for (const auto& g : report.generalisation) EXPECT_FALSE(g.exercised) << g.name;
   // Every registered obligation ran but those no template of this design and not the task's kind brings
-  // (impedance_passivity comes with CartesianStiffnessController), each listed with why; the balance kind brings
+  // (impedance_passivity comes with CartesianStiffnessController, safety_feasibility and safety_invariance with
+  // SafeController, collision_free with the pick_and_place kind), each listed with why; the balance kind brings
   // actuator_limits, which ran.
-  bool impedance = false;
+  ASSERT_EQ(report.obligations_not_run.size(), 4u);
   for (const auto& n : report.obligations_not_run) {
     EXPECT_NE(n.name, "actuator_limits");
-    EXPECT_FALSE(n.reason.empty()) << n.name;
-    if (n.name != "impedance_passivity") continue;
-    impedance = true;
-    EXPECT_NE(n.reason.find("CartesianStiffnessController"), std::string::npos) << n.reason;
+    if (n.name == "impedance_passivity") {
+      EXPECT_NE(n.reason.find("CartesianStiffnessController"), std::string::npos) << n.reason;
+    } else if (n.name == "safety_feasibility" || n.name == "safety_invariance") {
+      EXPECT_NE(n.reason.find("SafeController"), std::string::npos) << n.reason;
+    } else {
+      EXPECT_EQ(n.name, "collision_free");
+      EXPECT_NE(n.reason.find("this task is of kind balance"), std::string::npos) << n.reason;
+    }
   }
-  EXPECT_TRUE(impedance);
   bool limits = false;
   for (const verify::Obligation& o : r.certificate->obligations)
     limits = limits || (o.name == "actuator_limits" && o.status == verify::ObligationStatus::kCertified);
