@@ -1,5 +1,6 @@
 #include "controllers/path_controllers.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "controllers/model_templates.h"
@@ -38,6 +39,7 @@ ControllerMaker make_interpolation(const TemplateArguments& a) {
   }
   p.start_time = a.number("start_time", 0.0);
   if (a.has("profile")) p.profile = a.string("profile");
+  if (a.has("knot_times")) p.knot_times = a.vector("knot_times");
   return [=] { return std::make_unique<CartesianInterpolationController>(p); };
 }
 
@@ -54,6 +56,32 @@ void profile_value(const std::string& profile, double tau, double& s, double& ds
     s = t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2);
     ds = 30.0 * t2 * (1.0 - 2.0 * tau + t2);
   }
+}
+
+// The knots' rates: zero at both ends, inside the weighted harmonic mean of the neighbouring slopes (Fritsch and
+// Butland), which keeps the interpolation monotone.
+Eigen::VectorXd knot_rates(const Eigen::VectorXd& t) {
+  const Eigen::Index m = t.size() - 1;
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(t.size());
+  for (Eigen::Index k = 1; k < m; ++k) {
+    const double h0 = t[k] - t[k - 1], h1 = t[k + 1] - t[k];
+    const double s0 = 1.0 / (static_cast<double>(m) * h0), s1 = 1.0 / (static_cast<double>(m) * h1);
+    const double w0 = 2.0 * h1 + h0, w1 = h1 + 2.0 * h0;
+    d[k] = (w0 + w1) / (w0 / s0 + w1 / s1);
+  }
+  return d;
+}
+
+// Progress and rate at time u in [0, duration] of the knots' Hermite interpolation.
+void knot_value(const Eigen::VectorXd& t, const Eigen::VectorXd& d, double u, double& s, double& s_dot) {
+  const Eigen::Index m = t.size() - 1;
+  Eigen::Index k = 0;
+  while (k + 1 < m && u >= t[k + 1]) ++k;
+  const double h = t[k + 1] - t[k], x = std::clamp((u - t[k]) / h, 0.0, 1.0);
+  const double y0 = static_cast<double>(k) / static_cast<double>(m), y1 = static_cast<double>(k + 1) / static_cast<double>(m);
+  const double x2 = x * x, x3 = x2 * x;
+  s = (2 * x3 - 3 * x2 + 1) * y0 + (x3 - 2 * x2 + x) * h * d[k] + (-2 * x3 + 3 * x2) * y1 + (x3 - x2) * h * d[k + 1];
+  s_dot = ((6 * x2 - 6 * x) * (y0 - y1)) / h + (3 * x2 - 4 * x + 1) * d[k] + (3 * x2 - 2 * x) * d[k + 1];
 }
 
 Vector6d pose_of(const Eigen::Matrix3d& R, const Eigen::Vector3d& p) {
@@ -82,8 +110,20 @@ CartesianInterpolationController::CartesianInterpolationController(const Cartesi
           arg("duration") + " must be a positive time in s, got " + std::to_string(path_.duration));
   require(std::isfinite(path_.start_time) && path_.start_time >= 0.0,
           arg("start_time") + " must be a non-negative time in s, got " + std::to_string(path_.start_time));
-  require(path_.profile == "linear" || path_.profile == "cosine" || path_.profile == "minimum_jerk",
-          arg("profile") + " must be one of linear, cosine, minimum_jerk, got \"" + path_.profile + "\"");
+  require(path_.profile == "linear" || path_.profile == "cosine" || path_.profile == "minimum_jerk" ||
+              path_.profile == "knots",
+          arg("profile") + " must be one of linear, cosine, minimum_jerk, knots, got \"" + path_.profile + "\"");
+  if (path_.profile != "knots") {
+    require(path_.knot_times.size() == 0, arg("knot_times") + " belongs to profile \"knots\" only");
+    return;
+  }
+  const Eigen::VectorXd& t = path_.knot_times;
+  bool increasing = t.size() >= 2 && t.allFinite();
+  for (Eigen::Index k = 1; increasing && k < t.size(); ++k) increasing = t[k] > t[k - 1];
+  require(increasing && t[0] == 0.0 && std::abs(t[t.size() - 1] - path_.duration) <= 1e-9 * path_.duration,
+          arg("knot_times") + " must be 2 or more increasing times in s from 0 to duration (" +
+              std::to_string(path_.duration) + ") for profile \"knots\"");
+  knot_rates_ = knot_rates(t);
 }
 
 const TemplateInfo& CartesianInterpolationController::template_info() {
@@ -108,7 +148,10 @@ const TemplateInfo& CartesianInterpolationController::template_info() {
         {"angle", "float", "", "none (waypoints)", "arc: total turn at progress 1, rad, right-handed about axis"},
         {"axis", "vector", "3", "[0, 0, 1]", "arc: the rotation axis direction, world frame"},
         {"start_time", "float", "", "0", "s, the path holds its first pose until then"},
-        {"profile", "string", "", "\"minimum_jerk\"", "linear | cosine | minimum_jerk (zero speed at both ends)"}};
+        {"profile", "string", "", "\"minimum_jerk\"",
+         "linear | cosine | minimum_jerk (zero speed at both ends) | knots (progress k / m at knot_times[k], "
+         "monotone cubic between them, zero speed at both ends)"},
+        {"knot_times", "vector", "m + 1", "none", "profile knots: s after start_time, increasing from 0 to duration"}};
     t.inputs = {{"time", "1", "the path's clock, s (the measured time when unwired)", true}};
     t.outputs = {{"pose", "6", "[roll, pitch, yaw, x, y, z] target pose at the measured time"},
                  {"twist", "6", "[wx, wy, wz, vx, vy, vz] its time derivative"},
@@ -133,6 +176,8 @@ void CartesianInterpolationController::progress(double t, double& s, double& s_d
   } else if (tau >= 1.0) {
     s = 1.0;
     s_dot = 0.0;
+  } else if (path_.profile == "knots") {
+    knot_value(path_.knot_times, knot_rates_, t - path_.start_time, s, s_dot);
   } else {
     double ds = 0.0;
     profile_value(path_.profile, tau, s, ds);

@@ -11,8 +11,11 @@
 //             through center by angle * progress: positions on the circle about the axis, the orientation turning
 //             with it (a handle on a door about its hinge).
 // Speed profile: progress s(t) = profile((t - start_time) / duration) clipped to [0, 1] ("linear" tau, "cosine"
-// (1 - cos(pi tau)) / 2, "minimum_jerk" 10 tau^3 - 15 tau^4 + 6 tau^5): the path holds its first pose until
-// start_time and its last from start_time + duration on. The twist is the exact time derivative of the pose path
+// (1 - cos(pi tau)) / 2, "minimum_jerk" 10 tau^3 - 15 tau^4 + 6 tau^5), or "knots": progress k / m reached at
+// start_time + knot_times[k] (m + 1 increasing times from 0 to duration), between them the monotone cubic
+// Hermite interpolation (Fritsch-Butland slopes, zero rate at both ends), so that a path can go slowly where the
+// arm needs fast joints for it: the path holds its first pose until start_time and its last from
+// start_time + duration on. The twist is the exact time derivative of the pose path
 // (rotation first, world frame, about the pose's point).
 // Input: "time" (1, optional): the path's clock in s, the measured time when unwired. Outputs: "pose" (6), "twist"
 // (6), "progress" (1, s in [0, 1]). Stateless.
@@ -33,13 +36,15 @@ struct CartesianPath {
   double angle = 0.0;  // rad, the arc's total turn (right-handed about axis)
   double duration = 1.0;    // s, > 0
   double start_time = 0.0;  // s, >= 0
-  std::string profile = "minimum_jerk";  // linear | cosine | minimum_jerk
+  std::string profile = "minimum_jerk";  // linear | cosine | minimum_jerk | knots
+  Eigen::VectorXd knot_times;            // profile "knots" only: s, from 0 to duration, increasing
 };
 
 class CartesianInterpolationController final : public Controller {
  public:
   // Throws mcv::InputError naming the argument: waypoints not k x 6 with k >= 2, non-finite values, a zero axis,
-  // duration not positive, start_time negative, an unknown profile.
+  // duration not positive, start_time negative, an unknown profile, knot_times with profile "knots" that are
+  // not 2 or more increasing times from 0 to duration (or knot_times with another profile).
   explicit CartesianInterpolationController(const CartesianPath& path);
 
   static const TemplateInfo& template_info();
@@ -58,6 +63,7 @@ class CartesianInterpolationController final : public Controller {
  private:
   CartesianPath path_;
   bool arc_ = false;
+  Eigen::VectorXd knot_rates_;  // profile "knots": ds/dt at each knot
 };
 
 }  // namespace mcv::controllers

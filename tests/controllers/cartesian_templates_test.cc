@@ -99,6 +99,37 @@ TEST(CartesianInterpolation, WaypointsAreVisitedInOrderWithEachProfile) {
   }
 }
 
+// Profile "knots": progress k / m at start_time + knot_times[k] exactly, monotone between the knots (the
+// interpolation never turns back, even across a slow knot between fast ones), at rest at both ends, and the twist
+// still the path's exact time derivative.
+TEST(CartesianInterpolation, KnotsReachEachProgressAtItsTimeMonotonicallyFromRestToRest) {
+  CartesianPath path;
+  path.center = Eigen::Vector3d(0.8, -0.2, 0.5);
+  path.start_pose = v6(M_PI / 2, 0, M_PI / 2, 0.66, 0.2, 0.5);
+  path.angle = 1.7;
+  path.start_time = 0.2;
+  path.profile = "knots";
+  path.knot_times = (Eigen::VectorXd(6) << 0, 0.5, 0.6, 2.5, 2.7, 3.0).finished();  // uneven on purpose
+  path.duration = 3.0;
+  const CartesianInterpolationController c(path);
+  double s = 0, s_dot = 0, last = -1;
+  for (Eigen::Index k = 0; k < path.knot_times.size(); ++k) {
+    c.progress(path.start_time + path.knot_times[k], s, s_dot);
+    EXPECT_NEAR(s, static_cast<double>(k) / 5.0, 1e-12) << "knot " << k;
+  }
+  for (int i = 0; i <= 3000; ++i) {
+    c.progress(path.start_time + 3.0 * i / 3000.0, s, s_dot);
+    EXPECT_GE(s, last - 1e-15) << "t " << 3.0 * i / 3000.0;
+    EXPECT_GE(s_dot, -1e-12);
+    last = s;
+  }
+  c.progress(path.start_time, s, s_dot);
+  EXPECT_EQ(s_dot, 0.0);
+  c.progress(path.start_time + path.duration - 1e-12, s, s_dot);
+  EXPECT_LT(std::abs(s_dot), 1e-9);
+  for (double t : {0.3, 0.75, 0.85, 1.5, 2.75, 3.1}) expect_twist_is_the_derivative(c, t);
+}
+
 TEST(CartesianInterpolation, BadArgumentsNameTheArgument) {
   auto expect_error = [](const CartesianPath& p, const std::string& fragment) {
     try {
@@ -117,6 +148,14 @@ TEST(CartesianInterpolation, BadArgumentsNameTheArgument) {
   p.duration = 1;
   p.profile = "trapezoid";
   expect_error(p, "argument \"profile\" must be one of linear, cosine, minimum_jerk");
+  p.profile = "knots";
+  p.knot_times = (Eigen::VectorXd(3) << 0, 0.7, 0.6).finished();
+  expect_error(p, "argument \"knot_times\" must be 2 or more increasing times in s from 0 to duration");
+  p.knot_times = (Eigen::VectorXd(3) << 0, 0.5, 0.9).finished();  // ends before the duration (1 s)
+  expect_error(p, "argument \"knot_times\" must be 2 or more increasing times");
+  p.profile = "cosine";
+  p.knot_times = (Eigen::VectorXd(2) << 0, 1).finished();
+  expect_error(p, "argument \"knot_times\" belongs to profile \"knots\" only");
   CartesianPath arc;
   arc.axis = Eigen::Vector3d::Zero();
   expect_error(arc, "argument \"axis\" must be a non-zero finite vector");
