@@ -80,6 +80,12 @@ class BuiltinDesigner : public ChatSource {
   const Weights& weights() const { return weights_; }
   // The cart mass plus the arm's inertia along y, as read from the opening (0 before any).
   double effective_cart_mass() const { return effective_cart_mass_; }
+  // The door design's path duration (s) and its plan's peak joint-speed usage (0 before a door was read).
+  double door_open_time() const { return door_.open_time; }
+  double door_planned_usage() const { return door_.planned_usage; }
+  // The planned peak |qdot_i| / velocity limit_i the first door design is timed for (default 0.5; a larger
+  // value gives a faster, bolder first design, as a test of the parameter rounds' actuator_limits rule needs).
+  void set_door_speed_budget(double budget) { door_.speed_budget = budget; }
 
  private:
   std::string strategy_answer() const;
@@ -136,10 +142,21 @@ class BuiltinDesigner : public ChatSource {
     double goal_margin_deg = 4.0;   // the door angle aimed at beyond min_angle_deg on the largest radius
     double arc_deg = 0.0;           // the arc's turn about the estimated hinge
     double translational_stiffness = 300.0;  // N/m
+    double damping_ratio = 2.0 / 3.0;        // translational damping / stiffness, s
+    std::vector<std::pair<std::string, double>> velocity_limits;  // joint name -> rad/s (the prompt's list)
+    double speed_budget = 0.4;       // the planned peak |qdot_i| / velocity limit_i the path is timed for
+    double open_time = 0.0;          // s, the arc's duration (from the plan and the budget)
+    Eigen::VectorXd knot_times;      // s after the start, when the path reaches each posture row
+    double planned_usage = 0.0;      // the plan's peak joint-speed usage at open_time
     std::vector<Eigen::VectorXd> postures;   // null-space posture at progress k / (n - 1)
+    int reached_rows = 0;                    // rows the chain reaches; the rest repeat the last
     double worst_limit_margin = 0.0;         // rad, of the planned postures
     int parameter_rounds = 0;
   };
+  // Door planning helpers (builtin_door.cpp).
+  Eigen::VectorXd door_velocity_weights() const;
+  void time_door_path();
+  std::string door_slower(const std::string& evidence);
 
   std::string prompts_dir_;
   StartChain chain_;

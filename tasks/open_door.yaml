@@ -49,7 +49,10 @@ initial_state:
   joints:
     DoorHinge: 0.0         # rad, closed
 control_rate: 1000         # Hz, zero-order hold
-duration: 8                # s
+# 10 s: turning the gripper with the handle by about 100 degrees takes the Gen3's wrist about 3.7 s at its full
+# velocity limits along the builtin designer's joint path (benchmarks/RESULTS.md); at 8 s no timing of that path
+# kept every joint inside its limit with the latch's release and the radius error on top.
+duration: 10               # s
 success:
   kind: open_door
   hinge_joint: DoorHinge

@@ -35,7 +35,7 @@ TEST(OpenDoorTask, FileLoadsIntoADoorSceneWithTheArmOnTheHandle) {
   EXPECT_EQ(t.success_kind, "open_door");
   EXPECT_NEAR(t.open_door.min_angle, 80.0 * M_PI / 180, 1e-15);
   EXPECT_DOUBLE_EQ(t.open_door.max_grasp_force, 80.0);
-  EXPECT_DOUBLE_EQ(t.open_door.min_duration, 8.0);
+  EXPECT_DOUBLE_EQ(t.open_door.min_duration, 10.0);
   // The door is stiff: an error-controlled integrator whose steps never cross a tick.
   const models::PlantSpec spec = t.plant_spec();
   EXPECT_EQ(spec.options.integrator, models::PlantOptions::Integrator::kRungeKutta3);
