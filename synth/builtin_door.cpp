@@ -81,8 +81,6 @@ void BuiltinDesigner::read_door(const std::string& opening) {
       R"re(Success criterion \(open_door\): \S+ at least ([-+0-9.eE]+) deg within the ([-+0-9.eE]+) s run; peak grasp force \(sensor "[^"]+"\) at most ([-+0-9.eE]+) N[^\n]*inside them \(([^\n]*)\n)re");
   static const std::regex limit_re(R"((\S+) \[([-+0-9.eE]+), ([-+0-9.eE]+)\] rad)");
   static const std::regex ee_re(R"(- measured_ee_pose: [^\n]*: \[([^\]]*)\])");
-  static const std::regex vlimits_re(R"(speed stays within its velocity limit \(([^)]*)\))");
-  static const std::regex vlimit_re(R"((\S+) ([-+0-9.eE]+))");
   std::smatch m, c, e;
   if (!std::regex_search(opening, m, scene_re) || !std::regex_search(opening, c, crit_re) ||
       !std::regex_search(opening, e, ee_re))
@@ -99,13 +97,7 @@ void BuiltinDesigner::read_door(const std::string& opening) {
   const std::string limits = c.str(4);
   for (auto it = std::sregex_iterator(limits.begin(), limits.end(), limit_re); it != std::sregex_iterator(); ++it)
     d.limits.push_back({(*it).str(1), Eigen::Vector2d(to_number((*it).str(2)), to_number((*it).str(3)))});
-  d.velocity_limits.clear();
-  std::smatch v_m;
-  if (std::regex_search(opening, v_m, vlimits_re)) {
-    const std::string list = v_m.str(1);
-    for (auto it = std::sregex_iterator(list.begin(), list.end(), vlimit_re); it != std::sregex_iterator(); ++it)
-      d.velocity_limits.push_back({(*it).str(1), to_number((*it).str(2))});
-  }
+  d.velocity_limits = stated_velocity_limits(opening);
   std::string pose = e.str(1);
   for (char& ch : pose)
     if (ch == ',') ch = ' ';
