@@ -75,4 +75,12 @@ double BoundarySet::max_phi(const double* x) const {
   return c_.max_phi_at(q, qdot, x[2 * n_] > 0.5, ws_.get());
 }
 
+const controllers::SafeController* safe_controller_of(const CertificationContext& c, std::string& problem) {
+  const auto* safe = dynamic_cast<const controllers::SafeController*>(&c.design.system->tracking_controller());
+  if (safe == nullptr)
+    problem = "the tracking controller is not a SafeController (it is " +
+              c.design.system->tracking_controller().info().name + ")";
+  return safe;
+}
+
 }  // namespace mcv::exec

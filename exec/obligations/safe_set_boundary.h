@@ -14,9 +14,14 @@
 #include <vector>
 
 #include "controllers/safe_controller.h"
+#include "exec/obligation.h"
 #include "verify/sampling.h"
 
 namespace mcv::exec {
+
+// The design's tracking controller as a SafeController, or null with `problem` saying what it is instead (the
+// safety obligations' claims are about that controller's own index and constraint set).
+const controllers::SafeController* safe_controller_of(const CertificationContext& c, std::string& problem);
 
 inline constexpr double kVelocityFraction = 0.5;  // of the URDF velocity limits (the MPC's default step bound)
 inline constexpr int kMaxDraws = 200000;

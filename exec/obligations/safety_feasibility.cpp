@@ -145,12 +145,8 @@ class SafetyFeasibilityObligation final : public SampledObligation {
 
  protected:
   std::unique_ptr<SampledClaim> prepare(const CertificationContext& c, std::string& problem) const override {
-    const auto* safe = dynamic_cast<const controllers::SafeController*>(&c.design.system->tracking_controller());
-    if (safe == nullptr) {
-      problem = "the tracking controller is not a SafeController (it is " +
-                c.design.system->tracking_controller().info().name + ")";
-      return nullptr;
-    }
+    const controllers::SafeController* safe = safe_controller_of(c, problem);
+    if (safe == nullptr) return nullptr;
     const double fraction = c.settings_of(*this).tolerance;
     if (!(fraction > 0.0 && std::isfinite(fraction))) {
       problem = "the tolerance (fraction of the effort limits) must be positive, found " + format_number(fraction);

@@ -146,12 +146,8 @@ class SafetyInvarianceObligation final : public SampledObligation {
 
  protected:
   std::unique_ptr<SampledClaim> prepare(const CertificationContext& c, std::string& problem) const override {
-    const auto* safe = dynamic_cast<const controllers::SafeController*>(&c.design.system->tracking_controller());
-    if (safe == nullptr) {
-      problem = "the tracking controller is not a SafeController (it is " +
-                c.design.system->tracking_controller().info().name + ")";
-      return nullptr;
-    }
+    const controllers::SafeController* safe = safe_controller_of(c, problem);
+    if (safe == nullptr) return nullptr;
     const ObligationSettings s = c.settings_of(*this);
     if (!(s.horizon > 0.0 && std::isfinite(s.horizon) && std::isfinite(s.tolerance))) {
       problem = "expected a positive horizon and a finite tolerance (m^2)";
