@@ -83,4 +83,11 @@ const controllers::SafeController* safe_controller_of(const CertificationContext
   return safe;
 }
 
+SampleOutcome undrawn_boundary_state() {
+  SampleOutcome o;
+  o.evaluated = false;
+  o.what = "no boundary state was drawn in " + std::to_string(kMaxDraws) + " rejection draws";
+  return o;
+}
+
 }  // namespace mcv::exec

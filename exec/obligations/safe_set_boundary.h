@@ -15,6 +15,7 @@
 
 #include "controllers/safe_controller.h"
 #include "exec/obligation.h"
+#include "exec/sampled_obligation.h"
 #include "verify/sampling.h"
 
 namespace mcv::exec {
@@ -22,6 +23,9 @@ namespace mcv::exec {
 // The design's tracking controller as a SafeController, or null with `problem` saying what it is instead (the
 // safety obligations' claims are about that controller's own index and constraint set).
 const controllers::SafeController* safe_controller_of(const CertificationContext& c, std::string& problem);
+
+// The outcome of a sample BoundarySet could not draw (all NaN): not evaluated, and why.
+SampleOutcome undrawn_boundary_state();
 
 inline constexpr double kVelocityFraction = 0.5;  // of the URDF velocity limits (the MPC's default step bound)
 inline constexpr int kMaxDraws = 200000;

@@ -78,12 +78,8 @@ class FeasibilityClaim final : public SampledClaim {
   std::string set_text() const override { return "the safe set's boundary states"; }
 
   SampleOutcome evaluate(SampleWorker& w, const Eigen::VectorXd& x) const override {
+    if (!x.allFinite()) return undrawn_boundary_state();
     SampleOutcome o;
-    if (!x.allFinite()) {
-      o.evaluated = false;
-      o.what = "no boundary state was drawn in " + std::to_string(kMaxDraws) + " rejection draws";
-      return o;
-    }
     const bool carrying = x[2 * n_] > 0.5;
     const controllers::SafeSet set =
         c_.safe_set_at(x.head(n_), x.segment(n_, n_), carrying, static_cast<FeasibilityWorker&>(w).ws.get());

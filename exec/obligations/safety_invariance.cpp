@@ -62,12 +62,8 @@ class InvarianceClaim final : public SampledClaim {
   std::string set_text() const override { return "the safe set's boundary states (not carrying)"; }
 
   SampleOutcome evaluate(SampleWorker& w, const Eigen::VectorXd& x) const override {
+    if (!x.allFinite()) return undrawn_boundary_state();
     SampleOutcome o;
-    if (!x.allFinite()) {
-      o.evaluated = false;
-      o.what = "no boundary state was drawn in " + std::to_string(kMaxDraws) + " rejection draws";
-      return o;
-    }
     auto& worker = static_cast<InvarianceWorker&>(w);
     worker.plant.set_time(0.0);
     worker.plant.set_state(x.head(n_), x.segment(n_, n_));
