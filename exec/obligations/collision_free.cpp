@@ -57,7 +57,8 @@ class ClearanceClaim final : public SampledClaim {
 
   SampleOutcome evaluate(SampleWorker& w, const Eigen::VectorXd& x0) const override {
     auto& worker = static_cast<ClearanceWorker&>(w);
-    const RunResult run = run_task_from(*c_.design.system, c_.task, worker.plant, x0);
+    const std::shared_ptr<const RunResult> shared = c_.run_from(worker.plant, x0);
+    const RunResult& run = *shared;
     SampleOutcome o;
     if (run.trajectory.samples.empty()) {
       o.evaluated = false;
@@ -93,6 +94,8 @@ class CollisionFreeObligation final : public SampledObligation {
   }
   bool has_horizon() const override { return false; }
   bool checks_initial_state() const override { return true; }
+  // The same runs as task_success's: its samples, each run simulated once (CertificationContext::run_from).
+  const char* sample_stream() const override { return "task_success"; }
   // The task's task_success sample count and confidence (the same runs): a task file may set its own.
   ObligationSettings defaults(const TaskSpec& task) const override {
     return task.obligations.count("task_success") ? task.obligations.at("task_success")
