@@ -158,8 +158,11 @@ TEST(BridgeCli, FiftyMillisecondOutageTripsTheWatchdogAndStopsBothSides) {
   EXPECT_TRUE(std::filesystem::exists(out + "/trajectory.csv"));  // the measured states up to the stop
 }
 
-TEST(BridgeCli, DefaultVelocityLimitsStopTheBalanceDesign) {
-  const Server server = start_server("--realtime-priority 10 --sessions 1 --json", "vlimit");
+// The robot's own velocity limit is the last line of defence, whatever the certificate says: a robot that trips
+// at 0.8 of the URDF limits stops the certified balance design, whose catch takes Actuator5 to 0.967 of its URDF
+// limit (within what actuator_limits certified, beyond what this robot allows).
+TEST(BridgeCli, ARobotSideVelocityLimitBelowTheCertifiedOneStopsTheBalanceDesign) {
+  const Server server = start_server("--velocity-limit-scale 0.8 --realtime-priority 10 --sessions 1 --json", "vlimit");
   const CliRun r = run_design(kDesign, "--robot " + robot(server) + " --key-file " + key_file(),
                               (temp_dir() / "vlimit").string());
   const Json summary = finish(server, false);
