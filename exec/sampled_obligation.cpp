@@ -25,6 +25,14 @@ Eigen::VectorXd sample_state(const verify::Set& set, std::uint64_t seed, std::si
   return x;
 }
 
+// One evaluation of `claim` at x: an outcome that could not be evaluated is never a pass, whatever the claim set
+// `passed` to (every conclusion and audit below reads outcomes from here).
+SampleOutcome evaluate_at(const SampledClaim& claim, SampleWorker& worker, const Eigen::VectorXd& x) {
+  SampleOutcome o = claim.evaluate(worker, x);
+  o.passed = o.passed && o.evaluated;
+  return o;
+}
+
 // Evaluates the samples `indices` of `claim` on worker threads; outcome k belongs to indices[k].
 std::vector<SampleOutcome> evaluate_samples(const SampledClaim& claim, const verify::Set& set, std::uint64_t seed,
                                             const std::vector<std::size_t>& indices, int threads) {
@@ -34,7 +42,7 @@ std::vector<SampleOutcome> evaluate_samples(const SampledClaim& claim, const ver
   verify::parallel_for(
       indices.size(), threads, [&](int w) { workers[static_cast<std::size_t>(w)] = claim.make_worker(); },
       [&](int w, std::size_t k) {
-        out[k] = claim.evaluate(*workers[static_cast<std::size_t>(w)], sample_state(set, seed, indices[k]));
+        out[k] = evaluate_at(claim, *workers[static_cast<std::size_t>(w)], sample_state(set, seed, indices[k]));
       });
   return out;
 }
@@ -74,9 +82,8 @@ void record_trajectories(CertificationContext& c, const SampledClaim& claim, con
 // verdict before the samples: the sampled bound cannot excuse the one run that will execute.
 bool conclude_initial(verify::Obligation& ob, const std::optional<SampleOutcome>& initial, const Eigen::VectorXd& x) {
   if (!initial) return false;
-  const bool pass = initial->passed && initial->evaluated;  // never a pass without an evaluation
-  ob.evidence["initial_state_run"] = Json{{"passed", pass}, {"value", initial->value}};
-  if (pass) return false;
+  ob.evidence["initial_state_run"] = Json{{"passed", initial->passed}, {"value", initial->value}};
+  if (initial->passed) return false;
   ob.status = initial->evaluated ? verify::ObligationStatus::kRefuted : verify::ObligationStatus::kInconclusive;
   ob.message = std::string("the run from the task's initial state ") +
                (initial->evaluated ? "fails: " : "could not be evaluated: ") + initial->what;
@@ -100,12 +107,10 @@ void conclude(verify::Obligation& ob, const std::vector<SampleOutcome>& out, con
   Json flags = Json::array(), values = Json::array();
   double worst = 0.0;
   for (std::size_t i = 0; i < out.size(); ++i) {
-    // A sample that could not be evaluated is never a pass, whatever its claim set `passed` to.
-    const bool pass = out[i].passed && out[i].evaluated;
-    flags.push_back(pass);
+    flags.push_back(out[i].passed);
     values.push_back(out[i].value);
     worst = std::max(worst, out[i].value);
-    if (pass) ++passed;
+    if (out[i].passed) ++passed;
     else if (!out[i].evaluated && !first_fail) first_fail = i;
     else if (out[i].evaluated && !first_bad) first_bad = i;
   }
@@ -163,7 +168,7 @@ verify::Obligation SampledObligation::discharge(CertificationContext& context) c
   const std::vector<SampleOutcome> out = evaluate_samples(*claim, set, s.seed, all, s.threads);
   if (records_trajectories()) record_trajectories(context, *claim, out);
   std::optional<SampleOutcome> initial;
-  if (checks_initial_state()) initial = claim->evaluate(*claim->make_worker(), context.x_init);
+  if (checks_initial_state()) initial = evaluate_at(*claim, *claim->make_worker(), context.x_init);
   const double max_epsilon = context.settings.stream == SampleStream::kCertificate
                                  ? verify::kMaxCertifiedEpsilon
                                  : std::numeric_limits<double>::infinity();
@@ -200,8 +205,7 @@ void recheck_initial(const SampledClaim& claim, const Eigen::VectorXd& x_init, c
     r.mismatches.push_back(n + ": evidence.initial_state_run must record a passing run from the task's initial state");
     return;
   }
-  SampleOutcome again = claim.evaluate(*claim.make_worker(), x_init);
-  again.passed = again.passed && again.evaluated;
+  const SampleOutcome again = evaluate_at(claim, *claim.make_worker(), x_init);
   if (!again.passed || !values_agree(stored["value"].get<double>(), again.value))
     r.mismatches.push_back(n + ": the run from the task's initial state re-simulated " +
                            (again.passed ? "passes" : "fails") + " with value " + format_number(again.value) +
@@ -278,7 +282,7 @@ Recheck SampledObligation::recheck(CertificationContext& context, const verify::
   const std::vector<SampleOutcome> again = evaluate_samples(*claim, set, s.seed, idx, audit.threads);
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const double v = values[idx[k]].is_number() ? values[idx[k]].get<double>() : NAN;
-    if (!(again[k].passed && again[k].evaluated) || !values_agree(v, again[k].value))
+    if (!again[k].passed || !values_agree(v, again[k].value))
       fail("audit: sample " + std::to_string(idx[k]) + " re-simulated " + (again[k].passed ? "passes" : "fails") +
            " with value " + format_number(again[k].value) + ", the certificate records a pass with value " +
            format_number(v) + (again[k].what.empty() ? "" : " (" + again[k].what + ")"));

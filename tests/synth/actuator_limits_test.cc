@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/io.h"
 #include "exec/obligation.h"
+#include "exec/sampled_obligation.h"
 
 #include "exec/obligations/registry.h"
 #include "synth/certify.h"
@@ -103,6 +104,50 @@ TEST(ActuatorLimits, TheVelocityWeightedDesignCatchesThePoleInsideTheLimits) {
   EXPECT_EQ(ob.status, verify::ObligationStatus::kCertified) << ob.message;
   // Measured 0.967 of Actuator5's limit from the start (1.143 without the argument): a real margin, not a tie.
   EXPECT_LT(ob.evidence.at("initial_state_run").at("value").get<double>(), 0.99);
+}
+
+// The sampled mechanism never counts an outcome that could not be evaluated as a pass, whatever the claim set
+// `passed` to (actuator_limits once set passed on a run that stopped early): a claim that says "passed" without
+// evaluating anything is inconclusive, not certified, and its initial-state run is recorded as not passing.
+class NeverEvaluatedClaim final : public exec::SampledClaim {
+ public:
+  std::unique_ptr<exec::SampleWorker> make_worker() const override { return std::make_unique<exec::SampleWorker>(); }
+  exec::SampleOutcome evaluate(exec::SampleWorker&, const Eigen::VectorXd&) const override {
+    exec::SampleOutcome o;
+    o.passed = true;
+    o.evaluated = false;
+    o.what = "not evaluated";
+    return o;
+  }
+  std::string claim_text() const override { return "nothing was evaluated"; }
+};
+
+class NeverEvaluatedObligation final : public exec::SampledObligation {
+ public:
+  const char* name() const override { return "never_evaluated"; }
+  const char* summary() const override { return "a claim that passes without evaluating (test)"; }
+  bool has_horizon() const override { return false; }
+  bool checks_initial_state() const override { return true; }
+
+ protected:
+  std::unique_ptr<exec::SampledClaim> prepare(const exec::CertificationContext&, std::string&) const override {
+    return std::make_unique<NeverEvaluatedClaim>();
+  }
+};
+
+TEST(SampledMechanism, AnOutcomeThatWasNotEvaluatedIsNeverAPass) {
+  const exec::TaskSpec task = testing::quick_task();
+  const CompileContext ctx = make_compile_context(task);
+  const CompiledDesign d = compile_design(Design::from_canonical_text(read_text_file(kDesign), kDesign), ctx);
+  exec::CertificationSettings s;
+  s.threads = 1;
+  s.stream = exec::SampleStream::kDialogue;
+  const exec::DesignUnderTest dut = design_under_test(d, ctx);
+  exec::CertificationContext c(dut, task, s);
+  const verify::Obligation ob = NeverEvaluatedObligation().discharge(c);
+  EXPECT_EQ(ob.status, verify::ObligationStatus::kInconclusive) << ob.message;
+  EXPECT_FALSE(ob.evidence.at("initial_state_run").at("passed").get<bool>());
+  EXPECT_NE(ob.message.find("could not be evaluated"), std::string::npos) << ob.message;
 }
 
 // Every arm skill's kind brings actuator_limits: balance (the catch moves the wrist fast), open_door and
