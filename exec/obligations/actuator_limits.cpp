@@ -13,6 +13,7 @@
 
 #include "core/format.h"
 #include "exec/obligations/registry.h"
+#include "exec/obligations/task_run_obligation.h"
 #include "exec/sampled_obligation.h"
 #include "exec/task_run.h"
 
@@ -98,7 +99,7 @@ class LimitsClaim final : public SampledClaim {
   const CertificationContext& c_;
 };
 
-class ActuatorLimitsObligation final : public SampledObligation {
+class ActuatorLimitsObligation final : public TaskRunObligation {
  public:
   const char* name() const override { return "actuator_limits"; }
   const char* summary() const override {
@@ -106,16 +107,6 @@ class ActuatorLimitsObligation final : public SampledObligation {
            "initial-state set keep every arm joint's velocity and position within the URDF limits at every "
            "control tick over the task's duration (the first exactly, the rest a PAC bound); torques are clipped "
            "at the effort limits by the controllers and not part of the claim";
-  }
-  bool has_horizon() const override { return false; }
-  bool checks_initial_state() const override { return true; }
-  // The same runs as task_success's: its samples, so that each run is simulated once (CertificationContext::
-  // run_from) and both claims are made on the same i.i.d. states.
-  const char* sample_stream() const override { return "task_success"; }
-  // The task's task_success sample count and confidence (the same runs' kind): a task file may set its own.
-  ObligationSettings defaults(const TaskSpec& task) const override {
-    return task.obligations.count("task_success") ? task.obligations.at("task_success")
-                                                  : task_success_obligation().defaults(task);
   }
 
  protected:

@@ -14,6 +14,7 @@
 
 #include "core/format.h"
 #include "exec/obligations/registry.h"
+#include "exec/obligations/task_run_obligation.h"
 #include "exec/sampled_obligation.h"
 #include "exec/task_run.h"
 
@@ -83,7 +84,7 @@ class ClearanceClaim final : public SampledClaim {
   double clearance_;
 };
 
-class CollisionFreeObligation final : public SampledObligation {
+class CollisionFreeObligation final : public TaskRunObligation {
  public:
   const char* name() const override { return "collision_free"; }
   const char* summary() const override {
@@ -91,15 +92,6 @@ class CollisionFreeObligation final : public SampledObligation {
            "initial-state set keep every link capsule (and the carried object while held) at least the task's "
            "clearance from every obstacle of the nominal scene in continuous time over the task's duration (the "
            "first exactly, the rest a PAC bound); obstacle positions are the task's, not a range";
-  }
-  bool has_horizon() const override { return false; }
-  bool checks_initial_state() const override { return true; }
-  // The same runs as task_success's: its samples, each run simulated once (CertificationContext::run_from).
-  const char* sample_stream() const override { return "task_success"; }
-  // The task's task_success sample count and confidence (the same runs): a task file may set its own.
-  ObligationSettings defaults(const TaskSpec& task) const override {
-    return task.obligations.count("task_success") ? task.obligations.at("task_success")
-                                                  : task_success_obligation().defaults(task);
   }
 
  protected:
