@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cctype>
 #include <optional>
-#include <regex>
 #include <set>
 
 #include <fmt/format.h>
@@ -32,6 +31,92 @@ std::string compact(const std::string& normalized) {
   return out;
 }
 
+// The scanners below read tags and decorations character by character (std::regex once did it: libstdc++'s
+// executor allocates per start position, ~10 us per byte under the sanitizers). Whitespace is ECMAScript's \s.
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r'; }
+bool is_letter(char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); }
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+// A character of a tag's name after its first letter: letters, digits, '_', ' ', '-'.
+bool is_name_char(char c) { return is_letter(c) || is_digit(c) || c == '_' || c == ' ' || c == '-'; }
+
+std::size_t skip_spaces(const std::string& s, std::size_t i) {
+  while (i < s.size() && is_space(s[i])) ++i;
+  return i;
+}
+
+// A lower-case identifier: [a-z][a-z0-9_]*.
+bool is_step_name(const std::string& s) {
+  if (s.empty() || !(s[0] >= 'a' && s[0] <= 'z')) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) { return (c >= 'a' && c <= 'z') || is_digit(c) || c == '_'; });
+}
+
+// The length of the lead of a heading-like line: spaces, #'s and spaces, then a list marker ("- ", "* ", "+ ",
+// "3. ", "3) ") with its spaces.
+std::size_t lead_length(const std::string& s) {
+  std::size_t i = skip_spaces(s, 0);
+  if (i < s.size() && s[i] == '#') {
+    while (i < s.size() && s[i] == '#') ++i;
+    i = skip_spaces(s, i);
+  }
+  std::size_t j = i;
+  if (j < s.size() && (s[j] == '-' || s[j] == '*' || s[j] == '+')) {
+    ++j;
+  } else {
+    while (j < s.size() && is_digit(s[j])) ++j;
+    if (j == i || j >= s.size() || (s[j] != '.' && s[j] != ')')) return i;
+    ++j;
+  }
+  if (j >= s.size() || !is_space(s[j])) return i;
+  return skip_spaces(s, j);
+}
+
+// The length of a leading "Step 3:" (any case; the digits, the one separator of ":.)-" and the spaces optional).
+std::size_t step_prefix_length(const std::string& s) {
+  static const char kWord[] = "step";
+  if (s.size() < 4) return 0;
+  for (std::size_t k = 0; k < 4; ++k)
+    if (std::tolower(static_cast<unsigned char>(s[k])) != kWord[k]) return 0;
+  std::size_t i = skip_spaces(s, 4);
+  while (i < s.size() && is_digit(s[i])) ++i;
+  i = skip_spaces(s, i);
+  if (i < s.size() && (s[i] == ':' || s[i] == '.' || s[i] == ')' || s[i] == '-')) ++i;
+  return skip_spaces(s, i);
+}
+
+// An angle-bracket tag starting at s[at] == '<': "<" spaces ["/"] spaces NAME spaces ">", NAME a letter and at
+// most max_rest name characters, the shortest that the closing spaces and '>' follow. Returns the position after
+// the '>' (0: no tag there); `closing` and `name` are set on a match.
+std::size_t angle_tag_at(const std::string& s, std::size_t at, std::size_t max_rest, bool allow_slash, bool& closing,
+                         std::string& name) {
+  std::size_t i = skip_spaces(s, at + 1);
+  closing = false;
+  if (allow_slash && i < s.size() && s[i] == '/') {
+    closing = true;
+    i = skip_spaces(s, i + 1);
+  }
+  if (i >= s.size() || !is_letter(s[i])) return 0;
+  const std::size_t begin = i;
+  for (std::size_t k = 0;; ++k) {  // the name is s[begin, begin + 1 + k)
+    const std::size_t end = begin + 1 + k;
+    const std::size_t after = skip_spaces(s, end);
+    if (after < s.size() && s[after] == '>') {
+      name = s.substr(begin, end - begin);
+      return after + 1;
+    }
+    if (k == max_rest || end >= s.size() || !is_name_char(s[end])) return 0;
+  }
+}
+
+// Tag names in running text: at most this many characters after the first letter.
+constexpr std::size_t kMaxTagNameRest = 60;
+
+// A line that is one angle-bracket tag (any name length, opening or closing).
+bool is_whole_angle_tag(const std::string& s) {
+  bool closing = false;
+  std::string name;
+  return !s.empty() && s[0] == '<' && angle_tag_at(s, 0, std::string::npos, true, closing, name) == s.size();
+}
+
 std::vector<std::string> split_lines(const std::string& text) {
   std::vector<std::string> lines;
   std::size_t start = 0;
@@ -50,16 +135,14 @@ std::vector<std::string> split_lines(const std::string& text) {
 // Markdown decoration around a heading-like line: leading #'s, list markers, "Step 3:", bold/italic/code marks,
 // a trailing colon.
 std::string strip_decorations(const std::string& line) {
-  static const std::regex kLead(R"(^\s*(#+\s*)?([-*+]\s+|\d+[.)]\s+)?)");
-  static const std::regex kStep(R"(^step\s*\d*\s*[:.)\-]?\s*)", std::regex::icase);
-  std::string s = std::regex_replace(line, kLead, "", std::regex_constants::format_first_only);
+  std::string s = line.substr(lead_length(line));
   for (bool changed = true; changed;) {
     changed = false;
     const std::string before = s;
     s = trim(s);
     while (!s.empty() && (s.front() == '*' || s.front() == '`')) s.erase(s.begin());
     while (!s.empty() && (s.back() == '*' || s.back() == '`' || s.back() == ':')) s.pop_back();
-    s = std::regex_replace(s, kStep, "", std::regex_constants::format_first_only);
+    s.erase(0, step_prefix_length(s));
     changed = s != before;
   }
   return trim(s);
@@ -162,10 +245,9 @@ std::string Extraction::complaint() const {
 }
 
 Extraction extract_blocks(const std::string& answer, const std::vector<std::string>& steps, bool require_all) {
-  static const std::regex kStepName(R"([a-z][a-z0-9_]*)");
   require(!steps.empty(), "extract_blocks: the list of expected steps is empty");
   for (const std::string& s : steps) {
-    require(std::regex_match(s, kStepName),
+    require(is_step_name(s),
             "extract_blocks: step name \"" + s + "\" is not a lower-case identifier");
   }
   Extraction result;
@@ -198,8 +280,6 @@ Extraction extract_blocks(const std::string& answer, const std::vector<std::stri
   const std::vector<std::string> lines = split_lines(answer);
 
   // Pass 1: fences and tags, in order. Items are fences (index into `fences`) or tags (index into `tags`).
-  static const std::regex kAngle(R"(<\s*(/?)\s*([A-Za-z][A-Za-z0-9_ \-]{0,60}?)\s*>)");
-  static const std::regex kAngleOnly(R"(<\s*/?\s*[A-Za-z][A-Za-z0-9_ \-]*\s*>)");
   std::vector<Fence> fences;
   std::vector<Tag> tags;
   struct Item {
@@ -225,20 +305,24 @@ Extraction extract_blocks(const std::string& answer, const std::vector<std::stri
     }
     const std::string stripped = strip_decorations(line);
     bool found_angle = false;
-    for (auto it = std::sregex_iterator(line.begin(), line.end(), kAngle); it != std::sregex_iterator(); ++it) {
-      const std::smatch& m = *it;
+    const bool bracketed_line = is_whole_angle_tag(stripped);
+    for (std::size_t at = line.find('<'); at != std::string::npos; at = line.find('<', at + 1)) {
+      std::string name;
+      bool closing = false;
+      const std::size_t end = angle_tag_at(line, at, kMaxTagNameRest, true, closing, name);
+      if (end == 0) continue;
       Tag t;
       t.line = i;
-      t.column = static_cast<std::size_t>(m.position(0));
-      t.written = m.str(0);
-      t.closing = !m.str(1).empty();
-      t.standalone = std::regex_match(stripped, kAngleOnly) ||
-                     trim(line) == t.written;
-      t.step = match_step(m.str(2));
+      t.column = at;
+      t.written = line.substr(at, end - at);
+      t.closing = closing;
+      t.standalone = bracketed_line || trim(line) == t.written;
+      t.step = match_step(name);
+      at = end - 1;  // the next tag starts after this one
       if (t.step.empty()) {
         // A bracketed word inside a sentence is prose (x < y > z, <br>); only a bracketed line is a tag.
         if (!t.standalone) continue;
-        t.unknown = normalize_step_name(m.str(2));
+        t.unknown = normalize_step_name(name);
       }
       found_angle = true;
       tags.push_back(t);
@@ -335,10 +419,11 @@ Extraction extract_blocks(const std::string& answer, const std::vector<std::stri
     if (first < f.body_end) {
       std::string head = trim(lines[first]);
       if (!head.empty() && head[0] == '#') head = trim(head.substr(head.find_first_not_of('#')));
-      static const std::regex kTagLine(R"(<\s*([A-Za-z][A-Za-z0-9_ \-]*?)\s*>)");
-      std::smatch m;
-      if (std::regex_match(head, m, kTagLine)) {
-        const std::string step = match_step(m.str(1));
+      std::string name;
+      bool closing = false;
+      if (!head.empty() && head[0] == '<' &&
+          angle_tag_at(head, 0, std::string::npos, false, closing, name) == head.size()) {
+        const std::string step = match_step(name);
         if (!step.empty()) {
           b.code = fence_text(lines, first + 1, f.body_end, f.indent);
           b.code_line = first + 2;
