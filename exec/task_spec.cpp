@@ -250,6 +250,21 @@ void read_success(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   kind->read(SuccessFields(r, s), t);
 }
 
+}  // namespace
+
+std::vector<std::string> generalisation_parameters(const models::SceneSpec& scene) {
+  std::map<std::string, int> uses;
+  for (const auto& e : scene.elements)
+    for (const models::SceneParameter& p : e->kind().parameters) ++uses[p.key];
+  std::vector<std::string> out = {kInitialPoleAngle};
+  for (const auto& e : scene.elements)
+    for (const models::SceneParameter& p : e->kind().parameters)
+      if (!p.flag) out.push_back(uses[p.key] == 1 ? p.key : e->kind().name + "." + p.key);
+  return out;
+}
+
+namespace {
+
 void read_generalisation(const Reader& r, const YAML::Node& root, TaskSpec& t) {
   const YAML::Node g = root["generalisation"];
   if (!g.IsDefined() || g.IsNull()) return;
@@ -259,7 +274,7 @@ void read_generalisation(const Reader& r, const YAML::Node& root, TaskSpec& t) {
                                                         static_cast<std::size_t>(t.generalisation_trials)));
   if (const YAML::Node ranges = g["ranges"]; ranges.IsDefined()) {
     if (!ranges.IsMap()) r.fail(ranges, "generalisation.ranges", "expected a mapping, found " + r.found(ranges));
-    r.known_keys(ranges, "generalisation.ranges", kGeneralisationParameters, "parameter");
+    r.known_keys(ranges, "generalisation.ranges", generalisation_parameters(t.scene), "parameter");
     for (const auto& kv : ranges) {
       const std::string f = "generalisation.ranges." + kv.first.Scalar();
       const Eigen::VectorXd v = r.vector(kv.second, f, 2);

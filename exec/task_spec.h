@@ -22,7 +22,7 @@
 //             open_door: hinge_joint, grasp_sensor, min_angle_deg, max_grasp_force, torque_limit_fraction,
 //                        joint_limit_margin
 //             pick_and_place: clearance)
-//   generalisation: {trials: N, ranges: {parameter: [lo, hi]}}   (optional; parameters: kGeneralisationParameters)
+//   generalisation: {trials: N, ranges: {parameter: [lo, hi]}}   (optional; parameters: generalisation_parameters)
 //   initial_set:                           (optional; the set sampled claims draw plant states from)
 //     arm_position: rad                    (half-width about the initial arm configuration, every joint;
 //                                           default 0.0002)
@@ -76,9 +76,11 @@ inline constexpr double kMaxControlTicks = 3.6e6;
 // (3.5 times fewer realizations); a stuck door still needs ~15 steps per millisecond (the friction's slope).
 inline constexpr double kStiffSceneAccuracy = 1e-4;
 
-// The parameters generalisation.ranges may vary: the cart-pole's scene parameters and the pole's initial angle.
-inline const std::vector<std::string> kGeneralisationParameters = {"cart_mass", "pole_mass", "pole_length",
-                                                                   "pin_damping", "initial_pole_angle"};
+// The parameters generalisation.ranges may vary: the balance pole's initial angle (kInitialPoleAngle) and every
+// numeric parameter of the task's scene elements (their registered SceneParameters), by its key ("pole_mass",
+// "radius"), or as "<element>.<key>" ("door.mass") when two of the task's elements share the key.
+inline constexpr const char* kInitialPoleAngle = "initial_pole_angle";
+std::vector<std::string> generalisation_parameters(const models::SceneSpec& scene);
 
 // The box of plant states [q; qdot] that sampled claims draw from (see initial_set above).
 struct InitialSetSpec {

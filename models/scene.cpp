@@ -131,7 +131,9 @@ const SceneElementKind& DoorSpec::kind_info() {
                         0.05, 2.0),
         scene_number<D>("mass", &D::mass, "kg", "the slab", 0.0, 1000.0, true),
         scene_number<D>("thickness", &D::thickness, "m", "the slab", 0.0, 0.5, true),
-        scene_number<D>("height", &D::height, "m", "the slab, centred on the handle height", 0.0, 4.0, true),
+        scene_number<D>("height", &D::height, "m", "the slab", 0.0, 4.0, true),
+        scene_number<D>("slab_bottom", &D::slab_bottom, "m", "world z of the slab's lower edge (the handle on the slab)",
+                        0.0, 4.0),
         scene_number<D>("handle_margin", &D::handle_margin, "m", "slab beyond the handle", 0.0, 1.0),
         hinge("spring_stiffness", &HingeModel::spring_stiffness, "N m/rad", "k_ts", 0.0, inf, false),
         hinge("spring_rest_angle", &HingeModel::spring_rest_angle, "rad", "q_s0", -M_PI, M_PI, false),
@@ -168,8 +170,19 @@ SceneFieldProblem DoorSpec::check_fields() const {
     return {"radius", "expected the true radius inside the stated range [" + format_number(radius_lower) + ", " +
                           format_number(radius_upper) + "] m"};
   }
-  if (handle_height - height / 2 < 0.0) return {"height", "expected the slab above the floor (z >= 0)"};
+  if (handle_height < slab_bottom || handle_height > slab_bottom + height) {
+    return {"handle_height", "expected the handle on the slab, between slab_bottom " + format_number(slab_bottom) +
+                                 " m and slab_bottom + height " + format_number(slab_bottom + height) + " m"};
+  }
   return {};
+}
+
+std::string DoorSpec::admit_trial_value(const std::string& key) {
+  if (key != "radius" || (radius >= radius_lower && radius <= radius_upper)) return "";
+  radius_lower = std::min(radius_lower, radius);
+  radius_upper = std::max(radius_upper, radius);
+  return "the stated radius range widened to [" + format_number(radius_lower) + ", " + format_number(radius_upper) +
+         "] m to contain the true radius";
 }
 
 Eigen::Vector3d DoorSpec::hinge_position() const { return {handle_x, handle_y - radius, handle_height}; }

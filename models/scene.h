@@ -121,6 +121,14 @@ class SceneElement {
   virtual std::vector<SceneObstacle> collision_obstacles() const { return {}; }
   virtual std::optional<CarriedObject> carried_object() const { return std::nullopt; }
 
+  // A generalisation trial set parameter `key` to a new value (bench generalise): adjust what the task states
+  // about it so that the trial is a well-posed task of the same kind (e.g. the door widens the radius range it
+  // states to contain a new true radius). Returns what was adjusted, in words ("" for nothing).
+  virtual std::string admit_trial_value(const std::string& key) {
+    (void)key;
+    return "";
+  }
+
   // The first problem: a parameter outside its range, or check_fields().
   SceneFieldProblem problem() const;
   // Throws mcv::InputError "scene.<kind>.<key>: <what>, found <value>" on problem().
@@ -231,6 +239,10 @@ class DoorSpec final : public SceneElement {
   double radius_lower = 0.3, radius_upper = 0.5;  // m: the range the task states; radius must lie in it
   double mass = 1.0;                      // kg
   double thickness = 0.016, height = 0.815;  // m, the slab
+  // m, world z of the slab's lower edge: the slab stands above the floor and the handle is on it. (A pin about the
+  // vertical on the ground: the slab's vertical placement moves its centre of mass up or down the hinge line,
+  // which changes no moment about the hinge.)
+  double slab_bottom = 0.0925;
   double handle_margin = 0.05;            // m, slab beyond the handle
   HingeModel hinge;
   bool grasped = true;
@@ -250,6 +262,9 @@ class DoorSpec final : public SceneElement {
   SceneFieldProblem check_fields() const override;
   void build(SceneBuilder& builder) const override;
   bool stiff() const override { return true; }
+  // A true radius outside the stated range widens the range to contain it (the designer is told a range that
+  // holds the truth, as in the nominal task).
+  std::string admit_trial_value(const std::string& key) override;
 
   Eigen::Vector3d hinge_position() const;   // world, at handle height
   Eigen::Vector3d handle_position() const;  // world, closed door

@@ -35,11 +35,11 @@ class HingeForce : public SimTK::Force::Custom::Implementation {
 void DoorSpec::build(SceneBuilder& b) const {
   validate();
   // Door body frame = hinge frame at DoorHinge = 0: origin on the hinge axis at handle height, z up, the slab
-  // along +y towards the handle (thickness along x, centred on the hinge line).
+  // along +y towards the handle (thickness along x, centred on the hinge line), from slab_bottom up.
   const Eigen::Vector3d hinge_at = hinge_position();
   const SimTK::Transform X_G_hinge(to_simtk(hinge_at));
   const double width = radius + handle_margin;
-  const Eigen::Vector3d com(0.0, width / 2, 0.0);
+  const Eigen::Vector3d com(0.0, width / 2, slab_bottom + height / 2 - handle_height);
   Eigen::Matrix3d I = Eigen::Matrix3d::Zero();  // a uniform box about its centre
   I.diagonal() << mass / 12 * (width * width + height * height), mass / 12 * (thickness * thickness + height * height),
       mass / 12 * (thickness * thickness + width * width);

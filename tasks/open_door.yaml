@@ -27,6 +27,7 @@ scene:
     mass: 1.0              # kg (a cupboard door slab 0.016 x 0.279 x 0.815 m is 1 kg)
     thickness: 0.016       # m
     height: 0.815          # m
+    slab_bottom: 0.0925    # m, the slab's lower edge: handle heights 0.0925-0.9075 m are on it
     # The hinge force model (robots-and-scenes.md): spring -k_ts (q - q_s0), dynamic friction -k_df tanh(qd / qd0),
     # static friction, viscous friction, the catch.
     spring_stiffness: 1.5      # N m/rad
@@ -70,6 +71,14 @@ initial_set:
     DoorHinge: [0.0, 0.0]
   joint_velocities:
     DoorHinge: [0.0, 0.0]
+# The original study's generalisation ranges (`mcverify bench generalise`): handle height, hinge radius (a true
+# radius beyond the stated 0.3-0.5 m widens the range the designer is told, to contain it) and the slab's mass.
+generalisation:
+  trials: 10
+  ranges:
+    handle_height: [0.3, 0.75]
+    radius: [0.3, 0.7]
+    mass: [1.0, 30.0]
 obligations:
   interface: {samples: 50}
   task_success: {samples: 20, confidence: 0.99}

@@ -17,6 +17,7 @@
 #include "core/version.h"
 #include "exec/task_run.h"
 #include "exec/task_spec.h"
+#include "models/scene.h"
 #include "synth/certify.h"
 #include "synth/design.h"
 #include "synth/design_compiler.h"
@@ -267,9 +268,68 @@ Json GeneraliseRecord::to_json() const {
               {"design_sha256", design_sha256}, {"answers", answers}, {"verdict", verdict}};
 }
 
+namespace {
+
+// Where a scene parameter ("key" or "element.key") lives in a task file's scene: the element's key under scene:
+// and the parameter of its kind.
+struct SceneTarget {
+  std::string element;
+  const models::SceneElementKind* kind = nullptr;
+  const models::SceneParameter* parameter = nullptr;
+};
+
+SceneTarget find_scene_target(const YAML::Node& scene, const std::string& parameter) {
+  const std::size_t dot = parameter.find('.');
+  const std::string element = dot == std::string::npos ? "" : parameter.substr(0, dot);
+  const std::string key = dot == std::string::npos ? parameter : parameter.substr(dot + 1);
+  if (scene.IsMap())
+    for (const auto& kv : scene) {
+      const std::string name = kv.first.Scalar();
+      if (!element.empty() && name != element) continue;
+      const models::SceneElementKind* kind = models::find_scene_element_kind(name);
+      if (kind == nullptr) continue;
+      if (const models::SceneParameter* p = kind->find(key); p != nullptr && !p->flag) return {name, kind, p};
+    }
+  throw InputError("generalisation parameter \"" + parameter + "\" is not one mcverify can vary in this task (" +
+                   exec::kInitialPoleAngle + " or a numeric parameter of one of its scene elements)");
+}
+
+// The element as the task file states it (the kind's defaults where it states nothing). The file was loaded
+// (validated) before, so every stated value reads.
+std::shared_ptr<models::SceneElement> stated_element(const YAML::Node& node, const models::SceneElementKind& kind) {
+  std::shared_ptr<models::SceneElement> e = kind.make();
+  for (const models::SceneParameter& p : kind.parameters)
+    if (const YAML::Node v = node[p.key]; v.IsDefined() && v.IsScalar())
+      p.set(*e, p.flag ? (v.as<bool>() ? 1.0 : 0.0) : v.as<double>());
+  return e;
+}
+
+// Sets the scene parameter to `value` and whatever the element adjusts with it (SceneElement::admit_trial_value),
+// in the YAML; returns the adjustment in words.
+std::string set_scene_parameter(YAML::Node& root, const std::string& parameter, double value) {
+  const SceneTarget t = find_scene_target(root["scene"], parameter);
+  YAML::Node node = root["scene"][t.element];
+  const std::shared_ptr<models::SceneElement> e = stated_element(node, *t.kind);
+  std::vector<double> before;
+  for (const models::SceneParameter& p : t.kind->parameters) before.push_back(p.get(*e));
+  t.parameter->set(*e, value);
+  const std::string adjusted = e->admit_trial_value(t.parameter->key);
+  for (std::size_t i = 0; i < t.kind->parameters.size(); ++i) {
+    const models::SceneParameter& p = t.kind->parameters[i];
+    const double v = p.get(*e);
+    if (v == before[i] && p.key != t.parameter->key) continue;
+    if (p.flag) node[p.key] = v != 0.0;
+    else node[p.key] = exact(v);
+  }
+  return adjusted;
+}
+
+}  // namespace
+
 std::string perturbed_task_text(const std::string& task_text, const std::string& parameter, double value) {
   YAML::Node root = YAML::Load(task_text);
-  if (parameter == "initial_pole_angle") {
+  std::string adjusted;
+  if (parameter == exec::kInitialPoleAngle) {
     const std::string pole = root["success"]["pole_joint"] ? root["success"]["pole_joint"].as<std::string>() : "PolePin";
     root["initial_state"]["joints"][pole] = exact(value);
     if (YAML::Node range = root["initial_set"]["joints"][pole]; range && range.IsSequence() && range.size() == 2) {
@@ -277,15 +337,20 @@ std::string perturbed_task_text(const std::string& task_text, const std::string&
       range[0] = exact(std::min(range[0].as<double>(), -std::abs(value)));
       range[1] = exact(std::max(range[1].as<double>(), std::abs(value)));
     }
-  } else if (std::find(exec::kGeneralisationParameters.begin(), exec::kGeneralisationParameters.end(), parameter) !=
-             exec::kGeneralisationParameters.end()) {
-    root["scene"]["cart_pole"][parameter] = exact(value);
   } else {
-    throw InputError("generalisation parameter \"" + parameter + "\" is not one mcverify can vary");
+    adjusted = set_scene_parameter(root, parameter, value);
   }
+  // The description is the nominal task's prose; the statements generated from the scene and the initial state
+  // (synth::task_in_words) carry the trial's values.
+  if (root["description"] && root["description"].IsScalar())
+    root["description"] = root["description"].as<std::string>() +
+                          (root["description"].as<std::string>().empty() ? "" : "\n") +
+                          "This is a generalisation trial of the task: where a number in this description differs "
+                          "from the scene and initial-state statements that follow, those statements hold.";
   YAML::Emitter e;
   e << root;
-  return "# Generated by mcverify bench generalise: " + parameter + " = " + exact(value) + "\n" + e.c_str() + "\n";
+  return "# Generated by mcverify bench generalise: " + parameter + " = " + exact(value) +
+         (adjusted.empty() ? "" : " (" + adjusted + ")") + "\n" + e.c_str() + "\n";
 }
 
 GeneraliseSummary run_generalise(const GeneraliseOptions& o) {

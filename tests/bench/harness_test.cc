@@ -250,6 +250,45 @@ TEST(Generalise, PerturbedTaskSetsTheParameterExactlyAndWidensTheInitialSet) {
   // balance.yaml's sampled claims draw PolePin from [-0.1, 0.1]; the perturbed start must be inside the set.
   EXPECT_EQ(angle.initial_set.joints.at("PolePin"), std::make_pair(-0.4, 0.4));
   EXPECT_THROW(perturbed_task_text(text, "gravity", 1.0), InputError);
+  EXPECT_THROW(perturbed_task_text(text, "door.mass", 1.0), InputError);  // no door in this task
+}
+
+// The door's ranges of the original study (issue 11): any numeric scene parameter varies through the scene
+// registry, and the door keeps a trial well posed: a true radius beyond the stated range widens the range the
+// designer is told (to contain the truth, as in the nominal task), a handle anywhere on the slab is admitted.
+TEST(Generalise, TheDoorsSceneParametersVaryAndTheStatedRadiusRangeContainsTheTruth) {
+  const fs::path dir = scratch("perturbed-door");
+  const std::string text = read_text_file("tasks/open_door.yaml");
+  const std::string wide = perturbed_task_text(text, "radius", 0.65);
+  EXPECT_NE(wide.find("the stated radius range widened to [0.3, 0.65] m"), std::string::npos) << wide.substr(0, 300);
+  write_file_atomic((dir / "radius.yaml").string(), wide);
+  const exec::TaskSpec r = exec::load_task_spec((dir / "radius.yaml").string());
+  const models::DoorSpec* door = r.scene.find<models::DoorSpec>();
+  ASSERT_NE(door, nullptr);
+  EXPECT_EQ(door->radius, 0.65);
+  EXPECT_EQ(door->radius_lower, 0.3);
+  EXPECT_EQ(door->radius_upper, 0.65);
+  EXPECT_NE(r.description.find("This is a generalisation trial"), std::string::npos);
+  // Inside the range nothing else changes.
+  write_file_atomic((dir / "inside.yaml").string(), perturbed_task_text(text, "radius", 0.35));
+  const exec::TaskSpec in = exec::load_task_spec((dir / "inside.yaml").string());
+  EXPECT_EQ(in.scene.find<models::DoorSpec>()->radius_upper, 0.5);
+  for (const double h : {0.3, 0.75}) {
+    write_file_atomic((dir / "height.yaml").string(), perturbed_task_text(text, "handle_height", h));
+    EXPECT_EQ(exec::load_task_spec((dir / "height.yaml").string()).scene.find<models::DoorSpec>()->handle_height, h);
+  }
+  write_file_atomic((dir / "mass.yaml").string(), perturbed_task_text(text, "door.mass", 30.0));
+  EXPECT_EQ(exec::load_task_spec((dir / "mass.yaml").string()).scene.find<models::DoorSpec>()->mass, 30.0);
+  // Off the slab is not a door task: the loaded trial names the field.
+  write_file_atomic((dir / "off.yaml").string(), perturbed_task_text(text, "handle_height", 1.5));
+  try {
+    exec::load_task_spec((dir / "off.yaml").string());
+    ADD_FAILURE() << "a handle above the slab was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("field \"scene.door.handle_height\" (line 9): expected the handle on the slab"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

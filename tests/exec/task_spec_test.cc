@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "core/error.h"
@@ -10,6 +11,19 @@
 
 namespace mcv::exec {
 namespace {
+
+// Generalisation parameters come from the task's scene elements (their registered parameters), not a list.
+TEST(TaskSpec, TheDoorsGeneralisationRangesAreItsSceneParameters) {
+  const TaskSpec t = load_task_spec("tasks/open_door.yaml");
+  ASSERT_EQ(t.generalisation.size(), 3u);
+  EXPECT_EQ(t.generalisation[1].parameter, "radius");
+  const std::vector<std::string> known = generalisation_parameters(t.scene);
+  for (const char* k : {"initial_pole_angle", "handle_height", "radius", "mass", "catch_torque"})
+    EXPECT_NE(std::find(known.begin(), known.end(), k), known.end()) << k;
+  EXPECT_EQ(std::find(known.begin(), known.end(), "grasped"), known.end());  // a flag: nothing to draw
+  const std::vector<std::string> balance = generalisation_parameters(load_task_spec("tasks/balance.yaml").scene);
+  EXPECT_EQ(std::find(balance.begin(), balance.end(), "radius"), balance.end());
+}
 
 TEST(TaskSpec, BalanceFile) {
   const TaskSpec t = load_task_spec("tasks/balance.yaml");
@@ -85,8 +99,8 @@ TEST_F(BadTaskFile, ErrorsNameFileAndField) {
                "field \"scene.cart_pole.pole_length\"");
   expect_error(std::string(kMinimal) + "control_rate: 0\n", "field \"control_rate\"");
   expect_error("name: t\ndescription: d\nrobot: kinova_gen3\nsuccess: {kind: juggle}\n", "unknown kind \"juggle\"");
-  expect_error(std::string(kMinimal) + "generalisation: {ranges: {pole_mass: [0.5, 0.1]}}\n",
-               "field \"generalisation.ranges.pole_mass\"");
+  expect_error(std::string(kMinimal) + "generalisation: {ranges: {pole_mass: [0.5, 0.1]}}\nscene: {cart_pole: {}}\n",
+               "field \"generalisation.ranges.pole_mass\" (line 5): expected [lower, upper] with lower <= upper");
   expect_error(std::string(kMinimal) + "obligations: {riccati: {confidence: 1.5}}\n",
                "field \"obligations.riccati.confidence\" (line 5): 1.5 is not a confidence 1 - beta in (0.5, 1)");
   expect_error("name: [unclosed\n", "line");
@@ -135,7 +149,7 @@ TEST_F(BadTaskFile, UnknownKeysAtEveryLevelNameTheClosestKnownKey) {
                "field \"success.kind\" (line 4): unknown kind \"balanse\"; did you mean \"balance\"?");
   expect_error(std::string(kMinimal) + "generalisation: {trails: 3}\n",
                "field \"generalisation.trails\" (line 5): unknown key; did you mean \"trials\"?");
-  expect_error(std::string(kMinimal) + "generalisation: {ranges: {pole_mas: [0.1, 0.2]}}\n",
+  expect_error(std::string(kMinimal) + "generalisation: {ranges: {pole_mas: [0.1, 0.2]}}\nscene: {cart_pole: {}}\n",
                "field \"generalisation.ranges.pole_mas\" (line 5): unknown parameter; did you mean \"pole_mass\"?");
   expect_error(std::string(kMinimal) + "initial_set: {arm_positon: 0.1}\n",
                "field \"initial_set.arm_positon\" (line 5): unknown key; did you mean \"arm_position\"?");
