@@ -129,6 +129,17 @@ CertificationContext::CertificationContext(const DesignUnderTest& d, const TaskS
   x_init = plant_loop_state(initial.q());
   task.initial_box(plant, set_lower, set_upper);
   initial_set = verify::make_box(set_lower, set_upper);
+  const Eigen::Index k = static_cast<Eigen::Index>(task.uncertainty.size());
+  Eigen::VectorXd run_lower(n + k), run_upper(n + k);
+  run_lower << set_lower, Eigen::VectorXd::Zero(k);
+  run_upper << set_upper, Eigen::VectorXd::Zero(k);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    run_lower[n + i] = task.uncertainty[static_cast<std::size_t>(i)].lower;
+    run_upper[n + i] = task.uncertainty[static_cast<std::size_t>(i)].upper;
+  }
+  run_set = verify::make_box(run_lower, run_upper);
+  x_init_run.resize(n + k);
+  x_init_run << x_init, task.scene_values();
   try {
     PlantLoopOptions lo;
     lo.control_period = period;
@@ -200,6 +211,33 @@ Json CertificationContext::initial_set_json() const {
               {"upper", vector_to_json(set_upper)}};
 }
 
+Json CertificationContext::run_set_json() const {
+  if (task.uncertainty.empty()) return initial_set_json();
+  Json j = initial_set_json();
+  j["kind"] = "box of plant states [q; qdot] and uncertain scene values, uniform";
+  const Eigen::Index k = static_cast<Eigen::Index>(task.uncertainty.size());
+  Eigen::VectorXd lower(k), upper(k);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    const GeneralisationRange& u = task.uncertainty[static_cast<std::size_t>(i)];
+    j["coordinates"].push_back("scene." + u.parameter);
+    lower[i] = u.lower;
+    upper[i] = u.upper;
+  }
+  for (Eigen::Index i = 0; i < k; ++i) {
+    j["lower"].push_back(lower[i]);
+    j["upper"].push_back(upper[i]);
+  }
+  return j;
+}
+
+std::shared_ptr<const TaskSpec> CertificationContext::task_of(const Eigen::VectorXd& x) const {
+  const std::shared_ptr<const TaskSpec> own(std::shared_ptr<const TaskSpec>(), &task);  // not owned
+  if (x.size() <= n) return own;
+  const Eigen::VectorXd values = x.tail(x.size() - n);
+  if (values == task.scene_values()) return own;
+  return std::make_shared<const TaskSpec>(task.with_scene_values(values));
+}
+
 std::shared_ptr<const RunResult> CertificationContext::run_from(models::Plant& plant, const Eigen::VectorXd& x0) const {
   const std::string key(reinterpret_cast<const char*>(x0.data()), sizeof(double) * static_cast<std::size_t>(x0.size()));
   {
@@ -207,7 +245,15 @@ std::shared_ptr<const RunResult> CertificationContext::run_from(models::Plant& p
     const auto it = runs_.find(key);
     if (it != runs_.end()) return it->second;
   }
-  auto run = std::make_shared<const RunResult>(run_task_from(*design.system, task, plant, x0));
+  const std::shared_ptr<const TaskSpec> t = task_of(x0);
+  const Eigen::VectorXd x = x0.size() > n ? Eigen::VectorXd(x0.head(n)) : x0;  // a wrong size: run_task_from says so
+  std::shared_ptr<const RunResult> run;
+  if (t.get() == &task) {
+    run = std::make_shared<const RunResult>(run_task_from(*design.system, task, plant, x));
+  } else {
+    models::Plant scene_plant(t->plant_spec());
+    run = std::make_shared<const RunResult>(run_task_from(*design.system, *t, scene_plant, x));
+  }
   std::lock_guard<std::mutex> lock(runs_mutex_);
   return runs_.emplace(key, std::move(run)).first->second;
 }

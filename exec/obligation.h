@@ -140,6 +140,11 @@ class CertificationContext {
   Eigen::VectorXd x_init;                 // the task's initial state [q0; 0]
   Eigen::VectorXd set_lower, set_upper;   // the initial-state set (TaskSpec::initial_box)
   std::unique_ptr<verify::Set> initial_set;
+  // The set the run obligations draw from (SampledObligation::draws_scene): the initial-state set times the
+  // task's scene uncertainty ranges ([q; qdot; scene values], TaskSpec::uncertainty; with none, the initial-state
+  // set itself), and the task's initial state with the scene's own values.
+  std::unique_ptr<verify::Set> run_set;
+  Eigen::VectorXd x_init_run;
   std::unique_ptr<verify::ClosedLoop> sampled, discrete;  // null when loop_problem is set
   std::string loop_problem;
   Eigen::VectorXd x_eq;                   // the plant loop's equilibrium near the reference state
@@ -159,6 +164,10 @@ class CertificationContext {
   verify::SamplingSettings sampling_of(const ObligationProcedure& procedure) const;
   // JSON description of the initial-state set (box bounds, coordinate names), stated in every sampled claim.
   Json initial_set_json() const;
+  Json run_set_json() const;  // the same for run_set (initial_set_json() when the task declares no uncertainty)
+  // The task as a run sample x (of run_set) states it: its scene with the sample's uncertain values; the
+  // context's task itself when x is a plant state only or carries the scene's own values.
+  std::shared_ptr<const TaskSpec> task_of(const Eigen::VectorXd& x) const;
   // The control system at plant state x (thread safe: one probe behind a mutex).
   ControlStep step_at(const double* x) const;
   Eigen::VectorXd task_state_at(const Eigen::VectorXd& x) const { return step_at(x.data()).task_state; }
@@ -166,7 +175,9 @@ class CertificationContext {
   std::string trajectory_problem() const;
   // The run of the design over the task's duration from plant state x0 (run_task_from on `plant`, a plant of
   // `spec`), computed once per context and shared by the claims that evaluate the same runs (thread safe; runs are
-  // deterministic in x0, which the checker's audit relies on too). Throws what run_task_from throws (not kept).
+  // deterministic in x0, which the checker's audit relies on too). x0 may be a sample of run_set: then the run is
+  // on a plant of task_of(x0)'s scene (`plant` when that is the task's own). Throws what run_task_from throws (not
+  // kept).
   std::shared_ptr<const RunResult> run_from(models::Plant& plant, const Eigen::VectorXd& x0) const;
   std::size_t runs_simulated() const;  // how many distinct runs run_from has simulated
 

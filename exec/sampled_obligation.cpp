@@ -58,7 +58,7 @@ Json claim_settings(const CertificationContext& c, const SampledObligation& p, c
   j["stream"] = to_string(c.settings.stream);
   if (std::string(p.sample_stream()) != p.name())
     j["samples_of"] = std::string(p.sample_stream()) + " (the same i.i.d. states: each run simulated once for both)";
-  j["initial_set"] = c.initial_set_json();
+  j["initial_set"] = p.draws_scene() ? c.run_set_json() : c.initial_set_json();
   if (p.checks_initial_state()) j["initial_state_run"] = "the task's initial state, evaluated deterministically";
   if (claim)
     for (const auto& [k, v] : claim->settings.items()) j[k] = v;
@@ -99,9 +99,42 @@ bool conclude_initial(verify::Obligation& ob, const std::optional<SampleOutcome>
   return true;
 }
 
+// Where a sampled obligation draws from: the claim's own set, the run set or the initial-state set; the initial
+// state it also evaluates; the set in words; a sample's scene values in words ("" for none).
+const verify::Set& set_of(const SampledObligation& p, const SampledClaim& claim, const CertificationContext& c) {
+  if (claim.sample_set()) return *claim.sample_set();
+  return p.draws_scene() ? *c.run_set : *c.initial_set;
+}
+
+const Eigen::VectorXd& initial_of(const SampledObligation& p, const CertificationContext& c) {
+  return p.draws_scene() ? c.x_init_run : c.x_init;
+}
+
+std::string set_words(const SampledObligation& p, const SampledClaim& claim, const CertificationContext& c) {
+  std::string s = claim.set_text();
+  if (claim.sample_set() || !p.draws_scene() || c.task.uncertainty.empty()) return s;
+  s += " with the scene's uncertain";
+  for (std::size_t i = 0; i < c.task.uncertainty.size(); ++i) {
+    const GeneralisationRange& u = c.task.uncertainty[i];
+    s += std::string(i ? "," : "") + " " + u.parameter + " in [" + format_number(u.lower) + ", " +
+         format_number(u.upper) + "]";
+  }
+  return s;
+}
+
+std::string scene_words(const CertificationContext& c, const Eigen::VectorXd& x) {
+  if (x.size() <= c.n || c.task.uncertainty.empty()) return "";
+  std::string s = " (scene:";
+  for (std::size_t i = 0; i < c.task.uncertainty.size(); ++i)
+    s += std::string(i ? "," : "") + " " + c.task.uncertainty[i].parameter + " = " +
+         format_number(x[c.n + static_cast<Eigen::Index>(i)]);
+  return s + ")";
+}
+
 void conclude(verify::Obligation& ob, const std::vector<SampleOutcome>& out, const SampledClaim& claim,
               const verify::SamplingSettings& s, const Eigen::MatrixXd& X0, double max_epsilon,
-              const std::optional<SampleOutcome>& initial, const Eigen::VectorXd& x_init) {
+              const std::optional<SampleOutcome>& initial, const Eigen::VectorXd& x_init, const std::string& set_text,
+              const CertificationContext& context) {
   std::size_t passed = 0;
   std::optional<std::size_t> first_bad, first_fail;
   Json flags = Json::array(), values = Json::array();
@@ -130,7 +163,8 @@ void conclude(verify::Obligation& ob, const std::vector<SampleOutcome>& out, con
     c.state = o.state;
     ob.counterexample = c;
     ob.status = verify::ObligationStatus::kRefuted;
-    ob.message = "sample " + std::to_string(*first_bad) + " of " + std::to_string(s.samples) + ": " + o.what;
+    ob.message = "sample " + std::to_string(*first_bad) + " of " + std::to_string(s.samples) +
+                 scene_words(context, c.initial_state) + ": " + o.what;
   } else if (first_fail) {
     ob.status = verify::ObligationStatus::kInconclusive;
     ob.message = "sample " + std::to_string(*first_fail) + " could not be evaluated: " + out[*first_fail].what;
@@ -140,7 +174,7 @@ void conclude(verify::Obligation& ob, const std::vector<SampleOutcome>& out, con
   } else {
     ob.status = verify::ObligationStatus::kCertified;
     ob.message = claim.claim_text() + ": " + (initial ? "the run from the task's initial state and " : "") + "all " +
-                 std::to_string(s.samples) + " samples of " + claim.set_text() + " pass (epsilon " +
+                 std::to_string(s.samples) + " samples of " + set_text + " pass (epsilon " +
                  format_number(st.epsilon) + " at confidence " + format_number(1.0 - s.beta) + ")";
   }
 }
@@ -161,18 +195,19 @@ verify::Obligation SampledObligation::discharge(CertificationContext& context) c
     ob.seconds = clock.seconds();
     return ob;
   }
-  const verify::Set& set = claim->sample_set() ? *claim->sample_set() : *context.initial_set;
+  const verify::Set& set = set_of(*this, *claim, context);
   const Eigen::MatrixXd X0 = verify::sample_set(set, s.samples, s.seed);
   std::vector<std::size_t> all(s.samples);
   std::iota(all.begin(), all.end(), std::size_t{0});
   const std::vector<SampleOutcome> out = evaluate_samples(*claim, set, s.seed, all, s.threads);
   if (records_trajectories()) record_trajectories(context, *claim, out);
   std::optional<SampleOutcome> initial;
-  if (checks_initial_state()) initial = evaluate_at(*claim, *claim->make_worker(), context.x_init);
+  if (checks_initial_state()) initial = evaluate_at(*claim, *claim->make_worker(), initial_of(*this, context));
   const double max_epsilon = context.settings.stream == SampleStream::kCertificate
                                  ? verify::kMaxCertifiedEpsilon
                                  : std::numeric_limits<double>::infinity();
-  conclude(ob, out, *claim, s, X0, max_epsilon, initial, context.x_init);
+  conclude(ob, out, *claim, s, X0, max_epsilon, initial, initial_of(*this, context), set_words(*this, *claim, context),
+           context);
   ob.seconds = clock.seconds();
   return ob;
 }
@@ -274,11 +309,11 @@ Recheck SampledObligation::recheck(CertificationContext& context, const verify::
   if (!(epsilon < verify::kMaxCertifiedEpsilon))
     fail("epsilon = ln(1/beta)/N = " + format_number(epsilon) + " >= " +
          format_number(verify::kMaxCertifiedEpsilon) + ": the bound says nothing, so the claim is not certified");
-  if (checks_initial_state()) recheck_initial(*claim, context.x_init, ev, n, r);
+  if (checks_initial_state()) recheck_initial(*claim, initial_of(*this, context), ev, n, r);
   if (!r.mismatches.empty()) return r;
 
   const std::vector<std::size_t> idx = audit_indices(s.samples, audit);
-  const verify::Set& set = claim->sample_set() ? *claim->sample_set() : *context.initial_set;
+  const verify::Set& set = set_of(*this, *claim, context);
   const std::vector<SampleOutcome> again = evaluate_samples(*claim, set, s.seed, idx, audit.threads);
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const double v = values[idx[k]].is_number() ? values[idx[k]].get<double>() : NAN;
@@ -293,7 +328,7 @@ Recheck SampledObligation::recheck(CertificationContext& context, const verify::
     r.verified.push_back(n + ": " + (checks_initial_state() ? "the run from the task's initial state re-simulated: "
                                                               "passes and agrees; " : "") +
                          std::to_string(s.samples) +
-                         " samples of " + claim->set_text() + " from the certificate seed, all passing (epsilon " +
+                         " samples of " + set_words(*this, *claim, context) + " from the certificate seed, all passing (epsilon " +
                          format_number(epsilon) + " recomputed, confidence " + format_number(1.0 - s.beta) +
                          "); audit re-simulated " + std::to_string(idx.size()) + " samples chosen with audit seed " +
                          std::to_string(audit.seed) + " [" + list + "]: agree");

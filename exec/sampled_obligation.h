@@ -80,6 +80,11 @@ class SampledObligation : public ObligationProcedure {
   // whatever the samples show, and the checker always re-simulates it. The i.i.d. bound is about a random state
   // of the set; this one is about the run that will execute.
   virtual bool checks_initial_state() const { return false; }
+  // Whether the claim's states are drawn from the run set (CertificationContext::run_set: the initial-state set
+  // times the task's scene uncertainty ranges) rather than the initial-state set: the obligations about the task's
+  // runs, which evaluate each sample on a plant of its own scene (CertificationContext::run_from, task_of). Their
+  // initial-state run is at the scene's own values. Ignored for a claim with its own sample_set().
+  virtual bool draws_scene() const { return false; }
 };
 
 // Relative agreement required between a stored and a re-simulated sample value (same deterministic computation).

@@ -252,6 +252,23 @@ void read_success(const Reader& r, const YAML::Node& root, TaskSpec& t) {
 
 }  // namespace
 
+SceneParameterRef find_scene_parameter(const models::SceneSpec& scene, const std::string& name) {
+  const std::size_t dot = name.find('.');
+  const std::string element = dot == std::string::npos ? "" : name.substr(0, dot);
+  const std::string key = dot == std::string::npos ? name : name.substr(dot + 1);
+  SceneParameterRef found;
+  int matches = 0;
+  for (std::size_t i = 0; i < scene.elements.size(); ++i) {
+    const models::SceneElementKind& kind = scene.elements[i]->kind();
+    if (!element.empty() && kind.name != element) continue;
+    const models::SceneParameter* p = kind.find(key);
+    if (p == nullptr || p->flag) continue;
+    found = {static_cast<int>(i), p};
+    ++matches;
+  }
+  return matches == 1 ? found : SceneParameterRef{};
+}
+
 std::vector<std::string> generalisation_parameters(const models::SceneSpec& scene) {
   std::map<std::string, int> uses;
   for (const auto& e : scene.elements)
@@ -280,6 +297,36 @@ void read_generalisation(const Reader& r, const YAML::Node& root, TaskSpec& t) {
       const Eigen::VectorXd v = r.vector(kv.second, f, 2);
       if (v[0] > v[1]) r.fail(kv.second, f, "expected [lower, upper] with lower <= upper");
       t.generalisation.push_back({kv.first.Scalar(), v[0], v[1]});
+    }
+  }
+}
+
+// uncertainty: {parameter: [lo, hi]}: scene parameters only, each range containing the scene's value, its ends
+// admissible scenes.
+void read_uncertainty(const Reader& r, const YAML::Node& root, TaskSpec& t) {
+  const YAML::Node u = root["uncertainty"];
+  if (!u.IsDefined() || u.IsNull()) return;
+  if (!u.IsMap()) r.fail(u, "uncertainty", "expected a mapping, found " + r.found(u));
+  std::vector<std::string> known = generalisation_parameters(t.scene);
+  known.erase(std::remove(known.begin(), known.end(), std::string(kInitialPoleAngle)), known.end());
+  r.known_keys(u, "uncertainty", known, "scene parameter");
+  for (const auto& kv : u) {
+    const std::string f = "uncertainty." + kv.first.Scalar();
+    const Eigen::VectorXd v = r.vector(kv.second, f, 2);
+    if (!(v[0] < v[1])) r.fail(kv.second, f, "expected [lower, upper] with lower < upper");
+    const SceneParameterRef ref = find_scene_parameter(t.scene, kv.first.Scalar());
+    const double own = ref.parameter->get(*t.scene.elements[static_cast<std::size_t>(ref.element)]);
+    if (own < v[0] || own > v[1])
+      r.fail(kv.second, f, "expected a range containing the scene's value " + format_number(own));
+    t.uncertainty.push_back({kv.first.Scalar(), v[0], v[1]});
+    for (const double end : {v[0], v[1]}) {
+      Eigen::VectorXd values = t.scene_values();
+      values[static_cast<Eigen::Index>(t.uncertainty.size() - 1)] = end;
+      try {
+        t.with_scene_values(values);
+      } catch (const InputError& e) {
+        r.fail(kv.second, f, std::string("expected ends that are admissible scenes: ") + e.what());
+      }
     }
   }
 }
@@ -452,6 +499,33 @@ models::PlantSpec TaskSpec::plant_spec() const {
   return spec;
 }
 
+Eigen::VectorXd TaskSpec::scene_values() const {
+  Eigen::VectorXd v(static_cast<Eigen::Index>(uncertainty.size()));
+  for (std::size_t i = 0; i < uncertainty.size(); ++i) {
+    const SceneParameterRef ref = find_scene_parameter(scene, uncertainty[i].parameter);
+    require(ref.element >= 0, source + ": uncertainty." + uncertainty[i].parameter + ": no such scene parameter");
+    v[static_cast<Eigen::Index>(i)] = ref.parameter->get(*scene.elements[static_cast<std::size_t>(ref.element)]);
+  }
+  return v;
+}
+
+TaskSpec TaskSpec::with_scene_values(const Eigen::VectorXd& values) const {
+  if (values.size() != static_cast<Eigen::Index>(uncertainty.size()))
+    throw InputError(source + ": expected " + std::to_string(uncertainty.size()) + " uncertain scene values, found " +
+                     std::to_string(values.size()));
+  TaskSpec t = *this;
+  for (std::size_t i = 0; i < uncertainty.size(); ++i) {
+    const SceneParameterRef ref = find_scene_parameter(t.scene, uncertainty[i].parameter);
+    require(ref.element >= 0, source + ": uncertainty." + uncertainty[i].parameter + ": no such scene parameter");
+    auto& slot = t.scene.elements[static_cast<std::size_t>(ref.element)];
+    std::shared_ptr<models::SceneElement> e = slot->clone();
+    ref.parameter->set(*e, values[static_cast<Eigen::Index>(i)]);
+    slot = e;
+  }
+  for (const auto& e : t.scene.elements) e->validate();
+  return t;
+}
+
 void TaskSpec::apply_initial_state(models::Plant& plant) const {
   Eigen::VectorXd q = Eigen::VectorXd::Zero(plant.nq());
   const Eigen::VectorXd arm = arm_at_start  ? plant.start_arm_configuration()
@@ -542,7 +616,8 @@ TaskSpec load_task_spec(const std::string& path) {
   const Reader r(path);
   if (!root.IsMap()) r.fail(root, "(top level)", "expected a mapping, found " + r.found(root));
   r.known_keys(root, "", {"name", "description", "robot", "scene", "initial_state", "control_rate", "duration",
-                          "success", "generalisation", "initial_set", "obligations", "admissible_strategies"});
+                          "success", "generalisation", "uncertainty", "initial_set", "obligations",
+                          "admissible_strategies"});
   TaskSpec t;
   t.source = path;
   t.sha256 = verify::canonical_sha256(read_text_file(path));
@@ -567,6 +642,7 @@ TaskSpec load_task_spec(const std::string& path) {
   read_initial_state(r, root, t);
   read_success(r, root, t);
   read_generalisation(r, root, t);
+  read_uncertainty(r, root, t);
   read_initial_set(r, root, t);
   read_obligations(r, root, t);
   read_admissible_strategies(r, root, t);

@@ -23,6 +23,8 @@
 //                        joint_limit_margin
 //             pick_and_place: clearance)
 //   generalisation: {trials: N, ranges: {parameter: [lo, hi]}}   (optional; parameters: generalisation_parameters)
+//   uncertainty: {parameter: [lo, hi]}     (optional; scene parameters as for generalisation: the ranges the run
+//                                           obligations sample, each containing the scene's value)
 //   initial_set:                           (optional; the set sampled claims draw plant states from)
 //     arm_position: rad                    (half-width about the initial arm configuration, every joint;
 //                                           default 0.0002)
@@ -82,6 +84,15 @@ inline constexpr double kStiffSceneAccuracy = 1e-4;
 inline constexpr const char* kInitialPoleAngle = "initial_pole_angle";
 std::vector<std::string> generalisation_parameters(const models::SceneSpec& scene);
 
+// A numeric scene parameter by its name as generalisation and uncertainty ranges write it ("radius",
+// "door.radius"): the index of its element in scene.elements and the parameter; element < 0 when no element of
+// the scene has it (or two do and the name is not qualified).
+struct SceneParameterRef {
+  int element = -1;
+  const models::SceneParameter* parameter = nullptr;
+};
+SceneParameterRef find_scene_parameter(const models::SceneSpec& scene, const std::string& name);
+
 // The box of plant states [q; qdot] that sampled claims draw from (see initial_set above).
 struct InitialSetSpec {
   double arm_position = 0.0002;  // rad, half-width
@@ -122,6 +133,11 @@ struct TaskSpec {
   PickPlaceCriterion pick_and_place;            // when success_kind == "pick_and_place"
   int generalisation_trials = 10;
   std::vector<GeneralisationRange> generalisation;
+  // What the task declares uncertain in its scene (uncertainty: {parameter: [lo, hi]}): the run obligations
+  // (task_success and those judging its runs) draw each sample's scene values uniformly from these ranges as
+  // well as its initial state; the scene's own values are the truth the gated run meets. Each range contains the
+  // scene's value and its ends are admissible scenes.
+  std::vector<GeneralisationRange> uncertainty;
   std::map<std::string, ObligationSettings> obligations;
   InitialSetSpec initial_set;
   std::vector<AdmissibleStrategy> admissible_strategies;  // empty: the task names none
@@ -132,6 +148,11 @@ struct TaskSpec {
   // or, for a stiff scene (SceneSpec::stiff(), the door), RungeKutta3 at kStiffSceneAccuracy with steps of at
   // most control_period().
   models::PlantSpec plant_spec() const;
+  // The task with its uncertain scene parameters (uncertainty, in order) set to `values`. Throws InputError for a
+  // wrong count or a value the element refuses.
+  TaskSpec with_scene_values(const Eigen::VectorXd& values) const;
+  // The scene's own values of the uncertain parameters (uncertainty's order).
+  Eigen::VectorXd scene_values() const;
   // Sets the plant to the task's initial state (arm configuration, object joints, zero velocity, time 0).
   // Throws mcv::InputError naming the joint when the plant has no joint of that name.
   void apply_initial_state(models::Plant& plant) const;

@@ -7,10 +7,12 @@
 // advancement between ticks on the links' interpolated motion). The value of a run is its clearance shortfall
 // d_min - d in m, d the first violation's distance when there is one, else the smallest distance at the ticks
 // (a pass has no violation, so value <= 0). A violation names the link, the obstacle, the time and the distance.
-// Brought by the pick_and_place success kind, whose clearance it uses. The scene is the task's nominal one (the
-// initial-state set covers the plant's state; obstacles are static frames, not states).
+// Brought by the pick_and_place success kind, whose clearance it uses. The scene is the task's own one, or, when
+// the task declares scene uncertainty (TaskSpec::uncertainty), each sample's (drawn with its initial state; the
+// run and the clearance check on that scene).
 
 #include <algorithm>
+#include <optional>
 
 #include "core/format.h"
 #include "exec/obligations/registry.h"
@@ -45,7 +47,7 @@ class ClearanceClaim final : public SampledClaim {
   ClearanceClaim(const CertificationContext& c, double clearance) : c_(c), clearance_(clearance) {
     settings["clearance"] = clearance;
     settings["method"] = "executor runs of the task's duration from each sample; every link capsule (and the "
-                         "carried object while held) against every obstacle of the task's nominal scene, at the "
+                         "carried object while held) against every obstacle of the sample's scene, at the "
                          "ticks and between them (conservative advancement on the links' interpolated motion)";
   }
   std::unique_ptr<SampleWorker> make_worker() const override {
@@ -66,7 +68,13 @@ class ClearanceClaim final : public SampledClaim {
       o.what = "the run recorded no tick: " + run.message;
       return o;
     }
-    const geometry::RunClearance r = run_clearance(worker.kinematics, worker.scene, run.trajectory, clearance_);
+    // The sample's own scene when it draws uncertain scene values (CertificationContext::task_of), else the
+    // worker's nominal one.
+    const std::shared_ptr<const TaskSpec> task = c_.task_of(x0);
+    std::optional<ClearanceWorker> own;
+    if (task.get() != &c_.task) own.emplace(task->plant_spec());
+    ClearanceWorker& at = own ? *own : worker;
+    const geometry::RunClearance r = run_clearance(at.kinematics, at.scene, run.trajectory, clearance_);
     o.passed = !r.violated;
     o.value = clearance_ - (r.violated ? r.violation_distance : r.min_distance);
     o.time = r.violated ? r.violation_time : r.min_time;

@@ -1,5 +1,5 @@
 // task_success: runs of the certified closed loop, from states sampled in the task's initial-state set (arm and
-// object joints, positions and rates), meet the task's success criterion over the task's duration: the executor
+// object joints, positions and rates; with the task's scene uncertainty, each on a scene drawn from its ranges), meet the task's success criterion over the task's duration: the executor
 // at the task's control rate on the Simbody plant, exactly as the gated run, then exec::evaluate_task. Catches a
 // design that is stable about the wrong target, which the stability obligations cannot see.
 
@@ -31,7 +31,7 @@ class TaskSuccessClaim final : public SampledClaim {
     SampleOutcome o;
     const std::shared_ptr<const RunResult> shared = c_.run_from(static_cast<RunWorker&>(w).plant, x0);
     const RunResult& run = *shared;
-    const SuccessReport report = evaluate_task(run, c_.task);
+    const SuccessReport report = evaluate_task(run, *c_.task_of(x0));  // on the sample's scene
     o.passed = report.status == SuccessStatus::kSucceeded;
     for (const CriterionCheck& k : report.checks) {
       if (k.threshold > 0.0) o.value = std::max(o.value, k.value / k.threshold);
@@ -65,6 +65,7 @@ class TaskSuccessObligation final : public SampledObligation {
   // 0.1 rad start is the edge of its [-0.1, 0.1] range): a marginal design can pass every i.i.d. sample and fail
   // there (bench verifier found two such gains faults), so that run is checked too.
   bool checks_initial_state() const override { return true; }
+  bool draws_scene() const override { return true; }
   ObligationSettings defaults(const TaskSpec& task) const override {
     ObligationSettings s = SampledObligation::defaults(task);
     s.samples = 30;

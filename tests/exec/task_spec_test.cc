@@ -241,3 +241,33 @@ TEST_F(BadTaskFile, UnknownInitialJointNamesTheField) {
 
 }  // namespace
 }  // namespace mcv::exec
+
+namespace mcv::exec {
+namespace {
+
+// uncertainty: the scene ranges the run obligations sample. Each contains the scene's value; its ends must be
+// scenes the element admits (the door's true radius inside the radius range the task states); scene parameters
+// only, with the closest known one for a misspelt key.
+TEST_F(BadTaskFile, UncertaintyRangesAreSceneParametersThatContainTheScenesValue) {
+  const std::string door = read_text_file("tasks/open_door.yaml");
+  const TaskSpec t = load_task_spec(write(door + "uncertainty: {radius: [0.3, 0.5], mass: [0.5, 5]}\n"));
+  ASSERT_EQ(t.uncertainty.size(), 2u);
+  EXPECT_EQ(t.uncertainty[0].parameter, "radius");
+  EXPECT_EQ(t.scene_values(), Eigen::Vector2d(0.5, 1.0));
+  const TaskSpec light = t.with_scene_values(Eigen::Vector2d(0.3, 0.5));
+  EXPECT_EQ(light.scene.find<models::DoorSpec>()->radius, 0.3);
+  EXPECT_EQ(light.scene.find<models::DoorSpec>()->mass, 0.5);
+  EXPECT_EQ(t.scene.find<models::DoorSpec>()->radius, 0.5);  // the task itself unchanged
+  EXPECT_THROW(t.with_scene_values(Eigen::Vector2d(0.6, 1.0)), InputError);  // beyond the stated range
+  expect_error(door + "uncertainty: {radius: [0.3, 0.45]}\n",
+               "field \"uncertainty.radius\" (line 93): expected a range containing the scene's value 0.5");
+  expect_error(door + "uncertainty: {radius: [0.3, 0.6]}\n",
+               "expected ends that are admissible scenes: scene.door.radius: expected the true radius inside the "
+               "stated range [0.3, 0.5] m");
+  expect_error(door + "uncertainty: {radus: [0.3, 0.5]}\n", "unknown scene parameter; did you mean \"radius\"?");
+  expect_error(door + "uncertainty: {initial_pole_angle: [0, 0.1]}\n", "unknown scene parameter");
+  expect_error(door + "uncertainty: {mass: [2, 1]}\n", "expected [lower, upper] with lower < upper");
+}
+
+}  // namespace
+}  // namespace mcv::exec

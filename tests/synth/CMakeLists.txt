@@ -32,6 +32,10 @@ target_link_libraries(synth_repair_test PRIVATE mcv_synth mcv_exec PkgConfig::HT
 mcverify_test(synth synth_actuator_limits_test actuator_limits_test.cc)
 target_link_libraries(synth_actuator_limits_test PRIVATE mcv_synth mcv_exec fmt::fmt)
 
+# Scene uncertainty: the run obligations sampling the scene with the initial state (real Simbody plants per sample).
+mcverify_test(synth synth_scene_uncertainty_test scene_uncertainty_test.cc)
+target_link_libraries(synth_scene_uncertainty_test PRIVATE mcv_synth mcv_exec fmt::fmt)
+
 # The builtin designer's door design from the conversation alone (real Simbody rollouts).
 mcverify_test(synth synth_door_design_test door_design_test.cc)
 target_link_libraries(synth_door_design_test PRIVATE mcv_synth mcv_exec fmt::fmt)
