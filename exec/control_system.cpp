@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "core/interrupt.h"
+#include "models/spatial.h"
 
 namespace mcv::exec {
 namespace {
@@ -39,14 +40,25 @@ PortValues call_converter(const char* which, F&& f) {
 
 }  // namespace
 
+int next_grasp_phase(const models::CarriedObject& object, const models::Measurements& y, int phase) {
+  if (phase >= 2) return phase;
+  const Eigen::Isometry3d X_ee = models::transform_from_pose(y.ee_pose);
+  const Eigen::Isometry3d X = X_ee * object.tool;
+  const Eigen::Vector3d w = y.ee_twist.head<3>();
+  const Eigen::Vector3d v = y.ee_twist.tail<3>() + w.cross(X.translation() - X_ee.translation());
+  return object.at(X, w, v, phase == 0 ? object.grasp : object.place) ? phase + 1 : phase;
+}
+
 ControlSystem::ControlSystem(std::unique_ptr<const controllers::Controller> task_controller,
                              TaskConverter task_converter,
                              std::unique_ptr<const controllers::Controller> tracking_controller,
-                             TrackingConverter tracking_converter)
+                             TrackingConverter tracking_converter,
+                             std::optional<models::CarriedObject> carried_object)
     : task_(std::move(task_controller)),
       task_converter_(std::move(task_converter)),
       tracking_(std::move(tracking_controller)),
-      tracking_converter_(std::move(tracking_converter)) {
+      tracking_converter_(std::move(tracking_converter)),
+      carried_(std::move(carried_object)) {
   require(tracking_ != nullptr, "ControlSystem: a tracking controller is required");
   require(static_cast<bool>(tracking_converter_), "ControlSystem: a tracking converter is required");
   require((task_ != nullptr) == static_cast<bool>(task_converter_),
@@ -72,9 +84,22 @@ ControlSystemState ControlSystem::initial_state() const {
   return s;
 }
 
-ControlStep ControlSystem::step(const models::Measurements& y, const ControlSystemState& state,
+const models::Measurements& ControlSystem::sense(const models::Measurements& y, const ControlSystemState& state,
+                                                int& phase, models::Measurements& sensed) const {
+  phase = state.grasp;
+  if (!carried_) return y;
+  phase = next_grasp_phase(*carried_, y, state.grasp);
+  sensed = y;
+  sensed.grasp_held = phase == 1 ? 1.0 : 0.0;
+  sensed.grasp_placed = phase == 2 ? 1.0 : 0.0;
+  return sensed;
+}
+
+ControlStep ControlSystem::step(const models::Measurements& measured, const ControlSystemState& state,
                                 Workspace& ws) const {
   ControlStep out;
+  models::Measurements sensed;
+  const models::Measurements& y = sense(measured, state, out.next.grasp, sensed);
   PortValues task_outputs;
   if (task_) {
     const PortValues task_inputs = call_converter("task converter", [&] { return task_converter_(y); });
@@ -95,10 +120,13 @@ ControlStep ControlSystem::step(const models::Measurements& y, const ControlSyst
   return out;
 }
 
-ControlSystem::ConverterOutputs ControlSystem::converter_outputs(const models::Measurements& y,
+ControlSystem::ConverterOutputs ControlSystem::converter_outputs(const models::Measurements& measured,
                                                                  const ControlSystemState& state,
                                                                  Workspace& ws) const {
   ConverterOutputs out;
+  models::Measurements sensed;
+  int phase = 0;
+  const models::Measurements& y = sense(measured, state, phase, sensed);
   PortValues task_outputs;
   if (task_) {
     out.task_inputs = call_converter("task converter", [&] { return task_converter_(y); });

@@ -15,8 +15,11 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
 #include "controllers/controller.h"
 #include "models/plant.h"
+#include "models/scene.h"
 
 namespace mcv::exec {
 
@@ -31,7 +34,13 @@ using TrackingConverter =
 struct ControlSystemState {
   Eigen::VectorXd task;      // task controller's internal state
   Eigen::VectorXd tracking;  // tracking controller's internal state
+  int grasp = 0;             // the carried object's phase: 0 resting, 1 held, 2 placed (the grasp sensor)
 };
+
+// The carried object's phase after a tick with measurements y, coming from `phase` (0 resting, 1 held, 2 placed):
+// attached at its grasp pose and detached at its place pose by CarriedObject::at on the gripper frame (`tool` on
+// the measured end-effector pose) and its twist.
+int next_grasp_phase(const models::CarriedObject& object, const models::Measurements& y, int phase);
 
 // What one tick computes.
 struct ControlStep {
@@ -55,11 +64,13 @@ class ControlSystem {
   // otherwise, naming what is missing.
   ControlSystem(std::unique_ptr<const controllers::Controller> task_controller, TaskConverter task_converter,
                 std::unique_ptr<const controllers::Controller> tracking_controller,
-                TrackingConverter tracking_converter);
+                TrackingConverter tracking_converter,
+                std::optional<models::CarriedObject> carried_object = std::nullopt);
 
   const controllers::Controller* task_controller() const { return task_.get(); }
   const controllers::Controller& tracking_controller() const { return *tracking_; }
   int n_arm() const { return n_arm_; }
+  const std::optional<models::CarriedObject>& carried_object() const { return carried_; }
 
   Workspace make_workspace() const;
   ControlSystemState initial_state() const;
@@ -84,7 +95,11 @@ class ControlSystem {
   TaskConverter task_converter_;
   std::unique_ptr<const controllers::Controller> tracking_;
   TrackingConverter tracking_converter_;
+  std::optional<models::CarriedObject> carried_;
   int n_arm_ = 0;
+  // y with measured_grasp from the phase after this tick (in `sensed` when there is a carried object).
+  const models::Measurements& sense(const models::Measurements& y, const ControlSystemState& state, int& phase,
+                                    models::Measurements& sensed) const;
 };
 
 }  // namespace mcv::exec

@@ -123,6 +123,10 @@ struct Measurements {
   std::map<std::string, JointState> joint_states;  // measured_joint_states, every joint incl. PolePin
   std::map<std::string, Vector6d> body_poses;      // measured_body_poses, every body incl. Cart, Pole
   std::map<std::string, Vector6d> body_velocities; // measured_body_velocities
+  // measured_grasp: the gripper's grasp sensor for the object a scene carries (CarriedObject), filled by the
+  // control system from the object's attach rule (exec/control_system.h): held 1 while the gripper holds it,
+  // placed 1 once it was put down at its place pose; both 0 otherwise and in scenes without such an object.
+  double grasp_held = 0.0, grasp_placed = 0.0;
 };
 
 struct PlantSpec {

@@ -694,6 +694,7 @@ std::string BuiltinDesigner::complete(const std::vector<Message>& messages) {
   read_task(opening);
   if (!joint_.ok) read_arm(opening);
   read_door(opening);
+  read_pick_place(opening);
   if (door_.seen && !door_.planned) plan_door();
   {
     const std::string& system = messages[0].content;
@@ -715,8 +716,10 @@ std::string BuiltinDesigner::complete(const std::vector<Message>& messages) {
                        "heading in its first user message)");
   const std::string& last = messages.back().content;
   static const char* kSummaries[] = {"strategy_summary", "data_flow_summary", "parameters_summary"};
-  if (messages.size() > 2 && starts_with(last, prompt_prefix(kSummaries[dialogue - 1], prompts_dir_)))
-    return summary_answer(dialogue);
+  const bool summary =
+      messages.size() > 2 && starts_with(last, prompt_prefix(kSummaries[dialogue - 1], prompts_dir_));
+  if (pick_place_ && mode_ == "full") return pick_place_answer(dialogue, last, summary);
+  if (summary) return summary_answer(dialogue);
   if (door_.planned && mode_ == "full" && !balance_) {
     if (dialogue == 1) return door_strategy_answer();
     if (dialogue == 2) return door_data_flow_answer();

@@ -53,6 +53,7 @@
 // certified and succeeds on tests/bench/data/balance_quick.yaml and tasks/balance.yaml.
 
 #include <Eigen/Dense>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -164,6 +165,13 @@ class BuiltinDesigner : public ChatSource {
   Eigen::VectorXd door_velocity_weights() const;
   void time_door_path();
   std::string door_slower(const std::string& evidence);
+
+  // The pick-and-place design (builtin_pick_place.cpp): what the opening says of the scene and the criterion, and
+  // the answers in full mode (null: the opening describes no pick and place).
+  struct PickPlacePlan;
+  std::shared_ptr<PickPlacePlan> pick_place_;
+  void read_pick_place(const std::string& opening);
+  std::string pick_place_answer(int dialogue, const std::string& last, bool summary);
 
   std::string prompts_dir_;
   StartChain chain_;

@@ -452,7 +452,7 @@ const std::vector<std::string>& measurement_names() {
   static const std::vector<std::string> names = {
       "measured_arm_position",  "measured_arm_velocity", "measured_ee_pose",
       "measured_ee_twist",      "measured_ee_wrench",    "measured_joint_states",
-      "measured_body_poses",    "measured_body_velocities", "controller_parameters"};
+      "measured_body_poses",    "measured_body_velocities", "measured_grasp", "controller_parameters"};
   return names;
 }
 
@@ -465,6 +465,8 @@ Value measurement_value(const std::string& name, const models::Measurements& y,
   if (name == "measured_ee_wrench") return Value::vector(y.ee_wrench);
   if (name == "measured_body_poses") return vector_dict(y.body_poses);
   if (name == "measured_body_velocities") return vector_dict(y.body_velocities);
+  if (name == "measured_grasp")
+    return Value::dict({{"held", Value::number(y.grasp_held)}, {"placed", Value::number(y.grasp_placed)}}, true);
   if (name == "measured_joint_states") {
     Value::Dict d;
     for (const auto& [k, js] : y.joint_states)
@@ -669,9 +671,12 @@ CompiledDesign compile_design(const Design& design, const CompileContext& contex
                                                   const controllers::PortValues& task) {
     return track_conv->evaluate(y, task);
   };
+  std::optional<models::CarriedObject> carried;  // the grasp sensor's object (exec/control_system.h)
+  for (const auto& e : context.scene.elements)
+    if (!carried) carried = e->carried_object();
   return CompiledDesign{
       std::make_shared<const exec::ControlSystem>(task_obj ? task_obj->make() : nullptr, std::move(task_fn),
-                                                  track_obj->make(), std::move(track_fn)),
+                                                  track_obj->make(), std::move(track_fn), std::move(carried)),
       object_as<ModelObject>(task_model)->model,
       tm->model,
       task_obj ? task_obj->template_name : "",

@@ -21,6 +21,7 @@
 #include "synth/extract.h"
 #include "synth/prompt.h"
 #include "synth/report_facts.h"
+#include "synth/task_words.h"
 #include "synth/transcript.h"
 
 namespace mcv::synth {
@@ -338,50 +339,6 @@ int exit_code_for(verify::ObligationStatus s) { return verify::exit_code_of(s); 
 
 namespace {
 
-// The door as a designer may know it: the handle, the hinge's line and the radius only as the stated range (the
-// scene's true radius is never shown), the hinge's force model and the grasp.
-std::string door_in_words(const models::DoorSpec& d) {
-  std::ostringstream o;
-  const models::HingeModel& h = d.hinge;
-  o << "\nScene: a door on a vertical hinge \"DoorHinge\" (0 = closed, positive = opening anticlockwise seen from "
-       "above): the handle at (" << fmt(d.handle_x) << ", " << fmt(d.handle_y) << ") m at height "
-    << fmt(d.handle_height) << " m, the hinge at (" << fmt(d.handle_x) << ", " << fmt(d.handle_y)
-    << " - r) with the radius r only known to lie in [" << fmt(d.radius_lower) << ", " << fmt(d.radius_upper)
-    << "] m; the hinge resists with a catch of " << fmt(h.catch_torque) << " N m up to " << fmt(h.catch_angle)
-    << " rad, a closing spring of " << fmt(h.spring_stiffness) << " N m/rad about " << fmt(h.spring_rest_angle)
-    << " rad, dry friction of " << fmt(h.dynamic_friction) << " N m (" << fmt(h.dynamic_friction + h.static_friction)
-    << " N m at breakaway) and viscous friction of " << fmt(h.viscous_friction) << " N m s/rad.\n";
-  if (d.grasped)
-    o << "Scene: the grasp: the fingers hold the handle " << fmt(d.grasp_offset) << " m ahead of the end-effector "
-         "frame along its z axis through a bushing of " << fmt(d.grasp_translational_stiffness) << " N/m and "
-      << fmt(d.grasp_rotational_stiffness) << " N m/rad (damping " << fmt(d.grasp_translational_damping)
-      << " N s/m, " << fmt(d.grasp_rotational_damping) << " N m s/rad); wrench sensor \"Grasp\" (in "
-         "measured_ee_wrench).\n";
-  return o.str();
-}
-
-// The open_door criterion, with the arm's joint position and effort limits it refers to.
-std::string open_door_criterion_in_words(const exec::TaskSpec& task) {
-  const exec::OpenDoorCriterion& c = task.open_door;
-  const models::Plant plant(task.plant_spec());
-  std::ostringstream o;
-  o << "Success criterion (open_door): " << c.hinge_joint << " at least " << fmt(c.min_angle * 180.0 / M_PI)
-    << " deg within the " << fmt(task.duration) << " s run; peak grasp force (sensor \"" << c.grasp_sensor
-    << "\") at most " << fmt(c.max_grasp_force) << " N; peak |tau_i| at most " << fmt(c.torque_limit_fraction)
-    << " x the effort limits " << fmt_vector(plant.effort_limits()) << " N m, and no control tick may clip a "
-       "torque at its limit; every arm joint with position limits "
-       "stays more than " << fmt(c.joint_limit_margin) << " rad inside them (";
-  bool first = true;
-  for (int i = 0; i < plant.n_arm(); ++i) {
-    const models::JointInfo& j = plant.joints()[i];
-    if (!std::isfinite(j.lower) || !std::isfinite(j.upper)) continue;
-    o << (first ? "" : ", ") << j.name << " [" << fmt(j.lower) << ", " << fmt(j.upper) << "] rad";
-    first = false;
-  }
-  o << (first ? "none" : "") << "; the others are continuous).\n";
-  return o.str();
-}
-
 // What the obligations the task's kind brings (exec::SuccessKind::obligations) ask of every run, so that any
 // designer knows the bounds it is certified against.
 std::string kind_obligations_in_words(const exec::TaskSpec& task) {
@@ -406,29 +363,16 @@ std::string task_in_words(const exec::TaskSpec& task, const CompileContext& cont
   o << task.description;
   if (!task.description.empty() && task.description.back() != '\n') o << "\n";
   const models::SceneSpec& sc = task.scene;
-  if (const models::CartPoleSpec* cart_pole = sc.find<models::CartPoleSpec>()) {
-    const models::CartPoleSpec& cp = *cart_pole;
-    o << "\nScene: a cart-pole: cart_mass " << fmt(cp.cart_mass) << " kg, pole_mass " << fmt(cp.pole_mass) << " kg ("
-      << (cp.uniform_pole ? "a uniform rod" : "a point mass at the tip") << "), pole_length " << fmt(cp.pole_length)
-      << " m, pin_damping " << fmt(cp.pin_damping) << " N m s/rad; pole joint \"" << task.balance.pole_joint
-      << "\".\n";
-  }
-  if (const models::DoorSpec* door = sc.find<models::DoorSpec>()) o << door_in_words(*door);
+  for (const auto& element : sc.elements)
+    if (const auto w = scene_element_words().find(element->kind().name); w != scene_element_words().end())
+      o << w->second(*element, task);
   for (const models::BoxSpec& b : sc.boxes)
     o << "Scene: a static box \"" << b.name << "\" centred at " << fmt_vector(b.center) << " m, size "
       << fmt_vector(b.size) << " m.\n";
   o << "Initial state: the arm " << (task.arm_at_home ? "at its home configuration" : "at the given configuration");
   for (const auto& [joint, q] : task.initial_joints) o << ", " << joint << " = " << fmt(q);
   o << ".\n";
-  if (task.success_kind == "balance") {
-    const exec::BalanceCriterion& b = task.balance;
-    o << "Success criterion (balance): |" << b.pole_joint << "| below " << fmt(b.angle_tolerance) << " rad from "
-      << fmt(b.settle_time) << " s on to the end of the " << fmt(task.duration) << " s run; the end effector's x "
-      << "and z within " << fmt(b.ee_xz_tolerance) << " m of the start and its orientation within "
-      << fmt(b.ee_orientation_tolerance) << " rad over the run; its y within " << fmt(b.ee_y_max_deviation)
-      << " m of the start over the run and within " << fmt(b.ee_y_final_tolerance) << " m at the end.\n";
-  }
-  if (task.success_kind == "open_door") o << open_door_criterion_in_words(task);
+  if (const auto w = criterion_words().find(task.success_kind); w != criterion_words().end()) o << w->second(task);
   o << kind_obligations_in_words(task);
   // Template queries: model quantities every designer may use in its blocks (synth/design_compiler.h).
   const lang::Builtins builtins = make_template_builtins(context);
@@ -555,6 +499,10 @@ std::string measurements_text(const CompileContext& context) {
   o << "\n- measured_body_poses: dict body name -> vector (6) [roll, pitch, yaw, x, y, z]:";
   for (const auto& [name, p] : y.body_poses) o << "\n    " << name << ": " << fmt_vector(p);
   o << "\n- measured_body_velocities: dict body name -> vector (6) [wx, wy, wz, vx, vy, vz] (bodies as above)";
+  o << "\n- measured_grasp: dict {\"held\": number, \"placed\": number}, the gripper's grasp sensor: held 1 while "
+       "the gripper holds the scene's object, placed 1 once it was put down at its place pose, else 0 (always 0 "
+       "in a scene without an object to carry): "
+    << "held " << fmt(y.grasp_held) << ", placed " << fmt(y.grasp_placed);
   o << arm_joints_text(context);
   o << "\n- controller_parameters: dict of constants of the run:";
   for (const auto& [name, v] : context.controller_parameters)

@@ -13,6 +13,7 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "exec/control_system.h"
 #include "exec/success.h"
 #include "exec/task_spec.h"
 #include "geometry/scene_collision.h"
@@ -232,6 +233,43 @@ TEST_F(PickPlaceRuns, ARunThatNeverReachesTheGraspIsNotPicked) {
   ASSERT_GE(r.checks.size(), 2u);
   EXPECT_EQ(r.checks[1].name, "picked");
   EXPECT_FALSE(r.checks[1].passed);
+}
+
+// The control system's grasp sensor (measured_grasp) follows the same attach rule, tick by tick, as the clearance
+// check's carry phase: the run over the obstacle picks at the same tick and places at the same tick.
+TEST_F(PickPlaceRuns, TheGraspSensorPicksAndPlacesAtTheTicksTheClearanceCheckDoes) {
+  const Eigen::Vector3d pick = scene_->pick_pose().translation(), place = scene_->place_pose().translation();
+  const Eigen::VectorXd q_above_pick = ik(pick + Eigen::Vector3d(0, 0, 0.3), home_);
+  const Eigen::VectorXd q_pick = ik(pick, q_above_pick);
+  const Eigen::VectorXd q_above_place = ik(place + Eigen::Vector3d(0, 0, 0.3), q_above_pick);
+  const Eigen::VectorXd q_place = ik(place, q_above_place);
+  const Trajectory tr = run_through({home_, q_above_pick, q_pick, q_above_pick, q_above_place, q_place}, 1500, 20);
+  models::Plant plant(task_.plant_spec());
+  const models::CarriedObject cube = *scene_->carried_object();
+  int phase = 0;
+  double held_at = NAN, placed_at = NAN;
+  for (const TrajectorySample& s : tr.samples) {
+    plant.set_time(s.time);
+    plant.set_state(s.q, s.qdot);
+    const int next = next_grasp_phase(cube, plant.measurements(), phase);
+    if (next == 1 && phase == 0) held_at = s.time;
+    if (next == 2 && phase == 1) placed_at = s.time;
+    phase = next;
+  }
+  const geometry::SceneCollision sc(plant);
+  std::vector<double> times;
+  std::vector<Eigen::VectorXd> q, qd;
+  for (const TrajectorySample& s : tr.samples) {
+    times.push_back(s.time);
+    q.push_back(s.q);
+    qd.push_back(s.qdot);
+  }
+  const geometry::RunClearance c = sc.check_run(plant, times, q, qd, 0.03);
+  ASSERT_FALSE(std::isnan(c.pick_time));
+  ASSERT_FALSE(std::isnan(c.place_time));
+  EXPECT_EQ(held_at, c.pick_time);
+  EXPECT_EQ(placed_at, c.place_time);
+  EXPECT_EQ(phase, 2);
 }
 
 }  // namespace

@@ -35,3 +35,11 @@ target_link_libraries(synth_actuator_limits_test PRIVATE mcv_synth mcv_exec fmt:
 # The builtin designer's door design from the conversation alone (real Simbody rollouts).
 mcverify_test(synth synth_door_design_test door_design_test.cc)
 target_link_libraries(synth_door_design_test PRIVATE mcv_synth mcv_exec fmt::fmt)
+
+# The builtin designer's pick-and-place design from the conversation alone, and the whole pipeline certified and
+# executed on a copy of the task with fewer samples (real Simbody, FCL, Ipopt; slow: minutes).
+# Its own TIMEOUT: the end-to-end test runs several 12 s MPC + SafeController runs.
+mcverify_executable(synth_pick_place_design_test pick_place_design_test.cc)
+target_link_libraries(synth_pick_place_design_test PRIVATE mcv_synth mcv_exec fmt::fmt GTest::gtest GTest::gtest_main)
+gtest_discover_tests(synth_pick_place_design_test PROPERTIES LABELS synth TIMEOUT 3000 DISCOVERY_TIMEOUT 60
+                     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
