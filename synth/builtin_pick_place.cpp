@@ -15,7 +15,7 @@
 //                     geometry exactly while it is carried.
 // Parameter rounds: a clearance finding (collision_free, the clearance check) doubles the MPC's knot margin;
 // a pick or place not reached raises the terminal weight four-fold; an actuator_limits finding slows the plan
-// (velocity_fraction x 0.7). Otherwise it keeps the design and names the metrics.
+// (velocity_fraction times 0.9 / the usage the finding names). Otherwise it keeps the design and names the metrics.
 
 #include <algorithm>
 #include <regex>
@@ -195,8 +195,16 @@ std::string BuiltinDesigner::pick_place_answer(int dialogue, const std::string& 
     reasons.push_back("the gripper did not settle at a goal pose: a terminal weight of " + num(q.terminal_weight));
   }
   if (has("actuator_limits")) {
-    q.velocity_fraction *= 0.7;
-    reasons.push_back("a joint ran too fast: the plan at " + num(q.velocity_fraction) + " of the velocity limits");
+    // "... (usage U)": a joint at U times its limit; the joints' speeds scale with the plan's (measured: the peak
+    // usage stays ~4.2 times the plan's velocity fraction, the safe filter's braking included), so the fraction
+    // shrinks by the excess with a tenth to spare.
+    static const std::regex usage_re(R"(actuator_limits[^\n]*\(usage ([-+0-9.eE]+)\))");
+    std::smatch m;
+    double usage = 2.0;  // a refutation that does not say by how much: half the speed
+    if (std::regex_search(last, m, usage_re)) usage = std::max(1.0, std::stod(m.str(1)));
+    q.velocity_fraction *= 0.9 / usage;
+    reasons.push_back("a joint ran at " + format_number(usage, 4) + " times its velocity limit: the plan at " +
+                      num(q.velocity_fraction) + " of the velocity limits");
   }
   if (reasons.empty()) {
     reasons.push_back("a finding I have no specific rule for: I keep the design");

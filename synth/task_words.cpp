@@ -15,7 +15,9 @@ namespace {
 // Four digits: what a designer reads in prompts; poses and positions a design aims at to nine.
 std::string fmt(double v) { return format_number(v, 4); }
 std::string fmt_vector(const Eigen::VectorXd& x) { return format_vector(x, 4); }
-std::string fine(const Eigen::VectorXd& x) { return format_vector(x, 9); }
+std::string fine(const Eigen::VectorXd& x) {
+  return format_vector((x.array() + 0.0).matrix(), 9);  // + 0.0: no "-0" (rotation_to_rpy's pitch of a flip)
+}
 
 std::string cart_pole_in_words(const models::CartPoleSpec& cp, const exec::TaskSpec& task) {
   std::ostringstream o;

@@ -45,7 +45,8 @@ scene:
 initial_state:
   arm: home
 control_rate: 1000           # Hz, zero-order hold
-duration: 12                 # s
+duration: 20                 # s: the plan at ~0.2 of the velocity limits (the joints then stay within
+                             # theirs under the safe filter's braking) picks after ~7 s and places after ~12 s
 success:
   kind: pick_and_place
   clearance: 0.03            # m, d_min
