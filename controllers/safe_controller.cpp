@@ -115,7 +115,7 @@ double SafeController::phi(double d, double d_dot) const {
 }
 
 double SafeController::max_phi_at(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot, bool carrying,
-                                  ControllerWorkspace* workspace) const {
+                                  ControllerWorkspace* workspace, double* min_distance) const {
   SafeWorkspace& ws = safe_workspace(workspace);
   if (q.size() != n_arm_ || qdot.size() != n_arm_)
     throw InputError("SafeController::max_phi_at: expected " + std::to_string(n_arm_) + " joint positions and rates");
@@ -124,9 +124,13 @@ double SafeController::max_phi_at(const Eigen::VectorXd& q, const Eigen::VectorX
   const geometry::CollisionWorld& w =
       ws.scene->world(carrying ? geometry::CarryPhase::kHeld : geometry::CarryPhase::kResting);
   const std::vector<geometry::PairDistance> pairs = w.distances(w.link_poses(plant));
+  if (min_distance) *min_distance = INFINITY;
   if (pairs.empty()) return -options_.min_distance * options_.min_distance;
   double m = -INFINITY;
-  for (const geometry::PairDistance& d : pairs) m = std::max(m, phi(d.distance, w.gradient(plant, d).dot(qdot)));
+  for (const geometry::PairDistance& d : pairs) {
+    m = std::max(m, phi(d.distance, w.gradient(plant, d).dot(qdot)));
+    if (min_distance) *min_distance = std::min(*min_distance, d.distance);
+  }
   return m;
 }
 

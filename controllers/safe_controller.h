@@ -94,9 +94,9 @@ class SafeController final : public Controller {
   SafeSet safe_set_at(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot, bool carrying,
                       ControllerWorkspace* workspace) const;
   // The largest phi over every pair at (q, qdot) (SafeSet::max_phi without the constraint rows: distances and
-  // gradients only).
+  // gradients only); with `min_distance`, also the smallest signed distance over the pairs (INFINITY without any).
   double max_phi_at(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot, bool carrying,
-                    ControllerWorkspace* workspace) const;
+                    ControllerWorkspace* workspace, double* min_distance = nullptr) const;
 
  private:
   ArmModel model_;

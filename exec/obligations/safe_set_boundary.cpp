@@ -35,16 +35,18 @@ BoundarySet::BoundarySet(const controllers::SafeController& c, const models::Pla
 double BoundarySet::margin(const double* x) const {
   const double box = box_margin(x);
   if (box < 0.0) return box;
-  const double phi = max_phi(x);
-  return std::min(phi + c_.options().margin, -phi);
+  double distance = INFINITY;
+  const double phi = max_phi(x, &distance);
+  return std::min({phi + c_.options().margin, -phi, distance});
 }
 
 void BoundarySet::sample(Rng& rng, double* x) const {
   for (int draw = 0; draw < kMaxDraws; ++draw) {
     for (int i = 0; i < 2 * n_; ++i) x[i] = lo_[i] + (hi_[i] - lo_[i]) * uniform01(rng);
     x[2 * n_] = carries_ && uniform01(rng) < 0.5 ? 1.0 : 0.0;
-    const double phi = max_phi(x);
-    if (phi <= 0.0 && phi >= -c_.options().margin) return;
+    double distance = INFINITY;
+    const double phi = max_phi(x, &distance);
+    if (phi <= 0.0 && phi >= -c_.options().margin && distance >= 0.0) return;
   }
   std::fill(x, x + dimension(), NAN);
 }
@@ -54,7 +56,8 @@ std::unique_ptr<verify::Set> BoundarySet::clone() const {
 }
 
 Json BoundarySet::to_json() const {
-  return {{"kind", "the SafeController's safe-set boundary layer -margin <= max phi <= 0 within this box (rates "
+  return {{"kind", "the SafeController's safe-set boundary layer -margin <= max phi <= 0 with no capsule inside an "
+                   "obstacle (every distance >= 0) within this box (rates "
                    "within " + format_number(kVelocityFraction) + " of the velocity limits" +
                    (carries_ ? ", carrying 0 or 1 equally likely" : ", not carrying") + "), uniform by rejection"},
           {"coordinates", coordinates_},
@@ -69,10 +72,10 @@ double BoundarySet::box_margin(const double* x) const {
   return m;
 }
 
-double BoundarySet::max_phi(const double* x) const {
+double BoundarySet::max_phi(const double* x, double* min_distance) const {
   const Eigen::Map<const Eigen::VectorXd> q(x, n_), qdot(x + n_, n_);
   const std::lock_guard<std::mutex> lock(mutex_);
-  return c_.max_phi_at(q, qdot, x[2 * n_] > 0.5, ws_.get());
+  return c_.max_phi_at(q, qdot, x[2 * n_] > 0.5, ws_.get(), min_distance);
 }
 
 const controllers::SafeController* safe_controller_of(const CertificationContext& c, std::string& problem) {

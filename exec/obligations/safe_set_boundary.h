@@ -1,6 +1,9 @@
 #pragma once
 // The boundary layer of a SafeController's safe set, the states safety_feasibility and safety_invariance draw:
-//   B = {(q, qdot, carrying) : q in the joint box, |qdot_i| <= kVelocityFraction v_max_i, -margin <= max phi <= 0}
+//   B = {(q, qdot, carrying) : q in the joint box, |qdot_i| <= kVelocityFraction v_max_i, -margin <= max phi <= 0,
+//        every capsule-obstacle distance >= 0}
+// (no capsule inside an obstacle: the arm cannot be there, and inside a thin obstacle such as the table slab the
+// signed distance's witness flips between faces, so phi jumps; such states are not in the claim's set)
 // uniform, by rejection from the box, with the joint box the URDF's position limits ([-pi, pi] for continuous
 // joints), carrying 0 or 1 with equal probability when the scene carries an object and the claim counts it (its
 // capsule then joins the arm; else 0), phi the controller's own index over every capsule-obstacle pair
@@ -36,7 +39,8 @@ class BoundarySet final : public verify::Set {
   // whether the carrying coordinate is drawn (else always 0).
   BoundarySet(const controllers::SafeController& c, const models::Plant& plant, bool carries, bool count_carrying);
   int dimension() const override { return 2 * n_ + 1; }
-  // max phi's distance inside [-margin, 0] (negative outside), or the box's when outside it.
+  // max phi's distance inside [-margin, 0] and the smallest distance (negative outside), or the box's when outside
+  // it.
   double margin(const double* x) const override;
   void sample(Rng& rng, double* x) const override;
   double sampling_volume() const override { return (hi_.head(2 * n_) - lo_.head(2 * n_)).prod(); }
@@ -50,7 +54,7 @@ class BoundarySet final : public verify::Set {
 
  private:
   double box_margin(const double* x) const;
-  double max_phi(const double* x) const;
+  double max_phi(const double* x, double* min_distance = nullptr) const;
 
   const controllers::SafeController& c_;
   bool carries_;

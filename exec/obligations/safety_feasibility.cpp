@@ -127,7 +127,7 @@ class SafetyFeasibilityObligation final : public SampledObligation {
   const char* name() const override { return "safety_feasibility"; }
   const char* summary() const override {
     return "at i.i.d. states drawn uniformly from the SafeController's safe-set boundary layer (-margin <= max phi "
-           "<= 0, joints within their limits, rates within half their limits) its constraint set is non-empty "
+           "<= 0, no capsule inside an obstacle, joints within their limits, rates within half their limits) its constraint set is non-empty "
            "within the effort limits, decided exactly by CGAL's LP solver on the controller's constraint data (a "
            "PAC bound for that distribution; the nominal scene)";
   }

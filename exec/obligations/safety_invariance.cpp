@@ -128,7 +128,7 @@ class SafetyInvarianceObligation final : public SampledObligation {
   const char* name() const override { return "safety_invariance"; }
   const char* summary() const override {
     return "runs of the real sampled-data loop from i.i.d. states of the SafeController's safe-set boundary layer "
-           "(not carrying) keep the controller's max phi <= tolerance over the horizon, at the ticks and between "
+           "(not carrying, no capsule inside an obstacle) keep the controller's max phi <= tolerance over the horizon, at the ticks and between "
            "them on the Hermite interpolant (a PAC bound for that distribution; the nominal scene)";
   }
   bool has_tolerance() const override { return true; }
