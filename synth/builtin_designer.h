@@ -25,6 +25,7 @@
 //               -> heavier angle weight; end-effector pose disturbed, torques saturated, a refuted plant
 //               stability or a diverged run -> a heavier force weight R (gentler pushes). Weights change by a
 //               factor 4 per round; when everything holds it keeps the design and names the metrics only.
+// The open door and safe pick and place: builtin_door.cpp, builtin_pick_place.cpp (full mode).
 // For any other scene it holds the start pose (no skill-specific rule) and says so in its answers.
 //
 // Prompt modes (read from the system message's "Prompt mode: X" line): in `template` mode (no task level) it

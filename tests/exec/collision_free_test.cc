@@ -29,7 +29,7 @@ namespace {
 const TaskSpec& short_task() {
   static const TaskSpec t = [] {
     std::string text = read_text_file("tasks/pick_and_place.yaml");
-    text.replace(text.find("duration: 12"), 12, "duration: 3");
+    text.replace(text.find("duration: 20"), 12, "duration: 3");
     text += "  collision_free: {samples: 3, confidence: 0.9}\n";
     const std::string path = (std::filesystem::temp_directory_path() / "mcv_collision_free_task.yaml").string();
     std::ofstream(path) << text;
