@@ -25,6 +25,7 @@
 //               -> heavier angle weight; end-effector pose disturbed, torques saturated, a refuted plant
 //               stability or a diverged run -> a heavier force weight R (gentler pushes). Weights change by a
 //               factor 4 per round; when everything holds it keeps the design and names the metrics only.
+// The open door and safe pick and place: builtin_door.cpp, builtin_pick_place.cpp (full mode).
 // For any other scene it holds the start pose (no skill-specific rule) and says so in its answers.
 //
 // Prompt modes (read from the system message's "Prompt mode: X" line): in `template` mode (no task level) it
@@ -53,6 +54,7 @@
 // certified and succeeds on tests/bench/data/balance_quick.yaml and tasks/balance.yaml.
 
 #include <Eigen/Dense>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -164,6 +166,13 @@ class BuiltinDesigner : public ChatSource {
   Eigen::VectorXd door_velocity_weights() const;
   void time_door_path();
   std::string door_slower(const std::string& evidence);
+
+  // The pick-and-place design (builtin_pick_place.cpp): what the opening says of the scene and the criterion, and
+  // the answers in full mode (null: the opening describes no pick and place).
+  struct PickPlacePlan;
+  std::shared_ptr<PickPlacePlan> pick_place_;
+  void read_pick_place(const std::string& opening);
+  std::string pick_place_answer(int dialogue, const std::string& last, bool summary);
 
   std::string prompts_dir_;
   StartChain chain_;
