@@ -70,7 +70,7 @@ bool SceneSpec::stiff() const {
 
 const std::vector<const SceneElementKind*>& scene_element_kinds() {
   static const std::vector<const SceneElementKind*> kinds = {&CartPoleSpec::kind_info(), &DoorSpec::kind_info(),
-                                                             &PickPlaceSpec::kind_info()};
+                                                             &PickPlaceSpec::kind_info(), &WipeSpec::kind_info()};
   return kinds;
 }
 

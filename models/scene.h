@@ -300,6 +300,66 @@ class PickPlaceSpec final : public SceneElement {
   Eigen::Isometry3d place_pose() const;
 };
 
+// The eraser's contact with the wiping board (issue 11): a penalty force element of ours standing in for
+// Simbody's compliant contact (whose Brick-on-HalfSpace springs sit per vertex, PITFALLS.md), acting at the
+// eraser's tip. With d the tip's depth below the board's top (m) and v its velocity (world, m/s), inside the
+// board's outline:
+//   normal    f_n = max(0, stiffness d + damping (-v_z))            for d > 0, else 0 (N, along world +z)
+//   friction  f_t = -friction f_n tanh(|v_t| / slip_velocity) v_t / |v_t|   (v_t = (v_x, v_y); 0 at rest)
+// (a Kelvin-Voigt spring-damper that never pulls, and Coulomb friction regularised over slip_velocity, as the
+// door's hinge friction). A pure function of the tip's state, so tests compare it with hand-computed forces and
+// the success evaluation recomputes it from recorded states.
+struct ContactModel {
+  double stiffness = 1e4;       // N/m
+  double damping = 100.0;       // N s/m
+  double friction = 0.5;        // Coulomb coefficient
+  double slip_velocity = 0.01;  // m/s
+  // The force [fx, fy, fz] (world) on the eraser at depth d with tip velocity v.
+  Eigen::Vector3d force(double depth, const Eigen::Vector3d& v) const;
+};
+
+// Wipe the board (issue 11, robots-and-scenes.md): a horizontal board (board_length along x by board_width along
+// y, its top at board_height, centred at (board_x, board_y)) and an eraser on the end effector: its tip
+// eraser_offset along the end effector's approach (z) axis, a disc of eraser_radius about the tip that erases.
+// The board carries a strip of marks: cells of cell_size x cell_size covering the rectangle centred at
+// (marks_x, y) for y from marks_y_start to marks_y_end, marks_width along x. A cell is erased when the tip passes
+// within eraser_radius of its centre (horizontally) with a normal force >= erase_force (1 N, the contact threshold
+// of a public wiping benchmark): evaluated on recorded runs (exec/success.h, the wipe kind). The arm starts
+// top-down (the approach along world -z, the end effector's x along world +y) with the tip start_gap above the
+// board over the strip's start (marks_x, marks_y_start). Frames (measured_body_poses): "Board" (centre of the top
+// face) and "Eraser" (the tip, on the end effector). Wrench sensor "Contact": what the board applies to the end
+// effector, about its origin (part of measured_ee_wrench). Checks: the strip inside the board, the board clear
+// of the arm's base (which stands at the origin below z = 0.15 m). models/scene_wipe.cpp.
+class WipeSpec final : public SceneElement {
+ public:
+  double board_x = 0.5, board_y = 0.0;            // m, centre seen from above
+  double board_height = 0.1;                      // m, world z of the top face
+  double board_length = 0.5, board_width = 0.8;   // m, along x and y
+  double board_thickness = 0.02;                  // m
+  ContactModel contact;
+  double eraser_offset = 0.14;                    // m, tip along the approach axis (the original's tool)
+  double eraser_radius = 0.025;                   // m, the erasing disc
+  double erase_force = 1.0;                       // N
+  double marks_x = 0.5;                           // m, centre line of the strip
+  double marks_y_start = -0.2, marks_y_end = 0.2; // m
+  double marks_width = 0.02;                      // m, along x
+  double cell_size = 0.01;                        // m
+  double start_gap = 0.0;                         // m, tip above the board at the start
+
+  static const SceneElementKind& kind_info();
+  const SceneElementKind& kind() const override { return kind_info(); }
+  std::shared_ptr<SceneElement> clone() const override { return std::make_shared<WipeSpec>(*this); }
+  SceneFieldProblem check_fields() const override;
+  void build(SceneBuilder& builder) const override;
+  // The regularised friction is steep at rest (slope friction f_n / slip_velocity).
+  bool stiff() const override { return true; }
+
+  Eigen::Matrix3d eraser_orientation() const;       // world, top-down
+  Eigen::Isometry3d start_pose() const;             // the tip's start (world)
+  std::vector<Eigen::Vector2d> mark_cells() const;  // centres (x, y), row by row along the strip
+  bool over_board(const Eigen::Vector3d& p) const;  // p's (x, y) inside the board's outline
+};
+
 // A static box welded to the ground (obstacles, tables). Body named `name`.
 struct BoxSpec {
   std::string name;
