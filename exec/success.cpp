@@ -208,6 +208,90 @@ SuccessReport evaluate_pick_and_place(const Trajectory& trajectory, const PickPl
   return report;
 }
 
+namespace {
+
+CriterionCheck at_least(const std::string& name, double value, double threshold, const std::string& what) {
+  CriterionCheck c = check(name, value, threshold, what);
+  c.passed = std::isfinite(value) && value >= threshold;
+  std::ostringstream s;
+  s << what << " = " << value << " (at least " << threshold << ")";
+  c.detail = s.str();
+  return c;
+}
+
+void erase_under(const Eigen::Vector3d& tip, double radius, WipeMeasures& m) {
+  for (std::size_t i = 0; i < m.cells.size(); ++i)
+    if ((m.cells[i] - tip.head<2>()).norm() <= radius) m.erased[i] = true;
+}
+
+}  // namespace
+
+WipeMeasures measure_wipe(const Trajectory& trajectory, const WipeCriterion& criterion,
+                          const models::PlantSpec& plant_spec) {
+  require(!trajectory.samples.empty(), "evaluate_wipe: the trajectory is empty");
+  const models::WipeSpec* board = plant_spec.scene.find<models::WipeSpec>();
+  require(board != nullptr, "evaluate_wipe: the scene has no wipe element (scene.wipe)");
+  models::Plant plant(plant_spec);
+  plant.wrench(criterion.contact_sensor);  // throws naming the plant's sensors
+  WipeMeasures m;
+  m.cells = board->mark_cells();
+  m.erased.assign(m.cells.size(), false);
+  const double low = criterion.band_low * criterion.desired_force, high = criterion.band_high * criterion.desired_force;
+  double in_band = 0.0, force_sum = 0.0;
+  int after_contact = 0;
+  for (const TrajectorySample& s : trajectory.samples) {
+    plant.set_state(s.q, s.qdot);
+    const double fn = plant.wrench(criterion.contact_sensor)[5];
+    const Eigen::Vector3d tip = plant.body_pose("Eraser").tail<3>();
+    m.peak_force = std::isnan(fn) || fn > m.peak_force ? fn : m.peak_force;
+    const int k = static_cast<int>(m.time.size());
+    if (m.first_contact < 0 && fn > 0.0) m.first_contact = k;
+    if (m.first_contact >= 0) {
+      // The step from the previous tick counts with this tick's force (from the tick after first contact on).
+      const double step = k > m.first_contact ? (tip - m.tip.back()).head<2>().norm() : 0.0;
+      m.path_length += step;
+      if (fn >= low && fn <= high) in_band += step;
+      force_sum += fn;
+      ++after_contact;
+    }
+    if (fn >= board->erase_force) erase_under(tip, board->eraser_radius, m);
+    m.time.push_back(s.time);
+    m.normal_force.push_back(fn);
+    m.tip.push_back(tip);
+  }
+  const auto erased = std::count(m.erased.begin(), m.erased.end(), true);
+  m.erased_fraction = m.cells.empty() ? 0.0 : static_cast<double>(erased) / static_cast<double>(m.cells.size());
+  m.band_fraction = m.path_length > 0.0 ? in_band / m.path_length : 0.0;
+  m.mean_force = after_contact > 0 ? force_sum / after_contact : 0.0;
+  return m;
+}
+
+SuccessReport evaluate_wipe(const Trajectory& trajectory, const WipeCriterion& criterion,
+                            const models::PlantSpec& plant_spec) {
+  const WipeMeasures m = measure_wipe(trajectory, criterion, plant_spec);
+  int clipped_ticks = 0;
+  for (const TrajectorySample& s : trajectory.samples)
+    clipped_ticks += std::any_of(s.saturated.begin(), s.saturated.end(), [](bool b) { return b; });
+  const double t0 = trajectory.samples.front().time;
+  const double covered = trajectory.samples.back().time - t0 + trajectory.control_period;
+  const double F = criterion.desired_force;
+  std::ostringstream band;
+  band << "share of the " << m.path_length << " m wiping path after first contact with the normal force in ["
+       << criterion.band_low * F << ", " << criterion.band_high * F << "] N";
+  SuccessReport report;
+  report.checks.push_back(check("duration_shortfall", std::max(0.0, criterion.min_duration - covered), 0.0,
+                                "seconds missing from the required run length"));
+  report.checks.push_back(at_least("erased_fraction", m.erased_fraction, criterion.min_erased_fraction,
+                                   "share of the " + std::to_string(m.cells.size()) + " mark cells erased"));
+  report.checks.push_back(at_least("force_band", m.band_fraction, criterion.min_band_fraction, band.str()));
+  report.checks.push_back(check("peak_force", m.peak_force, criterion.max_force, "peak normal force, N"));
+  report.checks.push_back(check("torque_saturation", clipped_ticks, 0.0,
+                                "control ticks at which an arm torque was clipped at its effort limit"));
+  const bool ok = std::all_of(report.checks.begin(), report.checks.end(), [](const auto& k) { return k.passed; });
+  report.status = ok ? SuccessStatus::kSucceeded : SuccessStatus::kFailed;
+  return report;
+}
+
 const std::vector<SuccessKind>& success_kinds() {
   static const std::vector<SuccessKind> kinds = [] {
     std::vector<SuccessKind> k;
@@ -257,6 +341,22 @@ const std::vector<SuccessKind>& success_kinds() {
                    return evaluate_pick_and_place(tr, t.pick_and_place, t.plant_spec());
                  },
                  {"actuator_limits", "collision_free"}});
+    k.push_back({"wipe",
+                 {"contact_sensor", "desired_force", "min_erased_fraction", "band_low", "band_high",
+                  "min_band_fraction", "max_force"},
+                 [](const SuccessFieldReader& r, TaskSpec& t) {
+                   WipeCriterion& w = t.wipe;
+                   w.contact_sensor = r.name("contact_sensor", w.contact_sensor);
+                   w.desired_force = r.number("desired_force", w.desired_force, true);
+                   w.min_erased_fraction = r.number("min_erased_fraction", w.min_erased_fraction, false, true);
+                   w.band_low = r.number("band_low", w.band_low, false, true);
+                   w.band_high = r.number("band_high", w.band_high, true);
+                   w.min_band_fraction = r.number("min_band_fraction", w.min_band_fraction, false, true);
+                   w.max_force = r.number("max_force", w.max_force, true);
+                   w.min_duration = t.duration;
+                 },
+                 [](const Trajectory& tr, const TaskSpec& t) { return evaluate_wipe(tr, t.wipe, t.plant_spec()); },
+                 {"actuator_limits"}});
     return k;
   }();
   return kinds;

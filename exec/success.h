@@ -49,6 +49,21 @@ struct PickPlaceCriterion {
   double min_duration = 0.0; // s: the run must cover at least this long (0: any)
 };
 
+// Wipe the board (tasks/wipe.yaml, issue 11): with F the desired normal force, at least min_erased_fraction of
+// the scene's mark cells erased (models::WipeSpec: the eraser's tip within eraser_radius of a cell's centre with a
+// normal force >= erase_force at a recorded tick), the normal force within [band_low F, band_high F] over at
+// least min_band_fraction of the tip's path over the board (horizontal length) after first contact, and the peak
+// normal force at most max_force.
+struct WipeCriterion {
+  std::string contact_sensor = "Contact";  // a wrench sensor of the plant; its force z is the normal force
+  double desired_force = 5.0;              // N, F
+  double min_erased_fraction = 0.95;
+  double band_low = 0.5, band_high = 2.0;  // multiples of F
+  double min_band_fraction = 0.9;
+  double max_force = 30.0;                 // N
+  double min_duration = 0.0;               // s: the run must cover at least this long (0: any)
+};
+
 struct CriterionCheck {
   std::string name;      // e.g. "pole_settled", "ee_x"
   bool passed = false;
@@ -83,6 +98,28 @@ SuccessReport evaluate_open_door(const Trajectory& trajectory, const OpenDoorCri
 // mcv::InputError when the trajectory is empty or the scene carries no object.
 SuccessReport evaluate_pick_and_place(const Trajectory& trajectory, const PickPlaceCriterion& criterion,
                                       const models::PlantSpec& plant);
+
+// What a recorded wiping run did, recomputed from its states on the task's plant: per tick the normal force (N)
+// and the tip's world position, the cells erased (in WipeSpec::mark_cells() order), and the figures the
+// criterion judges. first_contact is the index of the first tick with a positive normal force (-1: none).
+struct WipeMeasures {
+  std::vector<double> time, normal_force;
+  std::vector<Eigen::Vector3d> tip;
+  std::vector<Eigen::Vector2d> cells;
+  std::vector<bool> erased;
+  int first_contact = -1;
+  double erased_fraction = 0.0;
+  double band_fraction = 0.0;   // of the path length after first contact (0 when the tip did not move)
+  double path_length = 0.0;     // m, horizontal, after first contact
+  double peak_force = 0.0;      // N
+  double mean_force = 0.0;      // N, over the ticks after first contact
+};
+// Throws mcv::InputError when the trajectory is empty, the plant's scene has no wipe element or no such sensor.
+WipeMeasures measure_wipe(const Trajectory& trajectory, const WipeCriterion& criterion,
+                          const models::PlantSpec& plant);
+// Checks erased_fraction, force_band, peak_force and torque_saturation (ticks at which a torque was clipped).
+SuccessReport evaluate_wipe(const Trajectory& trajectory, const WipeCriterion& criterion,
+                            const models::PlantSpec& plant);
 
 // The continuous-time clearance of a recorded run (geometry::SceneCollision::check_run on its ticks, from the
 // carried object's resting phase) on `plant` (built from the task's plant spec; its state is changed), and the

@@ -21,7 +21,9 @@
 //                      ee_y_max_deviation, ee_y_final_tolerance
 //             open_door: hinge_joint, grasp_sensor, min_angle_deg, max_grasp_force, torque_limit_fraction,
 //                        joint_limit_margin
-//             pick_and_place: clearance)
+//             pick_and_place: clearance
+//             wipe: contact_sensor, desired_force, min_erased_fraction, band_low, band_high,
+//                   min_band_fraction, max_force)
 //   generalisation: {trials: N, ranges: {parameter: [lo, hi]}}   (optional; parameters: kGeneralisationParameters)
 //   initial_set:                           (optional; the set sampled claims draw plant states from)
 //     arm_position: rad                    (half-width about the initial arm configuration, every joint;
@@ -118,6 +120,7 @@ struct TaskSpec {
   BalanceCriterion balance;                     // when success_kind == "balance"
   OpenDoorCriterion open_door;                  // when success_kind == "open_door"
   PickPlaceCriterion pick_and_place;            // when success_kind == "pick_and_place"
+  WipeCriterion wipe;                           // when success_kind == "wipe"
   int generalisation_trials = 10;
   std::vector<GeneralisationRange> generalisation;
   std::map<std::string, ObligationSettings> obligations;
