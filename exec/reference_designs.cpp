@@ -149,4 +149,62 @@ ControlSystem make_door_position_baseline(const TaskSpec& task, const DoorBaseli
                        std::move(converter));
 }
 
+
+namespace {
+
+// The minimum-jerk joint path along the planned points: q_desired and qdot_desired at the measured time.
+TrackingConverter joint_path_converter(std::vector<Eigen::VectorXd> path, double duration, double start_time) {
+  controllers::CartesianPath timing;  // only its progress is used: s(t), ds/dt
+  timing.center = Eigen::Vector3d::Zero();
+  timing.duration = duration;
+  timing.start_time = start_time;
+  const controllers::CartesianInterpolationController clock(timing);
+  const int steps = static_cast<int>(path.size()) - 1;
+  return [path = std::move(path), clock, steps](const models::Measurements& y, const PortValues&) {
+    double s = 0.0, s_dot = 0.0;
+    clock.progress(y.time, s, s_dot);
+    const double u = s * steps;
+    const int i = std::min(static_cast<int>(u), steps - 1);
+    const Eigen::VectorXd dq = path[i + 1] - path[i];
+    PortValues p;
+    p["q_desired"] = path[i] + (u - i) * dq;
+    p["qdot_desired"] = dq * (s_dot * steps);
+    return p;
+  };
+}
+
+}  // namespace
+
+ControlSystem make_wipe_position_baseline(const TaskSpec& task, const WipeBaselineOptions& o) {
+  const models::WipeSpec* w = task.scene.find<models::WipeSpec>();
+  require(w != nullptr, task.source + ": the wipe baseline needs a scene.wipe");
+  require(o.steps >= 1 && o.duration > 0.0 && o.bandwidth > 0.0 && o.desired_force >= 0.0,
+          "make_wipe_position_baseline: steps, duration and bandwidth must be positive, desired_force >= 0");
+  const double height = std::isnan(o.planned_height) ? w->board_height : o.planned_height;
+  const double depth = o.desired_force / w->contact.stiffness;
+  const models::Plant plant(task.plant_spec());
+  const models::RobotDescription robot = models::load_urdf(models::urdf_path(task.robot));
+  Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
+  tool.translation() = Eigen::Vector3d(0.0, 0.0, w->eraser_offset);
+  std::vector<Eigen::VectorXd> path;
+  Eigen::VectorXd seed = plant.start_arm_configuration();
+  for (int k = 0; k <= o.steps; ++k) {
+    Eigen::Isometry3d target = w->start_pose();
+    const double y = w->marks_y_start + (w->marks_y_end - w->marks_y_start) * k / o.steps;
+    target.translation() = Eigen::Vector3d(w->marks_x, y, height - depth);
+    const models::IkResult ik = models::solve_ik(robot, plant.ee_frame_name(), tool, target, seed);
+    require(ik.converged, "make_wipe_position_baseline: the strip point y = " + std::to_string(y) +
+                              " m is out of the arm's reach");
+    path.push_back(ik.q);
+    seed = ik.q;
+  }
+  const controllers::ArmModel model = controllers::setup_arm_model(models::to_string(task.robot));
+  const std::unique_ptr<models::Plant> arm = model.make_plant();
+  arm->set_q(path.front());
+  const Eigen::VectorXd m = arm->mass_matrix().diagonal();
+  const controllers::JointStiffnessGains gains{o.bandwidth * o.bandwidth * m, 2.0 * o.bandwidth * m};
+  return ControlSystem(nullptr, TaskConverter(), std::make_unique<controllers::JointStiffnessController>(model, gains),
+                       joint_path_converter(std::move(path), o.duration, o.start_time));
+}
+
 }  // namespace mcv::exec

@@ -79,4 +79,20 @@ struct DoorBaselineOptions {
 // `task` must have a grasped door scene. Throws mcv::InputError otherwise.
 ControlSystem make_door_position_baseline(const TaskSpec& task, const DoorBaselineOptions& options = {});
 
+// The position-controlled wiping baseline of issue 11: stiff joint-space tracking (JointStiffnessController,
+// K = w^2 M_ii, D = 2 w M_ii at the start configuration) of a joint path planned by inverse kinematics for the
+// eraser's tip sliding along the strip at the depth desired_force / contact_stiffness below planned_height (the
+// board's nominal top; NaN: the scene's), timed by the minimum-jerk profile. When the true board is off its
+// nominal height the plan presses it too hard or misses it: force control is what the task needs.
+struct WipeBaselineOptions {
+  double planned_height = NAN;  // m, the nominal board top the path is planned for (NaN: the scene's)
+  double desired_force = 5.0;   // N
+  double duration = 4.0;        // s, the sweep
+  double start_time = 0.5;      // s
+  double bandwidth = 50.0;      // rad/s (D T / M_ii = 0.1 at 1 kHz: sampled-data safe)
+  int steps = 40;               // inverse-kinematics points along the strip
+};
+// `task` must have a wipe scene. Throws mcv::InputError otherwise.
+ControlSystem make_wipe_position_baseline(const TaskSpec& task, const WipeBaselineOptions& options = {});
+
 }  // namespace mcv::exec

@@ -35,3 +35,7 @@ target_link_libraries(synth_actuator_limits_test PRIVATE mcv_synth mcv_exec fmt:
 # The builtin designer's door design from the conversation alone (real Simbody rollouts).
 mcverify_test(synth synth_door_design_test door_design_test.cc)
 target_link_libraries(synth_door_design_test PRIVATE mcv_synth mcv_exec fmt::fmt)
+
+# The wiping design (issue 11): certified on tasks/wipe.yaml and run beside the position-controlled baseline.
+mcverify_test(synth synth_wipe_design_test wipe_design_test.cc)
+target_link_libraries(synth_wipe_design_test PRIVATE mcv_synth mcv_exec fmt::fmt)
