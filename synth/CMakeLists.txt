@@ -17,6 +17,7 @@ add_library(mcv_synth
   report_facts.cpp
   builtin_designer.cpp
   builtin_door.cpp
+  builtin_wipe.cpp
   faults.cpp)
 mcverify_module(mcv_synth)
 target_link_libraries(mcv_synth PUBLIC mcv_core mcv_lang mcv_controllers mcv_exec mcv_verify mcv_reports nlohmann_json::nlohmann_json PRIVATE CURL::libcurl fmt::fmt)

@@ -548,6 +548,7 @@ std::string BuiltinDesigner::parameters_answer(const std::string& evidence) {
     if (std::regex_search(line, m, sampled_check_re)) failed.push_back(m.str(1));
   }
   if (door_.planned && mode_ == "full" && !balance_) return door_parameters_answer(evidence, failed);
+  if (wipe_.seen && mode_ == "full" && !balance_) return wipe_parameters_answer(failed);
   auto has = [&](const std::string& n) { return std::find(failed.begin(), failed.end(), n) != failed.end(); };
   const bool joint_law = (mode_ == "api" || mode_ == "hierarchy") && balance_ && joint_.ok;
   if (joint_law) return joint_law_parameters_answer(evidence, failed);
@@ -653,6 +654,7 @@ std::string BuiltinDesigner::joint_law_parameters_answer(const std::string& evid
 std::string BuiltinDesigner::summary_answer(int dialogue) const {
   std::ostringstream o;
   if (door_.planned && mode_ == "full" && !balance_) return door_summary(dialogue);
+  if (wipe_.seen && mode_ == "full" && !balance_) return wipe_summary(dialogue);
   if (!balance_) return "The design holds the end effector at its start pose; no skill-specific control.";
   if ((mode_ == "api" || mode_ == "hierarchy") && joint_.ok && dialogue != 1) {
     if (dialogue == 2)
@@ -695,6 +697,7 @@ std::string BuiltinDesigner::complete(const std::vector<Message>& messages) {
   if (!joint_.ok) read_arm(opening);
   read_door(opening);
   if (door_.seen && !door_.planned) plan_door();
+  read_wipe(opening);
   {
     const std::string& system = messages[0].content;
     const std::string key = "Prompt mode: ";
@@ -720,6 +723,10 @@ std::string BuiltinDesigner::complete(const std::vector<Message>& messages) {
   if (door_.planned && mode_ == "full" && !balance_) {
     if (dialogue == 1) return door_strategy_answer();
     if (dialogue == 2) return door_data_flow_answer();
+  }
+  if (wipe_.seen && mode_ == "full" && !balance_) {
+    if (dialogue == 1) return wipe_strategy_answer();
+    if (dialogue == 2) return wipe_data_flow_answer();
   }
   switch (dialogue) {
     case 1: return strategy_answer();

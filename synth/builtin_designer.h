@@ -120,6 +120,15 @@ class BuiltinDesigner : public ChatSource {
   std::string door_tracking_controller_block() const;
   std::string door_metrics() const;
   std::string door_tracking_converter() const;
+  // Wiping (builtin_wipe.cpp): read from the opening's board and criterion lines.
+  void read_wipe(const std::string& opening);
+  std::string wipe_strategy_answer() const;
+  std::string wipe_data_flow_answer() const;
+  std::string wipe_parameters_answer(const std::vector<std::string>& failed) const;
+  std::string wipe_summary(int dialogue) const;
+  std::string wipe_task_controller_block() const;
+  std::string wipe_tracking_controller_block() const;
+  std::string wipe_metrics() const;
 
   // The api/hierarchy modes' joint-space balancing law (see the top of this file), all from the conversation.
   struct JointLaw {
@@ -160,6 +169,14 @@ class BuiltinDesigner : public ChatSource {
     double worst_limit_margin = 0.0;         // rad, of the planned postures
     int parameter_rounds = 0;
   };
+  struct WipePlan {
+    bool seen = false;  // the opening describes a wiping board and its criterion
+    double board_height = 0.0, y_start = 0.0, y_end = 0.0, eraser_offset = 0.0;  // m
+    double force = 0.0;      // N, F of the desired wrench
+    double duration = 0.0;   // s, the run
+    double path_time = 0.0;  // s, the sweep
+    Eigen::VectorXd start_pose;  // measured_ee_pose at the start
+  };
   // Door planning helpers (builtin_door.cpp).
   Eigen::VectorXd door_velocity_weights() const;
   void time_door_path();
@@ -168,6 +185,7 @@ class BuiltinDesigner : public ChatSource {
   std::string prompts_dir_;
   StartChain chain_;
   DoorPlan door_;
+  WipePlan wipe_;
   bool balance_ = false, initialised_ = false;
   models::CartPoleSpec cart_pole_;
   std::string pole_joint_ = "PolePin";

@@ -382,6 +382,33 @@ std::string open_door_criterion_in_words(const exec::TaskSpec& task) {
   return o.str();
 }
 
+// The wiping board as a designer may know it (the contact's parameters included) and the wipe criterion.
+std::string wipe_in_words(const models::WipeSpec& w) {
+  std::ostringstream o;
+  o << "\nScene: a wiping board, its top face at height " << fmt(w.board_height) << " m, " << fmt(w.board_length)
+    << " m along x by " << fmt(w.board_width) << " m along y centred at (" << fmt(w.board_x) << ", " << fmt(w.board_y)
+    << "); a strip of marks " << fmt(w.marks_width) << " m wide from (" << fmt(w.marks_x) << ", "
+    << fmt(w.marks_y_start) << ") to (" << fmt(w.marks_x) << ", " << fmt(w.marks_y_end) << "); the eraser's tip "
+    << fmt(w.eraser_offset) << " m ahead of the end-effector frame along its z axis, erasing within "
+    << fmt(w.eraser_radius) << " m of the tip at a normal force of at least " << fmt(w.erase_force)
+    << " N; contact stiffness " << fmt(w.contact.stiffness) << " N/m, damping " << fmt(w.contact.damping)
+    << " N s/m, friction coefficient " << fmt(w.contact.friction) << "; wrench sensor \"Contact\" (in "
+       "measured_ee_wrench).\n";
+  return o.str();
+}
+
+std::string wipe_criterion_in_words(const exec::TaskSpec& task) {
+  const exec::WipeCriterion& c = task.wipe;
+  std::ostringstream o;
+  o << "Success criterion (wipe): the desired wrench [0, 0, 0, 0, 0, -" << fmt(c.desired_force)
+    << "] N; at least " << fmt(c.min_erased_fraction) << " of the mark cells erased within the "
+    << fmt(task.duration) << " s run; the normal force (sensor \"" << c.contact_sensor << "\") within ["
+    << fmt(c.band_low * c.desired_force) << ", " << fmt(c.band_high * c.desired_force) << "] N over at least "
+    << fmt(c.min_band_fraction) << " of the wiping path after first contact; peak normal force at most "
+    << fmt(c.max_force) << " N; no control tick may clip a torque at its limit.\n";
+  return o.str();
+}
+
 // What the obligations the task's kind brings (exec::SuccessKind::obligations) ask of every run, so that any
 // designer knows the bounds it is certified against.
 std::string kind_obligations_in_words(const exec::TaskSpec& task) {
@@ -414,6 +441,7 @@ std::string task_in_words(const exec::TaskSpec& task, const CompileContext& cont
       << "\".\n";
   }
   if (const models::DoorSpec* door = sc.find<models::DoorSpec>()) o << door_in_words(*door);
+  if (const models::WipeSpec* wipe = sc.find<models::WipeSpec>()) o << wipe_in_words(*wipe);
   for (const models::BoxSpec& b : sc.boxes)
     o << "Scene: a static box \"" << b.name << "\" centred at " << fmt_vector(b.center) << " m, size "
       << fmt_vector(b.size) << " m.\n";
@@ -429,6 +457,7 @@ std::string task_in_words(const exec::TaskSpec& task, const CompileContext& cont
       << " m of the start over the run and within " << fmt(b.ee_y_final_tolerance) << " m at the end.\n";
   }
   if (task.success_kind == "open_door") o << open_door_criterion_in_words(task);
+  if (task.success_kind == "wipe") o << wipe_criterion_in_words(task);
   o << kind_obligations_in_words(task);
   // Template queries: model quantities every designer may use in its blocks (synth/design_compiler.h).
   const lang::Builtins builtins = make_template_builtins(context);

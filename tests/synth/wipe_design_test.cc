@@ -1,4 +1,4 @@
-// The wiping design (tests/synth/data/wipe_design.py, issue 11): CartesianInterpolationController across the strip
+// The wiping design (tests/synth/data/wipe_design.py, as the builtin designer writes it; issue 11): CartesianInterpolationController across the strip
 // and PoseForceController holding the desired wrench [0, 0, 0, 0, 0, -5] along the board's normal. It is certified
 // on tasks/wipe.yaml (every obligation the templates and the task bring) and its run meets the criterion; on the
 // board 1 cm off its nominal height it still does, while the position-controlled baseline of the same path
@@ -14,9 +14,11 @@
 #include "exec/reference_designs.h"
 #include "exec/task_run.h"
 #include "exec/task_spec.h"
+#include "synth/builtin_designer.h"
 #include "synth/certify.h"
 #include "synth/design.h"
 #include "synth/design_compiler.h"
+#include "synth/synthesize.h"
 #include "verify/certificate.h"
 
 namespace mcv::synth {
@@ -141,6 +143,24 @@ TEST(WipeDesign, PositionControlOfTheSamePathFailsWhenTheBoardIsOneCentimetreOff
       EXPECT_GT(position.measures.peak_force, 30.0);
     }
   }
+}
+
+
+// The builtin designer writes this design from the conversation alone (`mcverify synthesize --task tasks/wipe.yaml
+// --certify` certifies and runs it, exit 0): the board, the marks and the criterion reach it in the opening.
+TEST(WipeDesign, TheBuiltinDesignerWritesItFromTheOpening) {
+  const exec::TaskSpec task = exec::load_task_spec(kTask);
+  const std::string words = task_in_words(task, make_compile_context(task));
+  for (const char* part : {"Scene: a wiping board, its top face at height 0.1 m",
+                           "a strip of marks 0.02 m wide from (0.5, -0.2) to (0.5, 0.2)",
+                           "Success criterion (wipe): the desired wrench [0, 0, 0, 0, 0, -5] N",
+                           "within [2.5, 10] N over at least 0.9 of the wiping path"})
+    EXPECT_NE(words.find(part), std::string::npos) << part << "\n" << words;
+  BuiltinDesigner designer;
+  SynthesisOptions o;
+  o.certify = false;
+  const SynthesisResult r = synthesize(task, read_text_file(kTask), designer, o);
+  EXPECT_EQ(verify::canonical_text(r.design_text), verify::canonical_text(read_text_file(kDesign)));
 }
 
 }  // namespace
