@@ -150,13 +150,13 @@ TEST(SampledMechanism, AnOutcomeThatWasNotEvaluatedIsNeverAPass) {
   EXPECT_NE(ob.message.find("could not be evaluated"), std::string::npos) << ob.message;
 }
 
-// Every arm skill's kind brings actuator_limits: balance (the catch moves the wrist fast), open_door and
+// Every arm skill's kind brings actuator_limits: balance (the catch moves the wrist fast), open_door, wipe and
 // pick_and_place.
 TEST(ActuatorLimits, BroughtByEveryArmSkillsKind) {
   const CompileContext ctx = make_compile_context(testing::quick_task());
   const CompiledDesign d = compile_design(Design::from_canonical_text(read_text_file(kDesign), kDesign), ctx);
   const exec::DesignUnderTest dut = design_under_test(d, ctx);
-  for (const char* kind : {"balance", "open_door", "pick_and_place"}) {
+  for (const char* kind : {"balance", "open_door", "pick_and_place", "wipe"}) {
     exec::TaskSpec task = testing::quick_task();
     task.success_kind = kind;  // required_obligations reads only the kind
     const std::vector<std::string> required = exec::required_obligations(dut, task);
