@@ -21,7 +21,9 @@
 //                      ee_y_max_deviation, ee_y_final_tolerance
 //             open_door: hinge_joint, grasp_sensor, min_angle_deg, max_grasp_force, torque_limit_fraction,
 //                        joint_limit_margin
-//             pick_and_place: clearance)
+//             pick_and_place: clearance
+//             wipe: contact_sensor, desired_force, min_erased_fraction, band_low, band_high,
+//                   min_band_fraction, max_force)
 //   generalisation: {trials: N, ranges: {parameter: [lo, hi]}}   (optional; parameters: generalisation_parameters)
 //   uncertainty: {parameter: [lo, hi]}     (optional; scene parameters as for generalisation: the ranges the run
 //                                           obligations sample, each containing the scene's value)
@@ -131,6 +133,7 @@ struct TaskSpec {
   BalanceCriterion balance;                     // when success_kind == "balance"
   OpenDoorCriterion open_door;                  // when success_kind == "open_door"
   PickPlaceCriterion pick_and_place;            // when success_kind == "pick_and_place"
+  WipeCriterion wipe;                           // when success_kind == "wipe"
   int generalisation_trials = 10;
   std::vector<GeneralisationRange> generalisation;
   // What the task declares uncertain in its scene (uncertainty: {parameter: [lo, hi]}): the run obligations

@@ -135,6 +135,33 @@ std::string balance_criterion_in_words(const exec::TaskSpec& task) {
   return o.str();
 }
 
+// The wiping board as a designer may know it (the contact's parameters included) and the wipe criterion.
+std::string wipe_in_words(const models::WipeSpec& w) {
+  std::ostringstream o;
+  o << "\nScene: a wiping board, its top face at height " << fmt(w.board_height) << " m, " << fmt(w.board_length)
+    << " m along x by " << fmt(w.board_width) << " m along y centred at (" << fmt(w.board_x) << ", " << fmt(w.board_y)
+    << "); a strip of marks " << fmt(w.marks_width) << " m wide from (" << fmt(w.marks_x) << ", "
+    << fmt(w.marks_y_start) << ") to (" << fmt(w.marks_x) << ", " << fmt(w.marks_y_end) << "); the eraser's tip "
+    << fmt(w.eraser_offset) << " m ahead of the end-effector frame along its z axis, erasing within "
+    << fmt(w.eraser_radius) << " m of the tip at a normal force of at least " << fmt(w.erase_force)
+    << " N; contact stiffness " << fmt(w.contact.stiffness) << " N/m, damping " << fmt(w.contact.damping)
+    << " N s/m, friction coefficient " << fmt(w.contact.friction) << "; wrench sensor \"Contact\" (in "
+       "measured_ee_wrench).\n";
+  return o.str();
+}
+
+std::string wipe_criterion_in_words(const exec::TaskSpec& task) {
+  const exec::WipeCriterion& c = task.wipe;
+  std::ostringstream o;
+  o << "Success criterion (wipe): the desired wrench [0, 0, 0, 0, 0, -" << fmt(c.desired_force)
+    << "] N; at least " << fmt(c.min_erased_fraction) << " of the mark cells erased within the "
+    << fmt(task.duration) << " s run; the normal force (sensor \"" << c.contact_sensor << "\") within ["
+    << fmt(c.band_low * c.desired_force) << ", " << fmt(c.band_high * c.desired_force) << "] N over at least "
+    << fmt(c.min_band_fraction) << " of the wiping path after first contact; peak normal force at most "
+    << fmt(c.max_force) << " N; no control tick may clip a torque at its limit.\n";
+  return o.str();
+}
+
 template <class Element>
 SceneElementWords words_of(std::string (*f)(const Element&, const exec::TaskSpec&)) {
   return [f](const models::SceneElement& e, const exec::TaskSpec& t) { return f(static_cast<const Element&>(e), t); };
@@ -151,14 +178,16 @@ const std::map<std::string, SceneElementWords>& scene_element_words() {
   static const std::map<std::string, SceneElementWords> m = {
       {models::CartPoleSpec::kind_info().name, words_of(&cart_pole_in_words)},
       {models::DoorSpec::kind_info().name, words_of(&door_in_words)},
-      {models::PickPlaceSpec::kind_info().name, words_of(&pick_place_in_words)}};
+      {models::PickPlaceSpec::kind_info().name, words_of(&pick_place_in_words)},
+      {models::WipeSpec::kind_info().name, words_of(&wipe_in_words)}};
   return m;
 }
 
 const std::map<std::string, CriterionWords>& criterion_words() {
   static const std::map<std::string, CriterionWords> m = {{"balance", &balance_criterion_in_words},
                                                           {"open_door", &open_door_criterion_in_words},
-                                                          {"pick_and_place", &pick_place_criterion_in_words}};
+                                                          {"pick_and_place", &pick_place_criterion_in_words},
+                                                          {"wipe", &wipe_criterion_in_words}};
   return m;
 }
 

@@ -47,3 +47,7 @@ mcverify_executable(synth_pick_place_design_test pick_place_design_test.cc)
 target_link_libraries(synth_pick_place_design_test PRIVATE mcv_synth mcv_exec fmt::fmt GTest::gtest GTest::gtest_main)
 gtest_discover_tests(synth_pick_place_design_test PROPERTIES LABELS synth TIMEOUT 3000 DISCOVERY_TIMEOUT 60
                      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# The wiping design (issue 11): certified on tasks/wipe.yaml and run beside the position-controlled baseline.
+mcverify_test(synth synth_wipe_design_test wipe_design_test.cc)
+target_link_libraries(synth_wipe_design_test PRIVATE mcv_synth mcv_exec fmt::fmt)
