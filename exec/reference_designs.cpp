@@ -115,43 +115,6 @@ std::vector<Eigen::VectorXd> planned_joint_path(const TaskSpec& task, const mode
   return path;
 }
 
-}  // namespace
-
-ControlSystem make_door_position_baseline(const TaskSpec& task, const DoorBaselineOptions& o) {
-  const models::DoorSpec* door = task.scene.find<models::DoorSpec>();
-  require(door != nullptr && door->grasped, task.source + ": the door baseline needs a grasped scene.door");
-  require(o.planned_radius > 0.0 && o.steps >= 1 && o.open_time > 0.0 && o.bandwidth > 0.0,
-          "make_door_position_baseline: planned_radius, steps, open_time and bandwidth must be positive");
-  const std::vector<Eigen::VectorXd> path = planned_joint_path(task, *door, o);
-  controllers::CartesianPath timing;  // only its progress is used: s(t), ds/dt
-  timing.center = Eigen::Vector3d::Zero();
-  timing.duration = o.open_time;
-  timing.start_time = o.start_time;
-  const controllers::CartesianInterpolationController clock(timing);
-  const int steps = o.steps;
-  TrackingConverter converter = [path, clock, steps](const models::Measurements& y, const PortValues&) {
-    double s = 0.0, s_dot = 0.0;
-    clock.progress(y.time, s, s_dot);
-    const double u = s * steps;
-    const int i = std::min(static_cast<int>(u), steps - 1);
-    const Eigen::VectorXd dq = path[i + 1] - path[i];
-    PortValues p;
-    p["q_desired"] = path[i] + (u - i) * dq;
-    p["qdot_desired"] = dq * (s_dot * steps);
-    return p;
-  };
-  const controllers::ArmModel model = controllers::setup_arm_model(models::to_string(task.robot));
-  const std::unique_ptr<models::Plant> arm = model.make_plant();
-  arm->set_q(path.front());
-  const Eigen::VectorXd m = arm->mass_matrix().diagonal();
-  const controllers::JointStiffnessGains gains{o.bandwidth * o.bandwidth * m, 2.0 * o.bandwidth * m};
-  return ControlSystem(nullptr, TaskConverter(), std::make_unique<controllers::JointStiffnessController>(model, gains),
-                       std::move(converter));
-}
-
-
-namespace {
-
 // The minimum-jerk joint path along the planned points: q_desired and qdot_desired at the measured time.
 TrackingConverter joint_path_converter(std::vector<Eigen::VectorXd> path, double duration, double start_time) {
   controllers::CartesianPath timing;  // only its progress is used: s(t), ds/dt
@@ -174,6 +137,24 @@ TrackingConverter joint_path_converter(std::vector<Eigen::VectorXd> path, double
 }
 
 }  // namespace
+
+ControlSystem make_door_position_baseline(const TaskSpec& task, const DoorBaselineOptions& o) {
+  const models::DoorSpec* door = task.scene.find<models::DoorSpec>();
+  require(door != nullptr && door->grasped, task.source + ": the door baseline needs a grasped scene.door");
+  require(o.planned_radius > 0.0 && o.steps >= 1 && o.open_time > 0.0 && o.bandwidth > 0.0,
+          "make_door_position_baseline: planned_radius, steps, open_time and bandwidth must be positive");
+  const std::vector<Eigen::VectorXd> path = planned_joint_path(task, *door, o);
+  TrackingConverter converter = joint_path_converter(path, o.open_time, o.start_time);
+  const controllers::ArmModel model = controllers::setup_arm_model(models::to_string(task.robot));
+  const std::unique_ptr<models::Plant> arm = model.make_plant();
+  arm->set_q(path.front());
+  const Eigen::VectorXd m = arm->mass_matrix().diagonal();
+  const controllers::JointStiffnessGains gains{o.bandwidth * o.bandwidth * m, 2.0 * o.bandwidth * m};
+  return ControlSystem(nullptr, TaskConverter(), std::make_unique<controllers::JointStiffnessController>(model, gains),
+                       std::move(converter));
+}
+
+
 
 ControlSystem make_wipe_position_baseline(const TaskSpec& task, const WipeBaselineOptions& o) {
   const models::WipeSpec* w = task.scene.find<models::WipeSpec>();

@@ -1,4 +1,5 @@
 #include "synth/builtin_designer.h"
+#include "synth/answer_text.h"
 
 #include <algorithm>
 #include <cmath>
@@ -21,9 +22,7 @@ namespace {
 std::string full(double x) { return format_number(x, 17); }
 std::string short_num(double x) { return format_number(x); }
 
-std::string block(const std::string& step, const std::string& code) {
-  return "<" + step + ">\n```python\n" + code + "```\n";
-}
+using answer::block;
 
 // The fixed text a prompt starts with (before its first placeholder), trimmed.
 std::string prompt_prefix(const std::string& name, const std::string& dir) {
@@ -54,21 +53,7 @@ double number_after(const std::string& text, const std::regex& re, double fallba
   }
 }
 
-// The numbers of "[a, b, c]" (an empty vector when `text` holds none).
-Eigen::VectorXd parse_vector(const std::string& text) {
-  std::vector<double> v;
-  std::string cleaned = text;
-  std::replace(cleaned.begin(), cleaned.end(), ',', ' ');
-  std::istringstream in(cleaned);
-  for (std::string tok; in >> tok;) {
-    try {
-      v.push_back(std::stod(tok));
-    } catch (const std::exception&) {
-      return Eigen::VectorXd();
-    }
-  }
-  return Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
-}
+constexpr auto& parse_vector = answer::numbers;  // the numbers of "[a, b, c]" (inside the brackets)
 
 // Rotation of a [roll, pitch, yaw, x, y, z] pose: R = Rz(yaw) Ry(pitch) Rx(roll).
 Eigen::Matrix3d rotation_of(const Eigen::VectorXd& pose) {

@@ -27,22 +27,15 @@
 
 #include "controllers/path_controllers.h"
 #include "core/format.h"
+#include "synth/answer_text.h"
 #include "synth/builtin_designer.h"
 
 namespace mcv::synth {
 namespace {
 
-std::string num(double x) { return format_number(x, 9); }
-
-std::string block(const std::string& step, const std::string& code) {
-  return "<" + step + ">\n```python\n" + code + "```\n";
-}
-
-std::string vec(const Eigen::VectorXd& v) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + num(v[i]);
-  return s + "]";
-}
+using answer::block;
+using answer::num;
+constexpr auto& vec = answer::list;
 
 Eigen::Matrix3d rpy_rotation(const Eigen::VectorXd& pose) {
   return (Eigen::AngleAxisd(pose[2], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pose[1], Eigen::Vector3d::UnitY()) *
@@ -55,13 +48,7 @@ Eigen::Vector3d rotation_vector(const Eigen::Matrix3d& R) {
   return a.angle() * a.axis();
 }
 
-double to_number(const std::string& s) {
-  try {
-    return std::stod(s);
-  } catch (const std::exception&) {
-    return std::nan("");
-  }
-}
+constexpr auto& to_number = answer::number;
 
 constexpr int kPathSteps = 20;          // posture table rows - 1
 constexpr double kEstimateShare = 0.5;  // the hinge estimate: this far into the stated radius range

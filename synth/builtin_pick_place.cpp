@@ -22,6 +22,7 @@
 #include <sstream>
 
 #include "core/format.h"
+#include "synth/answer_text.h"
 #include "synth/builtin_designer.h"
 
 namespace mcv::synth {
@@ -37,11 +38,8 @@ struct BuiltinDesigner::PickPlacePlan {
 
 namespace {
 
-std::string num(double x) { return format_number(x, 9); }
-
-std::string block(const std::string& step, const std::string& code) {
-  return "<" + step + ">\n```python\n" + code + "```\n";
-}
+using answer::block;
+using answer::num;
 
 std::string vec(const Eigen::VectorXd& v) {
   std::string s = "np.array([";
@@ -49,21 +47,7 @@ std::string vec(const Eigen::VectorXd& v) {
   return s + "])";
 }
 
-// The numbers of "a, b, c" (empty when one is not a number).
-Eigen::VectorXd numbers(const std::string& text) {
-  std::string cleaned = text;
-  std::replace(cleaned.begin(), cleaned.end(), ',', ' ');
-  std::istringstream in(cleaned);
-  std::vector<double> v;
-  for (std::string tok; in >> tok;) {
-    try {
-      v.push_back(std::stod(tok));
-    } catch (const std::exception&) {
-      return Eigen::VectorXd();
-    }
-  }
-  return Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
-}
+using answer::numbers;
 
 // The failed success checks and refuted or inconclusive obligations the parameter prompt shows.
 std::vector<std::string> failures(const std::string& evidence) {

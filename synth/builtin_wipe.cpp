@@ -12,30 +12,16 @@
 #include <sstream>
 
 #include "core/format.h"
+#include "synth/answer_text.h"
 #include "synth/builtin_designer.h"
 
 namespace mcv::synth {
 namespace {
 
-std::string num(double x) { return format_number(x, 9); }
-
-std::string block(const std::string& step, const std::string& code) {
-  return "<" + step + ">\n```python\n" + code + "```\n";
-}
-
-std::string vec(const Eigen::VectorXd& v) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + num(v[i]);
-  return s + "]";
-}
-
-double number(const std::string& s) {
-  try {
-    return std::stod(s);
-  } catch (const std::exception&) {
-    return std::nan("");
-  }
-}
+using answer::block;
+using answer::num;
+using answer::number;
+constexpr auto& vec = answer::list;
 
 constexpr double kStartTime = 0.5;   // s of pressing before the path moves (the contact settles)
 constexpr double kSpeed = 0.1;       // m/s, the path's mean speed
